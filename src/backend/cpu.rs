@@ -1,0 +1,193 @@
+//! The CPU reference back end: f64, rayon, and the same bits with any number of threads (every pass
+//! gathers over a fixed neighbour order; no atomics, no order-dependent reductions).
+
+use super::{Backend, Rates};
+use crate::domain::Domain;
+use crate::kernel::Kernel;
+use crate::neighbor::{NeighborList, UniformGrid};
+use crate::particles::{Kind, Particles, Vector};
+use crate::physics::Neighborhood;
+use crate::physics::fluid::{self, MomentumParams, TaitEos};
+use crate::physics::heat::{self, HeatScheme, ThermalFields};
+
+/// Everything the passes need that does not change during a run.
+#[derive(Clone, Debug)]
+pub struct CpuConfig<const D: usize> {
+    pub domain: Domain<D>,
+    pub kernel: Kernel<D>,
+    pub eos: TaitEos,
+    pub momentum: MomentumParams<D>,
+    pub heat: HeatScheme,
+    /// Whether air particles move (false in pure-diffusion scenes).
+    pub moving: bool,
+    /// Indexed by particle id: temperature held fixed (thermostat solids).
+    pub fixed_temperature: Vec<bool>,
+}
+
+/// The CPU back end and the state it owns.
+pub struct CpuBackend<const D: usize> {
+    cfg: CpuConfig<D>,
+    p: Particles<D>,
+    grid: UniformGrid<D>,
+    nbrs: NeighborList,
+    /// Akinci volume of each solid particle (0 for air), permuted with the particles.
+    solid_volume: Vec<f64>,
+    acceleration: Vec<Vector<D>>,
+    heat_rate: Vec<f64>,
+    rates: Rates,
+    solid_volumes_done: bool,
+}
+
+impl<const D: usize> CpuBackend<D> {
+    pub fn new(cfg: CpuConfig<D>, particles: Particles<D>) -> Self {
+        let n = particles.len();
+        CpuBackend {
+            grid: UniformGrid::new(cfg.domain, cfg.kernel.support_radius()),
+            cfg,
+            p: particles,
+            nbrs: NeighborList::default(),
+            solid_volume: vec![0.0; n],
+            acceleration: vec![Vector::zeros(); n],
+            heat_rate: vec![0.0; n],
+            rates: Rates::default(),
+            solid_volumes_done: false,
+        }
+    }
+
+    fn neighborhood(&self) -> Neighborhood<'_, D> {
+        Neighborhood { position: &self.p.position, neighbors: &self.nbrs, kernel: &self.cfg.kernel, domain: &self.cfg.domain }
+    }
+
+    /// The neighbour list of the last neighbour pass.
+    pub fn neighbor_list(&self) -> &NeighborList {
+        &self.nbrs
+    }
+
+    /// Accelerations of the last force pass.
+    pub fn accelerations(&self) -> &[Vector<D>] {
+        &self.acceleration
+    }
+
+    /// Heat rates of the last heat pass, K/s.
+    pub fn heat_rates(&self) -> &[f64] {
+        &self.heat_rate
+    }
+}
+
+impl<const D: usize> Backend<D> for CpuBackend<D> {
+    fn name(&self) -> &'static str {
+        "cpu"
+    }
+
+    fn neighbors(&mut self, reorder: bool) {
+        self.grid.bin(&self.p.position);
+        if reorder {
+            let order = self.grid.cell_order();
+            self.p.permute(&order);
+            self.solid_volume = order.iter().map(|&k| self.solid_volume[k]).collect();
+            self.grid.bin(&self.p.position);
+        }
+        self.nbrs = self.grid.neighbors(&self.p.position);
+    }
+
+    fn density(&mut self) {
+        if !self.solid_volumes_done {
+            // Solids never move relative to each other, so their volumes are computed once; their
+            // real mass (for heat) is the material density times that volume.
+            let mut vol = std::mem::take(&mut self.solid_volume);
+            fluid::solid_volumes(&self.neighborhood(), &self.p.kind, &mut vol);
+            for i in 0..self.p.len() {
+                if self.p.kind[i] == Kind::Solid {
+                    self.p.mass[i] = self.p.density[i] * vol[i];
+                }
+            }
+            self.solid_volume = vol;
+            self.solid_volumes_done = true;
+        }
+        let mut density = std::mem::take(&mut self.p.density);
+        fluid::summation_density(
+            &self.neighborhood(),
+            &self.p.kind,
+            &self.p.mass,
+            &self.solid_volume,
+            self.cfg.momentum.convection.rest_density,
+            &mut density,
+        );
+        self.p.density = density;
+        let mut pressure = std::mem::take(&mut self.p.pressure);
+        fluid::equation_of_state(&self.p.kind, &self.p.density, &self.p.temperature, &self.cfg.eos, &self.cfg.momentum.convection, &mut pressure);
+        self.p.pressure = pressure;
+    }
+
+    fn forces(&mut self) {
+        let mut acc = std::mem::take(&mut self.acceleration);
+        fluid::momentum(
+            &self.neighborhood(),
+            &self.p.kind,
+            &self.p.mass,
+            &self.p.density,
+            &self.p.pressure,
+            &self.p.velocity,
+            &self.p.temperature,
+            &self.solid_volume,
+            &self.cfg.momentum,
+            &mut acc,
+        );
+        self.acceleration = acc;
+        let (mut vmax, mut amax) = (0.0f64, 0.0f64);
+        for i in 0..self.p.len() {
+            if self.p.kind[i] == Kind::Air {
+                vmax = vmax.max(self.p.velocity[i].norm());
+                amax = amax.max(self.acceleration[i].norm());
+            }
+        }
+        self.rates.max_speed = vmax;
+        self.rates.max_acceleration = amax;
+    }
+
+    fn heat(&mut self) {
+        let mut rate = std::mem::take(&mut self.heat_rate);
+        let fields = ThermalFields {
+            kind: &self.p.kind,
+            mass: &self.p.mass,
+            density: &self.p.density,
+            heat_capacity: &self.p.heat_capacity,
+            conductivity: &self.p.conductivity,
+            temperature: &self.p.temperature,
+        };
+        let fixed = &self.cfg.fixed_temperature;
+        let id = &self.p.id;
+        self.rates.conduction_stiffness =
+            heat::conduction_rate(self.cfg.heat, &self.neighborhood(), &fields, |i| !fixed[id[i] as usize], &mut rate);
+        self.heat_rate = rate;
+    }
+
+    fn integrate(&mut self, dt: f64) {
+        use rayon::prelude::*;
+        let domain = self.cfg.domain;
+        let acc = &self.acceleration;
+        let kind = &self.p.kind;
+        let moving = self.cfg.moving;
+        self.p.velocity.par_iter_mut().zip(self.p.position.par_iter_mut()).enumerate().for_each(|(i, (v, x))| {
+            if moving && kind[i] == Kind::Air {
+                *v += acc[i] * dt;
+                *x += *v * dt;
+                domain.wrap(x);
+            }
+        });
+        let rate = &self.heat_rate;
+        self.p.temperature.par_iter_mut().enumerate().for_each(|(i, t)| *t += rate[i] * dt);
+    }
+
+    fn rates(&self) -> Rates {
+        self.rates
+    }
+
+    fn particles(&mut self) -> &Particles<D> {
+        &self.p
+    }
+
+    fn pairs(&self) -> usize {
+        self.nbrs.pairs()
+    }
+}

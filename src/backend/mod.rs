@@ -1,0 +1,44 @@
+//! The interface every back end implements: one method per particle pass of the paper's Part A.
+//!
+//! The [`crate::pipeline`] decides which passes run and in which order; a back end only carries them
+//! out on the state it owns (on the host for [`cpu::CpuBackend`], on a device for a GPU back end, which
+//! then only copies particles back in [`Backend::particles`]). The CPU back end is the reference the
+//! others are tested against.
+
+pub mod cpu;
+
+use crate::particles::Particles;
+
+/// Rates the time-step limiter reads after the force and heat passes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rates {
+    /// Largest air speed, m/s.
+    pub max_speed: f64,
+    /// Largest air acceleration, m/s².
+    pub max_acceleration: f64,
+    /// Gershgorin bound `max_i Σ_j |c_ij|` of the conduction operator, 1/s (0 without heat).
+    pub conduction_stiffness: f64,
+}
+
+/// One implementation of the particle passes.
+pub trait Backend<const D: usize> {
+    /// Name for summaries (`cpu`, `gpu`).
+    fn name(&self) -> &'static str;
+    /// Bins particles and lists neighbours; when `reorder` is set, first sorts particles by cell.
+    fn neighbors(&mut self, reorder: bool);
+    /// Summation density and the equation of state.
+    fn density(&mut self);
+    /// Accelerations: pressure, viscosity, gravity, Eq. 1 (through the EOS) and Eq. 2.
+    fn forces(&mut self);
+    /// Conduction rates `dT/dt`.
+    fn heat(&mut self);
+    /// Advances velocities, positions and temperatures by `dt` (symplectic Euler for motion,
+    /// forward Euler for temperature).
+    fn integrate(&mut self, dt: f64);
+    /// What the time-step limiter needs, from the last force and heat passes.
+    fn rates(&self) -> Rates;
+    /// The current particles (a GPU back end copies them back first).
+    fn particles(&mut self) -> &Particles<D>;
+    /// Number of neighbour pairs in the last neighbour pass.
+    fn pairs(&self) -> usize;
+}

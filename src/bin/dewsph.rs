@@ -1,0 +1,140 @@
+//! The `dewsph` command line: a thin layer over the library.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use dewsph::run::{RunOptions, run_scene};
+use dewsph::scene::Scene;
+
+/// SPH simulation of vapour condensing on cold surfaces, with heat transfer (Zhang et al. 2017).
+#[derive(Parser, Debug)]
+#[command(name = "dewsph", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Runs a scene and writes frames/*.vtu, frames.pvd and diagnostics.csv into the output folder.
+    Run {
+        /// Scene file (TOML). Without it, the embedded default scene (scenes/mirror.toml) runs.
+        scene: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Number of steps, overriding the scene's `time.steps`.
+        #[arg(long)]
+        steps: Option<usize>,
+        /// Worker threads (results are bit-identical for any count). Default: all cores.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Validates a scene file and prints what it builds, without running it.
+    Check {
+        /// Scene file (TOML).
+        scene: PathBuf,
+    },
+}
+
+fn load(scene: Option<&PathBuf>) -> Result<Scene, String> {
+    match scene {
+        Some(path) => Scene::from_path(path).map_err(|e| e.to_string()),
+        None => Ok(Scene::default_scene()),
+    }
+}
+
+fn run(scene: Option<PathBuf>, out: PathBuf, steps: Option<usize>, threads: Option<usize>) -> Result<(), String> {
+    let scene = load(scene.as_ref())?;
+    if steps == Some(0) {
+        return Err("--steps 0: allowed values are 1 or more".to_string());
+    }
+    if threads == Some(0) {
+        return Err("--threads 0: allowed values are 1 or more".to_string());
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| format!("cannot start worker threads: {e}"))?;
+    let total = steps.unwrap_or(scene.steps) as u64;
+    let (air, solid) = scene.particle_counts();
+    eprintln!(
+        "dewsph: scene `{}` ({}D, {} air + {} solid particles), {} steps, {} thread(s), output in {}",
+        scene.name,
+        scene.dimension,
+        air,
+        solid,
+        total,
+        pool.current_num_threads(),
+        out.display()
+    );
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} steps ({eta} left)")
+            .expect("valid progress template")
+            .progress_chars("=> "),
+    );
+    let opts = RunOptions { out_dir: out, steps };
+    let result = pool.install(|| run_scene(&scene, &opts, &mut |step, _| bar.set_position(step)));
+    bar.finish_and_clear();
+    let summary = result.map_err(|e| e.to_string())?;
+    eprintln!(
+        "done: {} steps, {:.6e} s simulated, {:.3} s wall, {} particles, {} frames",
+        summary.steps,
+        summary.simulated_s,
+        summary.wall.as_secs_f64(),
+        summary.particles,
+        summary.frames
+    );
+    eprintln!("{:<12} {:>8} {:>12} {:>14}", "pass", "calls", "wall_s", "per_call_ms");
+    for (pass, s) in summary.passes.iter().filter(|(_, s)| s.calls > 0) {
+        eprintln!(
+            "{:<12} {:>8} {:>12.4} {:>14.4}",
+            pass.name(),
+            s.calls,
+            s.wall.as_secs_f64(),
+            1e3 * s.wall.as_secs_f64() / s.calls as f64
+        );
+    }
+    let bound: Vec<String> =
+        summary.limits.iter().filter(|(_, n)| *n > 0).map(|(l, n)| format!("{} {}", l.name(), n)).collect();
+    eprintln!("time step bound by: {}", bound.join(", "));
+    Ok(())
+}
+
+fn check(path: PathBuf) -> Result<(), String> {
+    let scene = Scene::from_path(&path).map_err(|e| e.to_string())?;
+    let (air, solid) = scene.particle_counts();
+    let plan = dewsph::pipeline::Plan::for_scene(&scene);
+    let names = |v: &[dewsph::pipeline::Pass]| v.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ");
+    println!("{}: valid; scene `{}`, {}D, {air} air + {solid} solid particles", path.display(), scene.name, scene.dimension);
+    println!("set-up passes: {}", names(&plan.setup));
+    println!("step passes:   {}", names(&plan.step));
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run { scene, out, steps, threads } => run(scene, out, steps, threads),
+        Command::Check { scene } => check(scene),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        super::Cli::command().debug_assert();
+    }
+}

@@ -1,0 +1,29 @@
+//! `diagnostics.csv`: one row per output step, the global quantities a user plots first.
+
+use serde::Serialize;
+
+/// One row of `diagnostics.csv`; the field names are the column headers, with units.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Row {
+    pub step: u64,
+    pub time_s: f64,
+    pub dt_s: f64,
+    pub dt_limit: String,
+    pub particles: usize,
+    pub total_mass_kg: f64,
+    pub kinetic_energy_j: f64,
+    pub thermal_energy_j: f64,
+    pub vapour_mass_kg: f64,
+    pub liquid_mass_kg: f64,
+    pub min_temperature_c: f64,
+    pub max_temperature_c: f64,
+}
+
+/// The CSV text of all rows so far (the file is rewritten atomically at each output).
+pub fn to_csv(rows: &[Row]) -> Result<Vec<u8>, csv::Error> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r)?;
+    }
+    w.into_inner().map_err(|e| e.into_error().into())
+}

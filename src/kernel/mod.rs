@@ -1,0 +1,178 @@
+//! SPH smoothing kernels, generic over the dimension `D` (1, 2 or 3).
+//!
+//! # The one convention for `h`
+//!
+//! Throughout dewsph `h` is the **smoothing length** of numerical SPH (Monaghan 1992), and every
+//! kernel here has compact **support radius `2h`**. The Müller et al. 2003 kernels are published in
+//! terms of their support `H`; dewsph sets `H = 2h`, so all kernels interact with the same neighbours
+//! and the regulariser `η² = 0.01 h²` of Eq. 10 keeps one meaning. Scenes state
+//! `smoothing_length_m`; nothing converts implicitly.
+//!
+//! Each kernel is a radial function `W(r) = σ_D f(r)`; this module gives `W`, `dW/dr` and the radial
+//! Laplacian `∇²W = W'' + (D-1)/r W'`, from closed forms (no finite differences). The normalisation
+//! constants are those of `NUMERICS.md` §2; they are checked by radial quadrature and lattice sums in
+//! `tests/kernel_properties.rs`.
+
+mod cubic_spline;
+mod muller2003;
+mod wendland_c2;
+
+use nalgebra::SVector;
+use serde::Deserialize;
+
+/// Which kernel a [`Kernel`] evaluates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelKind {
+    /// Monaghan & Lattanzio 1985 cubic B-spline.
+    CubicSpline,
+    /// Wendland 1995 C2 (Dehnen & Aly 2012 normalisation).
+    WendlandC2,
+    /// Müller, Charypar & Gross 2003, "poly6".
+    MullerPoly6,
+    /// Müller et al. 2003, "spiky" (non-vanishing gradient at the origin).
+    MullerSpiky,
+    /// Müller et al. 2003, "viscosity": its Laplacian is `σ_L (H - r) ≥ 0`. `W(0)` is infinite in
+    /// 2D and 3D, so it is used for Laplacians only.
+    MullerViscosity,
+}
+
+impl KernelKind {
+    /// Every kernel, for tests and sweeps.
+    pub const ALL: [KernelKind; 5] = [
+        KernelKind::CubicSpline,
+        KernelKind::WendlandC2,
+        KernelKind::MullerPoly6,
+        KernelKind::MullerSpiky,
+        KernelKind::MullerViscosity,
+    ];
+
+    /// Name as written in scene files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelKind::CubicSpline => "cubic_spline",
+            KernelKind::WendlandC2 => "wendland_c2",
+            KernelKind::MullerPoly6 => "muller_poly6",
+            KernelKind::MullerSpiky => "muller_spiky",
+            KernelKind::MullerViscosity => "muller_viscosity",
+        }
+    }
+
+    /// Whether `W(0)` is finite (false only for the viscosity kernel in 2D and 3D).
+    pub fn finite_at_origin(self, dim: usize) -> bool {
+        !(self == KernelKind::MullerViscosity && dim > 1)
+    }
+}
+
+/// A kernel of a given kind and smoothing length in `D` dimensions, with its normalisation
+/// precomputed. Cheap to copy; evaluation is a `match` and a polynomial.
+#[derive(Clone, Copy, Debug)]
+pub struct Kernel<const D: usize> {
+    kind: KernelKind,
+    smoothing_length: f64,
+    sigma: f64,
+}
+
+impl<const D: usize> Kernel<D> {
+    /// A kernel with smoothing length `h > 0` (support `2h`).
+    ///
+    /// # Panics
+    /// If `D` is not 1, 2 or 3 or `h` is not positive and finite; scenes validate both before.
+    pub fn new(kind: KernelKind, smoothing_length: f64) -> Self {
+        assert!((1..=3).contains(&D), "kernels exist in 1, 2 and 3 dimensions, not {D}");
+        assert!(
+            smoothing_length > 0.0 && smoothing_length.is_finite(),
+            "smoothing length must be positive and finite, got {smoothing_length}"
+        );
+        let h = smoothing_length;
+        let sigma = match kind {
+            KernelKind::CubicSpline => cubic_spline::sigma(D, h),
+            KernelKind::WendlandC2 => wendland_c2::sigma(D, h),
+            KernelKind::MullerPoly6 => muller2003::poly6_sigma(D, 2.0 * h),
+            KernelKind::MullerSpiky => muller2003::spiky_sigma(D, 2.0 * h),
+            KernelKind::MullerViscosity => muller2003::viscosity_sigma(D, 2.0 * h),
+        };
+        Kernel { kind, smoothing_length, sigma }
+    }
+
+    pub fn kind(&self) -> KernelKind {
+        self.kind
+    }
+
+    /// The smoothing length `h`.
+    pub fn smoothing_length(&self) -> f64 {
+        self.smoothing_length
+    }
+
+    /// The support radius `2h`: `W(r) = 0` for `r ≥ 2h`.
+    pub fn support_radius(&self) -> f64 {
+        2.0 * self.smoothing_length
+    }
+
+    /// `W(r)`.
+    #[inline]
+    pub fn w(&self, r: f64) -> f64 {
+        let h = self.smoothing_length;
+        if r >= 2.0 * h {
+            return 0.0;
+        }
+        self.sigma
+            * match self.kind {
+                KernelKind::CubicSpline => cubic_spline::f(r / h),
+                KernelKind::WendlandC2 => wendland_c2::f(D, r / h),
+                KernelKind::MullerPoly6 => muller2003::poly6_f(r, 2.0 * h),
+                KernelKind::MullerSpiky => muller2003::spiky_f(r, 2.0 * h),
+                KernelKind::MullerViscosity => muller2003::viscosity_f(D, r, 2.0 * h),
+            }
+    }
+
+    /// `dW/dr` at `r`.
+    #[inline]
+    pub fn dw_dr(&self, r: f64) -> f64 {
+        let h = self.smoothing_length;
+        if r >= 2.0 * h {
+            return 0.0;
+        }
+        self.sigma
+            * match self.kind {
+                KernelKind::CubicSpline => cubic_spline::df(r / h) / h,
+                KernelKind::WendlandC2 => wendland_c2::df(D, r / h) / h,
+                KernelKind::MullerPoly6 => muller2003::poly6_df(r, 2.0 * h),
+                KernelKind::MullerSpiky => muller2003::spiky_df(r, 2.0 * h),
+                KernelKind::MullerViscosity => muller2003::viscosity_df(D, r, 2.0 * h),
+            }
+    }
+
+    /// The Laplacian `∇²W = W'' + (D-1) W'/r` at `r > 0` (closed form).
+    #[inline]
+    pub fn laplacian(&self, r: f64) -> f64 {
+        let h = self.smoothing_length;
+        if r >= 2.0 * h {
+            return 0.0;
+        }
+        let d = D as f64;
+        self.sigma
+            * match self.kind {
+                KernelKind::CubicSpline => {
+                    let q = r / h;
+                    (cubic_spline::d2f(q) + (d - 1.0) * cubic_spline::df(q) / q) / (h * h)
+                }
+                KernelKind::WendlandC2 => {
+                    let q = r / h;
+                    (wendland_c2::d2f(D, q) + (d - 1.0) * wendland_c2::df(D, q) / q) / (h * h)
+                }
+                KernelKind::MullerPoly6 => muller2003::poly6_lap(D, r, 2.0 * h),
+                KernelKind::MullerSpiky => muller2003::spiky_lap(D, r, 2.0 * h),
+                KernelKind::MullerViscosity => muller2003::viscosity_lap(D, r, 2.0 * h),
+            }
+    }
+
+    /// `∇_i W(x_i - x_j)` given `r_ij = x_i - x_j` and its length `r`. Zero at `r = 0`.
+    #[inline]
+    pub fn gradient(&self, r_ij: &SVector<f64, D>, r: f64) -> SVector<f64, D> {
+        if r <= 0.0 {
+            return SVector::zeros();
+        }
+        r_ij * (self.dw_dr(r) / r)
+    }
+}

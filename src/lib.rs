@@ -1,0 +1,31 @@
+//! # dewsph
+//!
+//! A verification-first SPH code for vapour condensing on cold surfaces, after Zhang et al., "Robust
+//! Gas Condensation Simulation with SPH based on Heat Transfer" (Pacific Graphics 2017).
+//!
+//! ## Paper equation → module → test
+//!
+//! | paper | module | verified by |
+//! |---|---|---|
+//! | kernels (§5, `W`, `∇W`, `∇²W`) | [`kernel`] | `tests/kernel_properties.rs` (moments, quadrature, finite differences), `convergence/kernel_moments.rs` (observed order) |
+//! | neighbour search | [`neighbor`] | `tests/neighbor_search.rs` (brute-force oracle, proptest) |
+//! | WCSPH flow, solid boundaries | [`physics::fluid`] | `tests/fluid.rs` (hydrostatic column, momentum in a periodic box) |
+//! | Eq. 1 rest density, Eq. 2 buoyancy | [`physics::convection`] | `tests/fluid.rs` (warm blob rises, cold sinks), `tests/scenes.rs` (singularities rejected) |
+//! | Eq. 10 heat, Cleary–Monaghan, `∇²W` form | [`physics::heat`] | `tests/heat.rs` (diffusive sign, conservation) |
+//! | Eq. 8–9 Magnus | [`physics::phase`] | `tests/heat.rs` (vapour density) |
+//! | adaptive time step | [`pipeline::timestep`] | `tests/pipeline.rs` |
+//!
+//! ## Conventions
+//! SI units, temperatures in °C as the paper uses them; `h` is the smoothing length and every kernel
+//! has support `2h` ([`kernel`]). `r_ij = x_i - x_j`.
+
+pub mod backend;
+pub mod domain;
+pub mod io;
+pub mod kernel;
+pub mod neighbor;
+pub mod particles;
+pub mod physics;
+pub mod pipeline;
+pub mod run;
+pub mod scene;

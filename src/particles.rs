@@ -1,0 +1,111 @@
+//! Structure-of-arrays particle state, generic over the dimension `D`.
+//!
+//! One array per quantity, so that a pass touches only what it reads and writes, a GPU back end can
+//! mirror each array as a buffer, and a test can build a state with just the fields it needs.
+
+use nalgebra::SVector;
+
+/// A `D`-dimensional vector of f64.
+pub type Vector<const D: usize> = SVector<f64, D>;
+
+/// What a particle is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Kind {
+    /// Moving gas (humid air).
+    Air = 0,
+    /// Fixed solid boundary particle (walls, the mirror or window). Carries temperature.
+    Solid = 1,
+}
+
+impl Kind {
+    /// Code written to the `kind` field of VTK frames.
+    pub fn code(self) -> i32 {
+        self as i32
+    }
+}
+
+/// Particle state. Every array has the same length; index `i` is one particle. Particles may be
+/// reordered (see [`Particles::permute`]); `id` keeps each particle's identity across reorders.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Particles<const D: usize> {
+    pub id: Vec<u32>,
+    pub kind: Vec<Kind>,
+    pub position: Vec<Vector<D>>,
+    pub velocity: Vec<Vector<D>>,
+    /// Mass, kg. For solid particles this is the Akinci et al. 2012 "pseudo-mass" `ρ0 V_b`.
+    pub mass: Vec<f64>,
+    /// Density, kg/m³ (summation density for air; the material density for solids).
+    pub density: Vec<f64>,
+    /// Pressure, Pa.
+    pub pressure: Vec<f64>,
+    /// Temperature, °C.
+    pub temperature: Vec<f64>,
+    /// Relative humidity, percent (0 for solids).
+    pub humidity: Vec<f64>,
+    /// Specific heat capacity, J/(kg K).
+    pub heat_capacity: Vec<f64>,
+    /// Thermal conductivity, W/(m K).
+    pub conductivity: Vec<f64>,
+}
+
+impl<const D: usize> Particles<D> {
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+
+    /// Appends one particle; the caller then fills what it needs.
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(
+        &mut self,
+        kind: Kind,
+        position: Vector<D>,
+        velocity: Vector<D>,
+        mass: f64,
+        density: f64,
+        temperature: f64,
+        humidity: f64,
+        heat_capacity: f64,
+        conductivity: f64,
+    ) {
+        self.id.push(self.position.len() as u32);
+        self.kind.push(kind);
+        self.position.push(position);
+        self.velocity.push(velocity);
+        self.mass.push(mass);
+        self.density.push(density);
+        self.pressure.push(0.0);
+        self.temperature.push(temperature);
+        self.humidity.push(humidity);
+        self.heat_capacity.push(heat_capacity);
+        self.conductivity.push(conductivity);
+    }
+
+    /// Reorders every array so that new index `k` holds old particle `order[k]`.
+    pub fn permute(&mut self, order: &[usize]) {
+        assert_eq!(order.len(), self.len(), "permutation length must equal the particle count");
+        fn apply<T: Clone>(v: &mut Vec<T>, order: &[usize]) {
+            *v = order.iter().map(|&k| v[k].clone()).collect();
+        }
+        apply(&mut self.id, order);
+        apply(&mut self.kind, order);
+        apply(&mut self.position, order);
+        apply(&mut self.velocity, order);
+        apply(&mut self.mass, order);
+        apply(&mut self.density, order);
+        apply(&mut self.pressure, order);
+        apply(&mut self.temperature, order);
+        apply(&mut self.humidity, order);
+        apply(&mut self.heat_capacity, order);
+        apply(&mut self.conductivity, order);
+    }
+
+    /// Number of particles of a kind.
+    pub fn count(&self, kind: Kind) -> usize {
+        self.kind.iter().filter(|&&k| k == kind).count()
+    }
+}

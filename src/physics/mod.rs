@@ -1,0 +1,37 @@
+//! The particle passes of the paper's Part A, each a free function over slices that a test can call
+//! alone. A pass reads the fields it needs, writes one output slice, and sums over the neighbours of
+//! each particle in the fixed order of the [`NeighborList`], one particle per rayon task, so the result
+//! is bit-for-bit the same with any number of threads.
+
+pub mod brookshaw;
+pub mod convection;
+pub mod fluid;
+pub mod heat;
+pub mod phase;
+
+use crate::domain::Domain;
+use crate::kernel::Kernel;
+use crate::neighbor::NeighborList;
+use crate::particles::Vector;
+
+/// What every pair sum needs: positions, their neighbours, the kernel and the box.
+#[derive(Clone, Copy)]
+pub struct Neighborhood<'a, const D: usize> {
+    pub position: &'a [Vector<D>],
+    pub neighbors: &'a NeighborList,
+    pub kernel: &'a Kernel<D>,
+    pub domain: &'a Domain<D>,
+}
+
+impl<'a, const D: usize> Neighborhood<'a, D> {
+    /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j` of `i`, in list order.
+    #[inline]
+    pub fn for_each(&self, i: usize, mut f: impl FnMut(usize, Vector<D>, f64)) {
+        let xi = &self.position[i];
+        for &j in self.neighbors.of(i) {
+            let j = j as usize;
+            let r_ij = self.domain.displacement(xi, &self.position[j]);
+            f(j, r_ij, r_ij.norm());
+        }
+    }
+}

@@ -1,0 +1,242 @@
+//! The step: which passes a scene needs, in which order, the time step, and counters and timers per
+//! pass.
+//!
+//! A [`Plan`] is made from the scene once. A pass the scene does not need is not in the plan, so it
+//! never runs (its counter stays 0, which `tests/pipeline.rs` checks):
+//! * no `[fluid]` table: particles never move, so neighbours and density are computed only once, at
+//!   set-up, and there is no force pass (pure-diffusion verification scenes);
+//! * no `[heat]` table, or every particle at one temperature: no heat pass.
+//!
+//! Per step: neighbours → density + EOS → forces → heat → choose `dt` → integrate → check the state.
+
+pub mod timestep;
+
+use std::fmt;
+use std::time::{Duration, Instant};
+
+use crate::backend::Backend;
+use crate::particles::Particles;
+use crate::physics::convection::{ConvectionModel, Singularity};
+use crate::scene::Scene;
+use timestep::{DtLimit, Limits};
+
+/// A particle pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Pass {
+    Neighbors,
+    Density,
+    Forces,
+    Heat,
+    Integrate,
+}
+
+impl Pass {
+    pub const ALL: [Pass; 5] = [Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Integrate];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Neighbors => "neighbors",
+            Pass::Density => "density",
+            Pass::Forces => "forces",
+            Pass::Heat => "heat",
+            Pass::Integrate => "integrate",
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// Which passes run once at set-up and which every step.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Plan {
+    pub setup: Vec<Pass>,
+    pub step: Vec<Pass>,
+}
+
+impl Plan {
+    pub fn for_scene(scene: &Scene) -> Plan {
+        let moving = scene.fluid.is_some();
+        let heat = scene.heat.is_some() && scene.has_temperature_differences();
+        // Set-up always bins particles and computes density, so the first frame is complete.
+        let setup = vec![Pass::Neighbors, Pass::Density];
+        let mut step = Vec::new();
+        if moving {
+            step.extend([Pass::Neighbors, Pass::Density, Pass::Forces]);
+        }
+        if heat {
+            step.push(Pass::Heat);
+        }
+        step.push(Pass::Integrate);
+        Plan { setup, step }
+    }
+
+    pub fn contains(&self, pass: Pass) -> bool {
+        self.setup.contains(&pass) || self.step.contains(&pass)
+    }
+}
+
+/// Calls and wall time of one pass.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PassStats {
+    pub calls: u64,
+    pub wall: Duration,
+}
+
+/// A run that cannot go on.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunError {
+    /// A quantity became NaN or infinite.
+    NonFinite { step: u64, particle: u32, quantity: &'static str, value: f64 },
+    /// A temperature reached a singularity of Eq. 1 or Eq. 2.
+    Singular { step: u64, particle: u32, temperature_c: f64, limit_c: f64, equation: &'static str },
+    /// An output file could not be written.
+    Io { path: String, message: String },
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunError::NonFinite { step, particle, quantity, value } => {
+                write!(f, "step {step}: particle {particle}: {quantity} became {value}; the run stopped (frames written so far are intact)")
+            }
+            RunError::Singular { step, particle, temperature_c, limit_c, equation } => write!(
+                f,
+                "step {step}: particle {particle}: temperature {temperature_c} °C reached the singularity of {equation} at {limit_c} °C; the run stopped"
+            ),
+            RunError::Io { path, message } => write!(f, "{path}: cannot write: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+/// The state of a record of one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    pub step: u64,
+    pub time_s: f64,
+    pub dt_s: f64,
+    pub limit: DtLimit,
+}
+
+/// A scene being stepped on a back end.
+pub struct Simulation<const D: usize, B: Backend<D>> {
+    pub backend: B,
+    pub plan: Plan,
+    limits: Limits,
+    convection: ConvectionModel,
+    reorder_every: usize,
+    stats: [PassStats; 5],
+    limit_counts: [u64; 5],
+    pub step: u64,
+    pub time_s: f64,
+    pub last: Option<StepInfo>,
+}
+
+impl<const D: usize, B: Backend<D>> Simulation<D, B> {
+    /// Runs the set-up passes of `plan`.
+    pub fn new(scene: &Scene, backend: B) -> Self {
+        let plan = Plan::for_scene(scene);
+        let limits = Limits {
+            smoothing_length: scene.smoothing_length,
+            max_step: scene.max_time_step,
+            sound_speed: scene.fluid.as_ref().map(|f| f.sound_speed),
+            viscosity: scene.fluid.as_ref().map(|f| f.kinematic_viscosity),
+            conduction: plan.contains(Pass::Heat),
+        };
+        let mut sim = Simulation {
+            backend,
+            plan,
+            limits,
+            convection: scene.convection,
+            reorder_every: scene.reorder_every,
+            stats: Default::default(),
+            limit_counts: [0; 5],
+            step: 0,
+            time_s: 0.0,
+            last: None,
+        };
+        for pass in sim.plan.setup.clone() {
+            sim.run_pass(pass, 0.0);
+        }
+        sim
+    }
+
+    fn run_pass(&mut self, pass: Pass, dt: f64) {
+        let start = Instant::now();
+        match pass {
+            Pass::Neighbors => {
+                let reorder = self.reorder_every > 0 && self.step % self.reorder_every as u64 == 0;
+                self.backend.neighbors(reorder)
+            }
+            Pass::Density => self.backend.density(),
+            Pass::Forces => self.backend.forces(),
+            Pass::Heat => self.backend.heat(),
+            Pass::Integrate => self.backend.integrate(dt),
+        }
+        let s = &mut self.stats[pass.index()];
+        s.calls += 1;
+        s.wall += start.elapsed();
+    }
+
+    /// Advances one step.
+    pub fn advance(&mut self) -> Result<StepInfo, RunError> {
+        let passes = self.plan.step.clone();
+        let mut dt = 0.0;
+        let mut limit = DtLimit::MaxStep;
+        for pass in passes {
+            if pass == Pass::Integrate {
+                (dt, limit) = timestep::choose(&self.limits, &self.backend.rates());
+            }
+            self.run_pass(pass, dt);
+        }
+        self.step += 1;
+        self.time_s += dt;
+        self.limit_counts[limit as usize] += 1;
+        let info = StepInfo { step: self.step, time_s: self.time_s, dt_s: dt, limit };
+        self.last = Some(info);
+        check_state(self.backend.particles(), &self.convection, self.step)?;
+        Ok(info)
+    }
+
+    /// Calls and wall time per pass, for passes that ran at least once.
+    pub fn stats(&self) -> Vec<(Pass, PassStats)> {
+        Pass::ALL.iter().map(|&p| (p, self.stats[p.index()])).collect()
+    }
+
+    /// How many steps each limit bound.
+    pub fn limit_counts(&self) -> Vec<(DtLimit, u64)> {
+        DtLimit::ALL.iter().map(|&l| (l, self.limit_counts[l as usize])).collect()
+    }
+}
+
+/// Stops a run on the first non-finite quantity or singular temperature, naming the particle by id.
+pub fn check_state<const D: usize>(p: &Particles<D>, conv: &ConvectionModel, step: u64) -> Result<(), RunError> {
+    for i in 0..p.len() {
+        let id = p.id[i];
+        let bad = |quantity: &'static str, value: f64| RunError::NonFinite { step, particle: id, quantity, value };
+        for k in 0..D {
+            if !p.position[i][k].is_finite() {
+                return Err(bad("position", p.position[i][k]));
+            }
+            if !p.velocity[i][k].is_finite() {
+                return Err(bad("velocity", p.velocity[i][k]));
+            }
+        }
+        for (q, v) in [("density", p.density[i]), ("pressure", p.pressure[i]), ("temperature", p.temperature[i])] {
+            if !v.is_finite() {
+                return Err(bad(q, v));
+            }
+        }
+        if let Err(s) = conv.check(p.temperature[i]) {
+            let (limit_c, equation) = match s {
+                Singularity::RestDensity { limit } => (limit, "Eq. 1"),
+                Singularity::Buoyancy { limit } => (limit, "Eq. 2"),
+            };
+            return Err(RunError::Singular { step, particle: id, temperature_c: p.temperature[i], limit_c, equation });
+        }
+    }
+    Ok(())
+}

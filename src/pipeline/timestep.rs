@@ -1,0 +1,90 @@
+//! The adaptive time step: the minimum of every active limit, and which one bound it.
+//!
+//! Flow limits after Monaghan 1992 and Morris et al. 1997 (NUMERICS.md §4), with `h` the smoothing
+//! length: CFL `0.25 h/(c + |v|max)`, force `0.25 √(h/|a|max)`, viscous `0.125 h²/ν`. The conduction
+//! limit is `CONDUCTION_SAFETY / S` with `S` the Gershgorin bound of the heat operator on the current
+//! particles (see [`crate::physics::heat`]): forward Euler is stable for `dt ≤ 1/S`.
+
+use std::fmt;
+
+use crate::backend::Rates;
+
+/// Courant number of the CFL limit.
+pub const CFL: f64 = 0.25;
+/// Factor of the force limit.
+pub const FORCE: f64 = 0.25;
+/// Factor of the viscous limit.
+pub const VISCOUS: f64 = 0.125;
+/// Fraction of the Gershgorin conduction bound `1/S` taken (margin for round-off and for the
+/// operator changing within a step as particles move).
+pub const CONDUCTION_SAFETY: f64 = 0.9;
+
+/// Which limit chose a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum DtLimit {
+    /// The scene's `time.max_time_step_s`.
+    MaxStep,
+    Cfl,
+    Force,
+    Viscous,
+    Conduction,
+}
+
+impl DtLimit {
+    pub const ALL: [DtLimit; 5] = [DtLimit::MaxStep, DtLimit::Cfl, DtLimit::Force, DtLimit::Viscous, DtLimit::Conduction];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            DtLimit::MaxStep => "max_step",
+            DtLimit::Cfl => "cfl",
+            DtLimit::Force => "force",
+            DtLimit::Viscous => "viscous",
+            DtLimit::Conduction => "conduction",
+        }
+    }
+}
+
+impl fmt::Display for DtLimit {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The constants of the flow limits; `None` switches a limit off.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    pub smoothing_length: f64,
+    pub max_step: f64,
+    /// Speed of sound (flow scenes only).
+    pub sound_speed: Option<f64>,
+    /// Kinematic viscosity (flow scenes with ν > 0).
+    pub viscosity: Option<f64>,
+    /// Whether the conduction limit applies (heat pass present).
+    pub conduction: bool,
+}
+
+/// Every active limit, in the order of [`DtLimit::ALL`].
+pub fn candidates(l: &Limits, r: &Rates) -> Vec<(DtLimit, f64)> {
+    let h = l.smoothing_length;
+    let mut out = vec![(DtLimit::MaxStep, l.max_step)];
+    if let Some(c) = l.sound_speed {
+        out.push((DtLimit::Cfl, CFL * h / (c + r.max_speed)));
+        if r.max_acceleration > 0.0 {
+            out.push((DtLimit::Force, FORCE * (h / r.max_acceleration).sqrt()));
+        }
+    }
+    if let Some(nu) = l.viscosity.filter(|&nu| nu > 0.0) {
+        out.push((DtLimit::Viscous, VISCOUS * h * h / nu));
+    }
+    if l.conduction && r.conduction_stiffness > 0.0 {
+        out.push((DtLimit::Conduction, CONDUCTION_SAFETY / r.conduction_stiffness));
+    }
+    out
+}
+
+/// The step and the limit that bound it (the first of equal minima in [`DtLimit::ALL`] order).
+pub fn choose(l: &Limits, r: &Rates) -> (f64, DtLimit) {
+    candidates(l, r)
+        .into_iter()
+        .fold((f64::INFINITY, DtLimit::MaxStep), |best, (k, dt)| if dt < best.0 { (dt, k) } else { best })
+}

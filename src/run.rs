@@ -1,0 +1,168 @@
+//! Running a scene end to end: build the particles, step the pipeline, write frames and diagnostics.
+//! The CLI's `run` is a thin wrapper over [`run_scene`]; tests call it directly.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use crate::backend::Backend;
+use crate::backend::cpu::{CpuBackend, CpuConfig};
+use crate::io::{self, diagnostics::Row, vtk};
+use crate::kernel::Kernel;
+use crate::particles::{Kind, Particles, Vector};
+use crate::physics::fluid::{MomentumParams, TaitEos};
+use crate::physics::heat::HeatScheme;
+use crate::physics::phase::{KELVIN, vapour_density};
+use crate::pipeline::timestep::DtLimit;
+use crate::pipeline::{Pass, PassStats, RunError, Simulation};
+use crate::scene::Scene;
+
+/// How to run a scene.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    pub out_dir: PathBuf,
+    /// Overrides the scene's `time.steps`.
+    pub steps: Option<usize>,
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug)]
+pub struct Summary {
+    pub steps: u64,
+    pub simulated_s: f64,
+    pub wall: Duration,
+    pub particles: usize,
+    pub frames: usize,
+    pub passes: Vec<(Pass, PassStats)>,
+    pub limits: Vec<(DtLimit, u64)>,
+}
+
+/// The CPU configuration a scene asks for.
+pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
+    let up = {
+        let mut u = Vector::<D>::zeros();
+        u[D - 1] = 1.0;
+        u
+    };
+    let (gravity, viscosity, eos) = match &scene.fluid {
+        Some(f) => (
+            Vector::<D>::from_column_slice(&f.gravity),
+            f.kinematic_viscosity,
+            TaitEos { sound_speed: f.sound_speed, exponent: f.tait_exponent },
+        ),
+        None => (Vector::zeros(), 0.0, TaitEos { sound_speed: 1.0, exponent: 7.0 }),
+    };
+    // "Up" for Eq. 2 is against gravity, or the last axis without gravity.
+    let up = if gravity.norm() > 0.0 { -gravity / gravity.norm() } else { up };
+    let mut fixed = scene.fixed_temperature_mask();
+    if scene.heat.is_none() {
+        fixed.iter_mut().for_each(|f| *f = true);
+    }
+    CpuConfig {
+        domain: scene.domain::<D>(),
+        kernel: Kernel::new(scene.kernel, scene.smoothing_length),
+        eos,
+        momentum: MomentumParams { gravity, up, viscosity, convection: scene.convection },
+        heat: scene.heat.unwrap_or(HeatScheme::ClearyMonaghan),
+        moving: scene.fluid.is_some(),
+        fixed_temperature: fixed,
+    }
+}
+
+/// The diagnostics row of the current state.
+pub fn diagnostics_row<const D: usize>(p: &Particles<D>, step: u64, time_s: f64, dt_s: f64, limit: &str) -> Row {
+    let (mut mass, mut ke, mut thermal, mut vapour) = (0.0, 0.0, 0.0, 0.0);
+    let (mut tmin, mut tmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..p.len() {
+        mass += p.mass[i];
+        thermal += p.mass[i] * p.heat_capacity[i] * (p.temperature[i] + KELVIN);
+        tmin = tmin.min(p.temperature[i]);
+        tmax = tmax.max(p.temperature[i]);
+        if p.kind[i] == Kind::Air {
+            ke += 0.5 * p.mass[i] * p.velocity[i].norm_squared();
+            vapour += vapour_density(p.temperature[i], p.humidity[i]) * p.mass[i] / p.density[i];
+        }
+    }
+    Row {
+        step,
+        time_s,
+        dt_s,
+        dt_limit: limit.to_string(),
+        particles: p.len(),
+        total_mass_kg: mass,
+        kinetic_energy_j: ke,
+        thermal_energy_j: thermal,
+        vapour_mass_kg: vapour,
+        liquid_mass_kg: 0.0,
+        min_temperature_c: tmin,
+        max_temperature_c: tmax,
+    }
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> RunError {
+    RunError::Io { path: path.display().to_string(), message: e.to_string() }
+}
+
+/// Writes frames, the collection and the diagnostics as a run goes.
+struct Writer {
+    out: PathBuf,
+    rows: Vec<Row>,
+    frames: Vec<(f64, String)>,
+}
+
+impl Writer {
+    fn new(out: &Path) -> Result<Self, RunError> {
+        let frames = out.join("frames");
+        std::fs::create_dir_all(&frames).map_err(|e| io_err(&frames, e))?;
+        Ok(Writer { out: out.to_path_buf(), rows: Vec::new(), frames: Vec::new() })
+    }
+
+    fn output<const D: usize>(&mut self, p: &Particles<D>, row: Row) -> Result<(), RunError> {
+        let name = format!("{:05}.vtu", row.step);
+        let path = self.out.join("frames").join(&name);
+        io::write_atomic(&path, vtk::frame(p, row.time_s).as_bytes()).map_err(|e| io_err(&path, e))?;
+        self.frames.push((row.time_s, format!("frames/{name}")));
+        let pvd = self.out.join("frames.pvd");
+        io::write_atomic(&pvd, vtk::collection(&self.frames).as_bytes()).map_err(|e| io_err(&pvd, e))?;
+        self.rows.push(row);
+        let csv = self.out.join("diagnostics.csv");
+        let bytes = io::diagnostics::to_csv(&self.rows).map_err(|e| io_err(&csv, e))?;
+        io::write_atomic(&csv, &bytes).map_err(|e| io_err(&csv, e))
+    }
+}
+
+/// Runs `scene` on the CPU back end in the current rayon pool; `progress(step, total)` is called
+/// after every step.
+pub fn run_scene(scene: &Scene, opts: &RunOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<Summary, RunError> {
+    match scene.dimension {
+        1 => run_dim::<1>(scene, opts, progress),
+        2 => run_dim::<2>(scene, opts, progress),
+        _ => run_dim::<3>(scene, opts, progress),
+    }
+}
+
+fn run_dim<const D: usize>(scene: &Scene, opts: &RunOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<Summary, RunError> {
+    let start = Instant::now();
+    let steps = opts.steps.unwrap_or(scene.steps) as u64;
+    let backend = CpuBackend::new(cpu_config::<D>(scene), scene.build::<D>());
+    let mut sim = Simulation::new(scene, backend);
+    let mut writer = Writer::new(&opts.out_dir)?;
+    let first = diagnostics_row(sim.backend.particles(), 0, 0.0, 0.0, "none");
+    writer.output(sim.backend.particles(), first)?;
+    while sim.step < steps {
+        let info = sim.advance()?;
+        progress(info.step, steps);
+        if info.step % scene.output_every as u64 == 0 || info.step == steps {
+            let row = diagnostics_row(sim.backend.particles(), info.step, info.time_s, info.dt_s, info.limit.name());
+            writer.output(sim.backend.particles(), row)?;
+        }
+    }
+    Ok(Summary {
+        steps: sim.step,
+        simulated_s: sim.time_s,
+        wall: start.elapsed(),
+        particles: sim.backend.particles().len(),
+        frames: writer.frames.len(),
+        passes: sim.stats(),
+        limits: sim.limit_counts(),
+    })
+}

@@ -1,0 +1,553 @@
+//! Scene files: the TOML schema, its validation, and the particles a scene builds.
+//!
+//! Every key carries its unit (`spacing_m`, `temperature_c`, ...). Unknown keys are rejected, and every
+//! value is checked against its allowed range; a [`SceneError`] names the file, the key, the value and
+//! the range in one line. See `scenes/` for examples; `tests/scenes/bad/` holds one fixture per error.
+
+use std::fmt;
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::domain::Domain;
+use crate::kernel::KernelKind;
+use crate::particles::{Kind, Particles, Vector};
+use crate::physics::convection::ConvectionModel;
+use crate::physics::heat::HeatScheme;
+
+/// The default scene: warm humid air in front of a cold vertical mirror, embedded in the binary.
+pub const DEFAULT_SCENE: &str = include_str!("../scenes/mirror.toml");
+/// The name the default scene is reported under.
+pub const DEFAULT_SCENE_NAME: &str = "<default scene: scenes/mirror.toml>";
+
+/// Highest temperature any scene may state, °C (Magnus' fit and the air properties stop being
+/// meaningful well before; this only guards against typos such as 2500).
+pub const MAX_SCENE_TEMPERATURE_C: f64 = 200.0;
+/// Absolute zero, °C.
+pub const ABSOLUTE_ZERO_C: f64 = -273.15;
+/// Largest particle count a scene may build (memory guard).
+pub const MAX_PARTICLES: usize = 20_000_000;
+
+/// A scene file that cannot be used, with the file and the key that say why.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SceneError {
+    /// The file could not be read.
+    Io { file: String, message: String },
+    /// TOML syntax, a wrong type, an unknown or a missing key.
+    Parse { file: String, line: usize, key: Option<String>, message: String },
+    /// A value outside its allowed range.
+    Invalid { file: String, key: String, value: String, allowed: String },
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SceneError::Io { file, message } => write!(f, "{file}: cannot read scene: {message}"),
+            SceneError::Parse { file, line, key: Some(key), message } => {
+                write!(f, "{file}:{line}: key `{key}`: {message}")
+            }
+            SceneError::Parse { file, line, key: None, message } => write!(f, "{file}:{line}: {message}"),
+            SceneError::Invalid { file, key, value, allowed } => {
+                write!(f, "{file}: key `{key}` = {value}: allowed {allowed}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+// ---------------------------------------------------------------------------------------------
+// The file as written (serde). Field names are the TOML keys.
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct File {
+    version: i64,
+    name: Option<String>,
+    dimension: i64,
+    kernel: Option<KernelKind>,
+    domain: DomainFile,
+    particles: ParticlesFile,
+    time: TimeFile,
+    air: AirFile,
+    fluid: Option<FluidFile>,
+    convection: Option<ConvectionFile>,
+    heat: Option<HeatFile>,
+    #[serde(default)]
+    air_block: Vec<AirBlockFile>,
+    #[serde(default)]
+    solid_block: Vec<SolidBlockFile>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct DomainFile {
+    min_m: Vec<f64>,
+    max_m: Vec<f64>,
+    periodic: Option<Vec<bool>>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct ParticlesFile {
+    spacing_m: f64,
+    smoothing_length_m: f64,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct TimeFile {
+    steps: i64,
+    output_every_steps: i64,
+    max_time_step_s: f64,
+    reorder_every_steps: Option<i64>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct AirFile {
+    density_kg_per_m3: f64,
+    thermal_conductivity_w_per_m_k: f64,
+    heat_capacity_j_per_kg_k: f64,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct FluidFile {
+    sound_speed_m_per_s: f64,
+    tait_exponent: Option<f64>,
+    kinematic_viscosity_m2_per_s: f64,
+    gravity_m_per_s2: Vec<f64>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct ConvectionFile {
+    density_coefficient_per_c: f64,
+    buoyancy_coefficient_m_c_per_s2: f64,
+    max_temperature_c: f64,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct HeatFile {
+    scheme: HeatScheme,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct AirBlockFile {
+    min_m: Vec<f64>,
+    max_m: Vec<f64>,
+    temperature_c: f64,
+    relative_humidity_percent: f64,
+    velocity_m_per_s: Option<Vec<f64>>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct SolidBlockFile {
+    name: Option<String>,
+    min_m: Vec<f64>,
+    max_m: Vec<f64>,
+    temperature_c: f64,
+    density_kg_per_m3: f64,
+    thermal_conductivity_w_per_m_k: f64,
+    heat_capacity_j_per_kg_k: f64,
+    fixed_temperature: Option<bool>,
+}
+
+// ---------------------------------------------------------------------------------------------
+// The validated scene.
+
+/// A box of air particles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AirBlock {
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+    pub temperature_c: f64,
+    pub relative_humidity_percent: f64,
+    pub velocity: Vec<f64>,
+}
+
+/// A box of solid particles (wall, mirror, window).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolidBlock {
+    pub name: String,
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+    pub temperature_c: f64,
+    pub density: f64,
+    pub conductivity: f64,
+    pub heat_capacity: f64,
+    /// Held at its temperature (a thermostat) instead of conducting.
+    pub fixed_temperature: bool,
+}
+
+/// Flow parameters; absent in pure-diffusion scenes, whose particles never move.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fluid {
+    pub sound_speed: f64,
+    pub tait_exponent: f64,
+    pub kinematic_viscosity: f64,
+    pub gravity: Vec<f64>,
+}
+
+/// A validated scene. Lengths in m, times in s, temperatures in °C.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub name: String,
+    pub dimension: usize,
+    pub kernel: KernelKind,
+    pub domain_min: Vec<f64>,
+    pub domain_max: Vec<f64>,
+    pub periodic: Vec<bool>,
+    pub spacing: f64,
+    pub smoothing_length: f64,
+    pub steps: usize,
+    pub output_every: usize,
+    pub max_time_step: f64,
+    pub reorder_every: usize,
+    pub air_density: f64,
+    pub air_conductivity: f64,
+    pub air_heat_capacity: f64,
+    pub fluid: Option<Fluid>,
+    pub convection: ConvectionModel,
+    pub heat: Option<HeatScheme>,
+    pub air_blocks: Vec<AirBlock>,
+    pub solid_blocks: Vec<SolidBlock>,
+}
+
+/// Byte offset to 1-based line number.
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// The key written on the line of `offset`, if the line reads `key = value`.
+fn key_on_line(text: &str, offset: usize) -> Option<String> {
+    let start = text[..offset.min(text.len())].rfind('\n').map_or(0, |p| p + 1);
+    let line = text[start..].lines().next()?;
+    let (key, _) = line.split_once('=')?;
+    let key = key.trim();
+    (!key.is_empty() && !key.starts_with('[') && !key.starts_with('#')).then(|| key.to_string())
+}
+
+struct Checker<'a> {
+    file: &'a str,
+}
+
+impl Checker<'_> {
+    fn invalid(&self, key: &str, value: impl fmt::Display, allowed: impl fmt::Display) -> SceneError {
+        SceneError::Invalid {
+            file: self.file.to_string(),
+            key: key.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+        }
+    }
+
+    /// `lo < v < hi` (open) or `lo <= v <= hi` per flags; always finite.
+    fn range(&self, key: &str, v: f64, lo: f64, lo_open: bool, hi: f64, hi_open: bool) -> Result<f64, SceneError> {
+        let ok_lo = if lo_open { v > lo } else { v >= lo };
+        let ok_hi = if hi_open { v < hi } else { v <= hi };
+        if v.is_finite() && ok_lo && ok_hi {
+            Ok(v)
+        } else {
+            let l = if lo_open { "(" } else { "[" };
+            let r = if hi_open { ")" } else { "]" };
+            Err(self.invalid(key, v, format!("{l}{lo}, {hi}{r}")))
+        }
+    }
+
+    fn positive(&self, key: &str, v: f64) -> Result<f64, SceneError> {
+        self.range(key, v, 0.0, true, f64::MAX, false)
+    }
+
+    fn count(&self, key: &str, v: i64, lo: i64, hi: i64) -> Result<usize, SceneError> {
+        if v < lo || v > hi {
+            Err(self.invalid(key, v, format!("integers in [{lo}, {hi}]")))
+        } else {
+            Ok(v as usize)
+        }
+    }
+
+    fn vector(&self, key: &str, v: &[f64], dim: usize) -> Result<Vec<f64>, SceneError> {
+        if v.len() != dim {
+            return Err(self.invalid(key, format!("{v:?}"), format!("a list of {dim} numbers (the scene's dimension)")));
+        }
+        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+            return Err(self.invalid(key, x, "finite numbers"));
+        }
+        Ok(v.to_vec())
+    }
+
+    fn boxed(&self, prefix: &str, min: &[f64], max: &[f64], dim: usize) -> Result<(Vec<f64>, Vec<f64>), SceneError> {
+        let lo = self.vector(&format!("{prefix}.min_m"), min, dim)?;
+        let hi = self.vector(&format!("{prefix}.max_m"), max, dim)?;
+        for k in 0..dim {
+            if hi[k] <= lo[k] {
+                return Err(self.invalid(&format!("{prefix}.max_m"), format!("{hi:?}"), format!("every component greater than min_m = {lo:?}")));
+            }
+        }
+        Ok((lo, hi))
+    }
+
+    fn temperature(&self, key: &str, t: f64, conv: &ConvectionModel) -> Result<f64, SceneError> {
+        self.range(key, t, ABSOLUTE_ZERO_C, true, MAX_SCENE_TEMPERATURE_C, false)?;
+        match conv.check(t) {
+            Ok(()) => Ok(t),
+            Err(crate::physics::convection::Singularity::RestDensity { limit }) => Err(self.invalid(
+                key,
+                t,
+                format!("above {limit} °C, the singularity of Eq. 1 (-1/convection.density_coefficient_per_c)"),
+            )),
+            Err(crate::physics::convection::Singularity::Buoyancy { limit }) => Err(self.invalid(
+                key,
+                t,
+                format!("below {limit} °C, the singularity of Eq. 2 (convection.max_temperature_c)"),
+            )),
+        }
+    }
+}
+
+impl Scene {
+    /// Reads and validates a scene file.
+    pub fn from_path(path: &Path) -> Result<Scene, SceneError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SceneError::Io { file: file.clone(), message: e.to_string() })?;
+        Scene::from_str(&text, &file)
+    }
+
+    /// The embedded default scene.
+    pub fn default_scene() -> Scene {
+        Scene::from_str(DEFAULT_SCENE, DEFAULT_SCENE_NAME).expect("the embedded default scene is valid")
+    }
+
+    /// Parses and validates scene text; `file` names it in errors.
+    pub fn from_str(text: &str, file: &str) -> Result<Scene, SceneError> {
+        let raw: File = toml::from_str(text).map_err(|e| {
+            let offset = e.span().map_or(0, |s| s.start);
+            SceneError::Parse {
+                file: file.to_string(),
+                line: line_of(text, offset),
+                key: key_on_line(text, offset),
+                message: e.message().replace('\n', " ").trim().to_string(),
+            }
+        })?;
+        Scene::validate(raw, file)
+    }
+
+    fn validate(raw: File, file: &str) -> Result<Scene, SceneError> {
+        let c = Checker { file };
+        if raw.version != 1 {
+            return Err(c.invalid("version", raw.version, "1 (the only scene format so far)"));
+        }
+        let dim = c.count("dimension", raw.dimension, 1, 3)?;
+        let (domain_min, domain_max) = c.boxed("domain", &raw.domain.min_m, &raw.domain.max_m, dim)?;
+        let periodic = match &raw.domain.periodic {
+            Some(p) if p.len() != dim => {
+                return Err(c.invalid("domain.periodic", format!("{p:?}"), format!("a list of {dim} booleans")));
+            }
+            Some(p) => p.clone(),
+            None => vec![false; dim],
+        };
+        let spacing = c.positive("particles.spacing_m", raw.particles.spacing_m)?;
+        let smoothing_length = c.positive("particles.smoothing_length_m", raw.particles.smoothing_length_m)?;
+        let ratio = smoothing_length / spacing;
+        if !(0.5..=4.0).contains(&ratio) {
+            return Err(c.invalid(
+                "particles.smoothing_length_m",
+                smoothing_length,
+                format!("between 0.5 and 4 times particles.spacing_m = {spacing} (ratio {ratio:.3})"),
+            ));
+        }
+        for k in 0..dim {
+            let l = domain_max[k] - domain_min[k];
+            if periodic[k] && l < 4.0 * smoothing_length {
+                return Err(c.invalid(
+                    "domain.max_m",
+                    format!("{domain_max:?}"),
+                    format!("periodic axis {k} at least twice the support 2h = {} long (it is {l})", 2.0 * smoothing_length),
+                ));
+            }
+        }
+        let steps = c.count("time.steps", raw.time.steps, 1, 1_000_000_000)?;
+        let output_every = c.count("time.output_every_steps", raw.time.output_every_steps, 1, 1_000_000_000)?;
+        let max_time_step = c.positive("time.max_time_step_s", raw.time.max_time_step_s)?;
+        let reorder_every = c.count("time.reorder_every_steps", raw.time.reorder_every_steps.unwrap_or(25), 0, 1_000_000_000)?;
+        let air_density = c.positive("air.density_kg_per_m3", raw.air.density_kg_per_m3)?;
+        let air_conductivity = c.positive("air.thermal_conductivity_w_per_m_k", raw.air.thermal_conductivity_w_per_m_k)?;
+        let air_heat_capacity = c.positive("air.heat_capacity_j_per_kg_k", raw.air.heat_capacity_j_per_kg_k)?;
+        let fluid = match &raw.fluid {
+            None => None,
+            Some(f) => Some(Fluid {
+                sound_speed: c.positive("fluid.sound_speed_m_per_s", f.sound_speed_m_per_s)?,
+                tait_exponent: c.range("fluid.tait_exponent", f.tait_exponent.unwrap_or(7.0), 1.0, false, 10.0, false)?,
+                kinematic_viscosity: c.range("fluid.kinematic_viscosity_m2_per_s", f.kinematic_viscosity_m2_per_s, 0.0, false, 1e3, false)?,
+                gravity: c.vector("fluid.gravity_m_per_s2", &f.gravity_m_per_s2, dim)?,
+            }),
+        };
+        let convection = match &raw.convection {
+            None => ConvectionModel { rest_density: air_density, density_coefficient: 0.0, buoyancy_coefficient: 0.0, max_temperature: f64::INFINITY },
+            Some(cv) => {
+                if fluid.is_none() {
+                    return Err(c.invalid("convection", "a [convection] table", "only together with a [fluid] table (convection moves particles)"));
+                }
+                ConvectionModel {
+                    rest_density: air_density,
+                    density_coefficient: c.range("convection.density_coefficient_per_c", cv.density_coefficient_per_c, 0.0, false, 0.1, false)?,
+                    buoyancy_coefficient: c.range("convection.buoyancy_coefficient_m_c_per_s2", cv.buoyancy_coefficient_m_c_per_s2, -1e4, false, 1e4, false)?,
+                    max_temperature: c.range("convection.max_temperature_c", cv.max_temperature_c, ABSOLUTE_ZERO_C, true, 1e4, false)?,
+                }
+            }
+        };
+        let heat = raw.heat.as_ref().map(|h| h.scheme);
+        if raw.air_block.is_empty() {
+            return Err(c.invalid("air_block", "none", "at least one [[air_block]]"));
+        }
+        let mut air_blocks = Vec::new();
+        for (n, b) in raw.air_block.iter().enumerate() {
+            let p = format!("air_block[{n}]");
+            let (min, max) = c.boxed(&p, &b.min_m, &b.max_m, dim)?;
+            for k in 0..dim {
+                if min[k] < domain_min[k] || max[k] > domain_max[k] {
+                    return Err(c.invalid(&format!("{p}.min_m/max_m"), format!("{min:?}..{max:?}"), format!("inside the domain {domain_min:?}..{domain_max:?}")));
+                }
+            }
+            let temperature_c = c.temperature(&format!("{p}.temperature_c"), b.temperature_c, &convection)?;
+            let relative_humidity_percent = c.range(&format!("{p}.relative_humidity_percent"), b.relative_humidity_percent, 0.0, false, 100.0, false)?;
+            let velocity = match &b.velocity_m_per_s {
+                Some(v) => c.vector(&format!("{p}.velocity_m_per_s"), v, dim)?,
+                None => vec![0.0; dim],
+            };
+            air_blocks.push(AirBlock { min, max, temperature_c, relative_humidity_percent, velocity });
+        }
+        let mut solid_blocks = Vec::new();
+        for (n, b) in raw.solid_block.iter().enumerate() {
+            let p = format!("solid_block[{n}]");
+            let (min, max) = c.boxed(&p, &b.min_m, &b.max_m, dim)?;
+            solid_blocks.push(SolidBlock {
+                name: b.name.clone().unwrap_or_else(|| format!("solid{n}")),
+                min,
+                max,
+                temperature_c: c.temperature(&format!("{p}.temperature_c"), b.temperature_c, &convection)?,
+                density: c.positive(&format!("{p}.density_kg_per_m3"), b.density_kg_per_m3)?,
+                conductivity: c.range(&format!("{p}.thermal_conductivity_w_per_m_k"), b.thermal_conductivity_w_per_m_k, 0.0, true, 1e4, false)?,
+                heat_capacity: c.positive(&format!("{p}.heat_capacity_j_per_kg_k"), b.heat_capacity_j_per_kg_k)?,
+                fixed_temperature: b.fixed_temperature.unwrap_or(false),
+            });
+        }
+        let scene = Scene {
+            name: raw.name.clone().unwrap_or_else(|| "unnamed".to_string()),
+            dimension: dim,
+            kernel: raw.kernel.unwrap_or(KernelKind::CubicSpline),
+            domain_min,
+            domain_max,
+            periodic,
+            spacing,
+            smoothing_length,
+            steps,
+            output_every,
+            max_time_step,
+            reorder_every,
+            air_density,
+            air_conductivity,
+            air_heat_capacity,
+            fluid,
+            convection,
+            heat,
+            air_blocks,
+            solid_blocks,
+        };
+        if !scene.kernel.finite_at_origin(dim) {
+            return Err(c.invalid("kernel", scene.kernel.name(), "a kernel finite at r = 0 (the viscosity kernel serves Laplacians only)"));
+        }
+        let counts = scene.particle_counts();
+        let total = counts.0 + counts.1;
+        if counts.0 == 0 {
+            return Err(c.invalid("air_block", "blocks that hold no particle at particles.spacing_m", "blocks at least one spacing wide"));
+        }
+        if total > MAX_PARTICLES {
+            return Err(c.invalid("particles.spacing_m", spacing, format!("a spacing that builds at most {MAX_PARTICLES} particles (this one builds {total})")));
+        }
+        Ok(scene)
+    }
+
+    /// Lattice points `min + (k + ½) Δx` inside a box, per axis.
+    fn lattice_axis(&self, lo: f64, hi: f64) -> usize {
+        (((hi - lo) / self.spacing) + 1e-9).floor().max(0.0) as usize
+    }
+
+    fn block_count(&self, min: &[f64], max: &[f64]) -> usize {
+        (0..self.dimension).map(|k| self.lattice_axis(min[k], max[k])).product()
+    }
+
+    /// (air, solid) particle counts the scene builds.
+    pub fn particle_counts(&self) -> (usize, usize) {
+        let air = self.air_blocks.iter().map(|b| self.block_count(&b.min, &b.max)).sum();
+        let solid = self.solid_blocks.iter().map(|b| self.block_count(&b.min, &b.max)).sum();
+        (air, solid)
+    }
+
+    /// Whether any two particles start at different temperatures (else conduction has nothing to do).
+    pub fn has_temperature_differences(&self) -> bool {
+        let mut temps = self.air_blocks.iter().map(|b| b.temperature_c).chain(self.solid_blocks.iter().map(|b| b.temperature_c));
+        let first = temps.next().unwrap_or(0.0);
+        temps.any(|t| t != first)
+    }
+
+    pub fn domain<const D: usize>(&self) -> Domain<D> {
+        assert_eq!(D, self.dimension, "scene dimension");
+        let mut periodic = [false; D];
+        periodic.copy_from_slice(&self.periodic);
+        Domain::new(Vector::<D>::from_column_slice(&self.domain_min), Vector::<D>::from_column_slice(&self.domain_max), periodic)
+    }
+
+    fn fill<const D: usize>(&self, min: &[f64], max: &[f64], mut put: impl FnMut(Vector<D>)) {
+        let n: Vec<usize> = (0..D).map(|k| self.lattice_axis(min[k], max[k])).collect();
+        let total: usize = n.iter().product();
+        for lin in 0..total {
+            let mut rest = lin;
+            let mut x = Vector::<D>::zeros();
+            for k in 0..D {
+                let idx = rest % n[k];
+                rest /= n[k];
+                x[k] = min[k] + (idx as f64 + 0.5) * self.spacing;
+            }
+            put(x);
+        }
+    }
+
+    /// The initial particles: air blocks then solid blocks, each on a lattice of spacing `Δx`.
+    /// Air mass is `ρ0(T) Δx^D` (Eq. 1 at the block temperature), so air starts at its rest density.
+    /// Solid mass is `ρ_solid Δx^D` until the pipeline computes the Akinci volumes.
+    pub fn build<const D: usize>(&self) -> Particles<D> {
+        assert_eq!(D, self.dimension, "scene dimension");
+        let vol = self.spacing.powi(D as i32);
+        let mut p = Particles::<D>::default();
+        for b in &self.air_blocks {
+            let rho = self.convection.rest_density_at(b.temperature_c);
+            let v = Vector::<D>::from_column_slice(&b.velocity);
+            self.fill::<D>(&b.min, &b.max, |x| {
+                p.push(Kind::Air, x, v, rho * vol, rho, b.temperature_c, b.relative_humidity_percent, self.air_heat_capacity, self.air_conductivity)
+            });
+        }
+        for b in &self.solid_blocks {
+            self.fill::<D>(&b.min, &b.max, |x| {
+                p.push(Kind::Solid, x, Vector::zeros(), b.density * vol, b.density, b.temperature_c, 0.0, b.heat_capacity, b.conductivity)
+            });
+        }
+        p
+    }
+
+    /// Whether solid particle block `k` holds its temperature fixed; indexed by particle.
+    pub fn fixed_temperature_mask(&self) -> Vec<bool> {
+        let (air, _) = self.particle_counts();
+        let mut mask = vec![false; air];
+        for b in &self.solid_blocks {
+            mask.extend(std::iter::repeat_n(b.fixed_temperature, self.block_count(&b.min, &b.max)));
+        }
+        mask
+    }
+}

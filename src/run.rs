@@ -43,13 +43,14 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
         u[D - 1] = 1.0;
         u
     };
-    let (gravity, viscosity, eos) = match &scene.fluid {
+    let (gravity, viscosity, artificial_viscosity, eos) = match &scene.fluid {
         Some(f) => (
             Vector::<D>::from_column_slice(&f.gravity),
             f.kinematic_viscosity,
+            f.artificial_viscosity,
             TaitEos { sound_speed: f.sound_speed, exponent: f.tait_exponent },
         ),
-        None => (Vector::zeros(), 0.0, TaitEos { sound_speed: 1.0, exponent: 7.0 }),
+        None => (Vector::zeros(), 0.0, 0.0, TaitEos { sound_speed: 1.0, exponent: 7.0 }),
     };
     // "Up" for Eq. 2 is against gravity, or the last axis without gravity.
     let up = if gravity.norm() > 0.0 { -gravity / gravity.norm() } else { up };
@@ -61,7 +62,15 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
         domain: scene.domain::<D>(),
         kernel: Kernel::new(scene.kernel, scene.smoothing_length),
         eos,
-        momentum: MomentumParams { gravity, up, viscosity, convection: scene.convection },
+        momentum: MomentumParams {
+            gravity,
+            up,
+            viscosity,
+            artificial_viscosity,
+            sound_speed: eos.sound_speed,
+            smoothing_length: scene.smoothing_length,
+            convection: scene.convection,
+        },
         heat: scene.heat.unwrap_or(HeatScheme::ClearyMonaghan),
         moving: scene.fluid.is_some(),
         fixed_temperature: fixed,

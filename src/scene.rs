@@ -117,6 +117,7 @@ struct FluidFile {
     sound_speed_m_per_s: f64,
     tait_exponent: Option<f64>,
     kinematic_viscosity_m2_per_s: f64,
+    artificial_viscosity: Option<f64>,
     gravity_m_per_s2: Vec<f64>,
 }
 
@@ -190,6 +191,8 @@ pub struct Fluid {
     pub sound_speed: f64,
     pub tait_exponent: f64,
     pub kinematic_viscosity: f64,
+    /// Monaghan's `α` (dimensionless).
+    pub artificial_viscosity: f64,
     pub gravity: Vec<f64>,
 }
 
@@ -385,6 +388,7 @@ impl Scene {
                 sound_speed: c.positive("fluid.sound_speed_m_per_s", f.sound_speed_m_per_s)?,
                 tait_exponent: c.range("fluid.tait_exponent", f.tait_exponent.unwrap_or(7.0), 1.0, false, 10.0, false)?,
                 kinematic_viscosity: c.range("fluid.kinematic_viscosity_m2_per_s", f.kinematic_viscosity_m2_per_s, 0.0, false, 1e3, false)?,
+                artificial_viscosity: c.range("fluid.artificial_viscosity", f.artificial_viscosity.unwrap_or(0.0), 0.0, false, 2.0, false)?,
                 gravity: c.vector("fluid.gravity_m_per_s2", &f.gravity_m_per_s2, dim)?,
             }),
         };
@@ -521,7 +525,7 @@ impl Scene {
 
     /// The initial particles: air blocks then solid blocks, each on a lattice of spacing `Δx`.
     /// Air mass is `ρ0(T) Δx^D` (Eq. 1 at the block temperature), so air starts at its rest density.
-    /// Solid mass is `ρ_solid Δx^D` until the pipeline computes the Akinci volumes.
+    /// Solid mass is `ρ_solid Δx^D`: a wall particle stands for its lattice volume `Δx^D`.
     pub fn build<const D: usize>(&self) -> Particles<D> {
         assert_eq!(D, self.dimension, "scene dimension");
         let vol = self.spacing.powi(D as i32);

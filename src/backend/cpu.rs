@@ -30,12 +30,9 @@ pub struct CpuBackend<const D: usize> {
     p: Particles<D>,
     grid: UniformGrid<D>,
     nbrs: NeighborList,
-    /// Akinci volume of each solid particle (0 for air), permuted with the particles.
-    solid_volume: Vec<f64>,
     acceleration: Vec<Vector<D>>,
     heat_rate: Vec<f64>,
     rates: Rates,
-    solid_volumes_done: bool,
 }
 
 impl<const D: usize> CpuBackend<D> {
@@ -46,11 +43,9 @@ impl<const D: usize> CpuBackend<D> {
             cfg,
             p: particles,
             nbrs: NeighborList::default(),
-            solid_volume: vec![0.0; n],
             acceleration: vec![Vector::zeros(); n],
             heat_rate: vec![0.0; n],
             rates: Rates::default(),
-            solid_volumes_done: false,
         }
     }
 
@@ -84,32 +79,17 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         if reorder {
             let order = self.grid.cell_order();
             self.p.permute(&order);
-            self.solid_volume = order.iter().map(|&k| self.solid_volume[k]).collect();
             self.grid.bin(&self.p.position);
         }
         self.nbrs = self.grid.neighbors(&self.p.position);
     }
 
     fn density(&mut self) {
-        if !self.solid_volumes_done {
-            // Solids never move relative to each other, so their volumes are computed once; their
-            // real mass (for heat) is the material density times that volume.
-            let mut vol = std::mem::take(&mut self.solid_volume);
-            fluid::solid_volumes(&self.neighborhood(), &self.p.kind, &mut vol);
-            for i in 0..self.p.len() {
-                if self.p.kind[i] == Kind::Solid {
-                    self.p.mass[i] = self.p.density[i] * vol[i];
-                }
-            }
-            self.solid_volume = vol;
-            self.solid_volumes_done = true;
-        }
         let mut density = std::mem::take(&mut self.p.density);
         fluid::summation_density(
             &self.neighborhood(),
             &self.p.kind,
             &self.p.mass,
-            &self.solid_volume,
             self.cfg.momentum.convection.rest_density,
             &mut density,
         );
@@ -129,7 +109,6 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             &self.p.pressure,
             &self.p.velocity,
             &self.p.temperature,
-            &self.solid_volume,
             &self.cfg.momentum,
             &mut acc,
         );

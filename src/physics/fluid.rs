@@ -1,9 +1,14 @@
 //! Weakly compressible SPH (Monaghan 1994; Becker & Teschner 2007): summation density, the Tait
 //! equation of state, symmetric pressure forces, Morris et al. 1997 laminar viscosity, gravity and the
-//! buoyancy of Eq. 2, with solid boundaries after Akinci et al. 2012, "Versatile rigid-fluid coupling
-//! for incompressible SPH" (ACM TOG 31(4)): each solid particle `b` stands for the volume
-//! `V_b = 1 / Σ_{k solid} W_bk` and contributes `ρ0 V_b W_ib` to the density of a neighbouring air
-//! particle and the force `-ρ0 V_b (p_i/ρ_i²) ∇W_ib` to its acceleration.
+//! buoyancy of Eq. 2.
+//!
+//! Solid walls are several layers of fixed particles on the fluid's lattice (dummy particles, as in
+//! Adami, Hu & Adams 2012, J. Comput. Phys. 231, 7057), so a wall particle `b` stands for its lattice
+//! volume `V_b = m_b/ρ_b`. It contributes `ρ0 V_b W_ib` to the density of an air neighbour (the
+//! fluid that would fill the wall, Akinci et al. 2012's `Ψ_b = ρ0 V_b`) and the pressure force of a
+//! mirrored particle, `p_b/ρ_b² = p_i/ρ_i²`: `-ρ0 V_b · 2 p_i/ρ_i² · ∇W_ib`. Akinci's
+//! `V_b = 1/Σ_b W` is meant for a single layer; on a multi-layer lattice it over-counts the surface
+//! layer and compresses the fluid against the wall (the hydrostatic test caught this).
 
 use rayon::prelude::*;
 
@@ -12,46 +17,33 @@ use super::brookshaw::pair_weight;
 use super::convection::ConvectionModel;
 use crate::particles::{Kind, Vector};
 
-/// Solid volumes `V_b = 1 / Σ_{k solid} W_bk` (self included); 0 for air particles.
-pub fn solid_volumes<const D: usize>(nb: &Neighborhood<D>, kind: &[Kind], out: &mut [f64]) {
-    let w0 = nb.kernel.w(0.0);
-    out.par_iter_mut().enumerate().for_each(|(i, v)| {
-        *v = if kind[i] == Kind::Solid {
-            let mut sum = w0;
-            nb.for_each(i, |j, _, r| {
-                if kind[j] == Kind::Solid {
-                    sum += nb.kernel.w(r);
-                }
-            });
-            1.0 / sum
-        } else {
-            0.0
-        };
-    });
-}
-
 /// Summation density of the air particles:
-/// `ρ_i = Σ_{air j, i included} m_j W_ij + Σ_{solid b} ρ0 V_b W_ib`. Solid densities are left alone.
+/// `ρ_i = Σ_{air j, i included} m_j W_ij + Σ_{solid b} ρ0 V_b W_ib`, `V_b = m_b/ρ_b`. Solid densities
+/// are left alone.
 pub fn summation_density<const D: usize>(
     nb: &Neighborhood<D>,
     kind: &[Kind],
     mass: &[f64],
-    solid_volume: &[f64],
     rest_density: f64,
     density: &mut [f64],
 ) {
     let w0 = nb.kernel.w(0.0);
-    density.par_iter_mut().enumerate().for_each(|(i, rho)| {
-        if kind[i] != Kind::Air {
-            return;
-        }
-        let mut sum = mass[i] * w0;
-        nb.for_each(i, |j, _, r| {
-            let m = if kind[j] == Kind::Air { mass[j] } else { rest_density * solid_volume[j] };
-            sum += m * nb.kernel.w(r);
-        });
-        *rho = sum;
-    });
+    // Solid densities are read while air densities are written: compute into a fresh vector.
+    let new: Vec<f64> = (0..density.len())
+        .into_par_iter()
+        .map(|i| {
+            if kind[i] != Kind::Air {
+                return density[i];
+            }
+            let mut sum = mass[i] * w0;
+            nb.for_each(i, |j, _, r| {
+                let m = if kind[j] == Kind::Air { mass[j] } else { rest_density * mass[j] / density[j] };
+                sum += m * nb.kernel.w(r);
+            });
+            sum
+        })
+        .collect();
+    density.copy_from_slice(&new);
 }
 
 /// The Tait equation of state with a temperature-dependent rest density (Eq. 1),
@@ -97,12 +89,19 @@ pub struct MomentumParams<const D: usize> {
     pub up: Vector<D>,
     /// Kinematic viscosity ν, m²/s.
     pub viscosity: f64,
+    /// Monaghan 1992 artificial viscosity `α` (0 disables it), which damps the acoustic waves of a
+    /// weakly compressible fluid; with it go `c` and `h`.
+    pub artificial_viscosity: f64,
+    pub sound_speed: f64,
+    pub smoothing_length: f64,
     pub convection: ConvectionModel,
 }
 
 /// Acceleration of every air particle (solids: zero):
 /// `a_i = -Σ_air m_j (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij - Σ_solid ρ0 V_b (p_i/ρ_i²) ∇W_ib`
-///       `+ Σ_air m_j ν (ρ_i+ρ_j)/(ρ_i ρ_j) F_ij v_ij + g + σ_f/(T_max - T_i) up`.
+///       `+ Σ_air m_j ν (ρ_i+ρ_j)/(ρ_i ρ_j) F_ij v_ij - Σ_air m_j Π_ij ∇W_ij + g + σ_f/(T_max - T_i) up`,
+/// with Monaghan 1992 (Annu. Rev. Astron. Astrophys. 30, 543) artificial viscosity
+/// `Π_ij = -α c h (v_ij·r_ij) / (ρ̄_ij (r² + η²))` for approaching pairs (`v_ij·r_ij < 0`), else 0.
 /// The air–air terms are antisymmetric in (i, j), so momentum is conserved to round-off without walls.
 #[allow(clippy::too_many_arguments)]
 pub fn momentum<const D: usize>(
@@ -113,11 +112,13 @@ pub fn momentum<const D: usize>(
     pressure: &[f64],
     velocity: &[Vector<D>],
     temperature: &[f64],
-    solid_volume: &[f64],
     params: &MomentumParams<D>,
     acceleration: &mut [Vector<D>],
 ) {
     let rho0 = params.convection.rest_density;
+    let h = params.smoothing_length;
+    let av = params.artificial_viscosity * params.sound_speed * h;
+    let eta2 = super::brookshaw::ETA2_OVER_H2 * h * h;
     acceleration.par_iter_mut().enumerate().for_each(|(i, a)| {
         if kind[i] != Kind::Air {
             *a = Vector::zeros();
@@ -136,8 +137,15 @@ pub fn momentum<const D: usize>(
                         / (density[i] * density[j]);
                     acc += (velocity[i] - velocity[j]) * (coef * f);
                 }
+                if av > 0.0 {
+                    let vr = (velocity[i] - velocity[j]).dot(&r_ij);
+                    if vr < 0.0 {
+                        let pi_ij = -av * vr / (0.5 * (density[i] + density[j]) * (r * r + eta2));
+                        acc -= grad * (mass[j] * pi_ij);
+                    }
+                }
             } else {
-                acc -= grad * (rho0 * solid_volume[j] * pi);
+                acc -= grad * (2.0 * rho0 * mass[j] / density[j] * pi);
             }
         });
         acc += params.gravity;

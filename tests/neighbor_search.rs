@@ -1,0 +1,123 @@
+//! The uniform grid against the brute-force oracle: random clouds, points exactly on cell faces, all
+//! points in one cell, one point and none, with open and periodic boundaries, in 1D, 2D and 3D.
+
+use dewsph::domain::Domain;
+use dewsph::neighbor::{NeighborList, UniformGrid, brute_force};
+use dewsph::particles::Vector;
+use proptest::prelude::*;
+
+fn sorted_rows(list: &NeighborList) -> Vec<Vec<u32>> {
+    (0..list.particles()).map(|i| {
+        let mut row = list.of(i).to_vec();
+        row.sort_unstable();
+        row
+    }).collect()
+}
+
+fn agree<const D: usize>(points: &[Vector<D>], domain: Domain<D>, support: f64) -> Result<(), TestCaseError> {
+    let mut grid = UniformGrid::new(domain, support);
+    grid.bin(points);
+    let fast = grid.neighbors(points);
+    let slow = brute_force(points, &domain, support);
+    prop_assert_eq!(fast.particles(), points.len());
+    let (a, b) = (sorted_rows(&fast), sorted_rows(&slow));
+    for i in 0..points.len() {
+        prop_assert_eq!(&a[i], &b[i], "particle {} at {:?}: grid vs brute force", i, points[i]);
+        // No duplicates: the grid must visit each cell once even on short periodic axes.
+        let mut dedup = fast.of(i).to_vec();
+        dedup.sort_unstable();
+        dedup.dedup();
+        prop_assert_eq!(dedup.len(), fast.of(i).len());
+    }
+    Ok(())
+}
+
+fn cloud<const D: usize>(coords: &[f64], lo: f64, hi: f64) -> Vec<Vector<D>> {
+    coords.chunks_exact(D).map(|c| Vector::<D>::from_fn(|k, _| lo + (hi - lo) * c[k])).collect()
+}
+
+/// Points snapped to multiples of the cell width: exactly on cell faces and corners.
+fn on_faces<const D: usize>(coords: &[f64], cells: usize, width: f64) -> Vec<Vector<D>> {
+    coords.chunks_exact(D).map(|c| Vector::<D>::from_fn(|k, _| (c[k] * cells as f64).floor() * width)).collect()
+}
+
+fn config() -> ProptestConfig {
+    ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() }
+}
+
+macro_rules! dimension_suite {
+    ($name:ident, $d:literal) => {
+        mod $name {
+            use super::*;
+            proptest! {
+                #![proptest_config(config())]
+
+                #[test]
+                fn random_clouds_open(coords in prop::collection::vec(0.0f64..1.0, 0..(300 * $d)), support in 0.05f64..0.6) {
+                    let pts = cloud::<$d>(&coords, 0.0, 1.0);
+                    agree(&pts, Domain::open(Vector::<$d>::zeros(), Vector::<$d>::repeat(1.0)), support)?;
+                }
+
+                #[test]
+                fn random_clouds_periodic(coords in prop::collection::vec(0.0f64..1.0, 0..(300 * $d)), support in 0.05f64..0.5) {
+                    let pts = cloud::<$d>(&coords, 0.0, 1.0);
+                    agree(&pts, Domain::periodic(Vector::<$d>::zeros(), Vector::<$d>::repeat(1.0)), support)?;
+                }
+
+                #[test]
+                fn points_outside_an_open_box(coords in prop::collection::vec(0.0f64..1.0, 0..(200 * $d)), support in 0.05f64..0.6) {
+                    // Open axes clamp outside points to the border cells; the search must stay exact.
+                    let pts = cloud::<$d>(&coords, -1.0, 2.0);
+                    agree(&pts, Domain::open(Vector::<$d>::zeros(), Vector::<$d>::repeat(1.0)), support)?;
+                }
+
+                #[test]
+                fn points_on_cell_faces(coords in prop::collection::vec(0.0f64..1.0, 0..(200 * $d)), cells in 1usize..6) {
+                    let width = 1.0 / cells as f64;
+                    let pts = on_faces::<$d>(&coords, cells, width);
+                    // Support equal to the cell width: neighbours at exactly one width are excluded.
+                    agree(&pts, Domain::open(Vector::<$d>::zeros(), Vector::<$d>::repeat(1.0)), width)?;
+                    if cells >= 2 {
+                        agree(&pts, Domain::periodic(Vector::<$d>::zeros(), Vector::<$d>::repeat(1.0)), 0.5 * width.max(0.5))?;
+                    }
+                }
+
+                #[test]
+                fn all_points_in_one_cell(coords in prop::collection::vec(0.0f64..1.0, 0..(100 * $d))) {
+                    let pts = cloud::<$d>(&coords, 0.3, 0.35);
+                    agree(&pts, Domain::open(Vector::<$d>::zeros(), Vector::<$d>::repeat(1.0)), 0.2)?;
+                }
+            }
+
+            #[test]
+            fn one_point_and_none() {
+                let dom = Domain::open(Vector::<$d>::zeros(), Vector::<$d>::repeat(1.0));
+                let mut grid = UniformGrid::new(dom, 0.1);
+                grid.bin(&[]);
+                assert_eq!(grid.neighbors(&[]).particles(), 0);
+                let one = [Vector::<$d>::repeat(0.5)];
+                grid.bin(&one);
+                let list = grid.neighbors(&one);
+                assert_eq!(list.particles(), 1);
+                assert!(list.of(0).is_empty());
+            }
+        }
+    };
+}
+
+dimension_suite!(d1, 1);
+dimension_suite!(d2, 2);
+dimension_suite!(d3, 3);
+
+#[test]
+fn cell_order_is_a_permutation_that_groups_cells() {
+    let dom = Domain::open(Vector::<2>::zeros(), Vector::<2>::repeat(1.0));
+    let pts: Vec<Vector<2>> = (0..500).map(|i| Vector::<2>::new(((i * 37) % 100) as f64 / 100.0, ((i * 61) % 97) as f64 / 97.0)).collect();
+    let mut grid = UniformGrid::new(dom, 0.1);
+    grid.bin(&pts);
+    let mut order = grid.cell_order();
+    let cells_in_order: Vec<(usize, usize)> = order.iter().map(|&i| ((pts[i][1] / 0.1) as usize, (pts[i][0] / 0.1) as usize)).collect();
+    assert!(cells_in_order.windows(2).all(|w| w[0] <= w[1]), "particles are not grouped by cell");
+    order.sort_unstable();
+    assert_eq!(order, (0..500).collect::<Vec<_>>());
+}

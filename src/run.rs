@@ -150,9 +150,20 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions, progress: &mut dyn FnMut(u64,
 }
 
 fn run_dim<const D: usize>(scene: &Scene, opts: &RunOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<Summary, RunError> {
+    run_particles::<D>(scene, scene.build::<D>(), opts, progress)
+}
+
+/// Runs `scene` from a given initial state instead of the one the scene builds (for states made
+/// programmatically: perturbed lattices, restarts). `particles` must be of the scene's dimension.
+pub fn run_particles<const D: usize>(
+    scene: &Scene,
+    particles: Particles<D>,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<Summary, RunError> {
     let start = Instant::now();
     let steps = opts.steps.unwrap_or(scene.steps) as u64;
-    let backend = CpuBackend::new(cpu_config::<D>(scene), scene.build::<D>());
+    let backend = CpuBackend::new(cpu_config::<D>(scene), particles);
     let mut sim = Simulation::new(scene, backend);
     let mut writer = Writer::new(&opts.out_dir)?;
     let first = diagnostics_row(sim.backend.particles(), 0, 0.0, 0.0, "none");

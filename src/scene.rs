@@ -25,6 +25,9 @@ pub const DEFAULT_SCENE_NAME: &str = "<default scene: scenes/mirror.toml>";
 pub const MAX_SCENE_TEMPERATURE_C: f64 = 200.0;
 /// Absolute zero, °C.
 pub const ABSOLUTE_ZERO_C: f64 = -273.15;
+/// Largest initial speed a scene may give, m/s (weakly compressible SPH needs `|v| ≪ c`; this only
+/// guards against typos).
+pub const MAX_SPEED_M_PER_S: f64 = 1000.0;
 /// Largest particle count a scene may build (memory guard).
 pub const MAX_PARTICLES: usize = 20_000_000;
 
@@ -258,12 +261,13 @@ impl Checker<'_> {
         } else {
             let l = if lo_open { "(" } else { "[" };
             let r = if hi_open { ")" } else { "]" };
-            Err(self.invalid(key, v, format!("{l}{lo}, {hi}{r}")))
+            let show = |x: f64| if x >= f64::MAX { "∞".to_string() } else { x.to_string() };
+            Err(self.invalid(key, v, format!("{l}{}, {}{r}", show(lo), show(hi))))
         }
     }
 
     fn positive(&self, key: &str, v: f64) -> Result<f64, SceneError> {
-        self.range(key, v, 0.0, true, f64::MAX, false)
+        self.range(key, v, 0.0, true, f64::MAX, true)
     }
 
     fn count(&self, key: &str, v: i64, lo: i64, hi: i64) -> Result<usize, SceneError> {
@@ -422,7 +426,14 @@ impl Scene {
             let temperature_c = c.temperature(&format!("{p}.temperature_c"), b.temperature_c, &convection)?;
             let relative_humidity_percent = c.range(&format!("{p}.relative_humidity_percent"), b.relative_humidity_percent, 0.0, false, 100.0, false)?;
             let velocity = match &b.velocity_m_per_s {
-                Some(v) => c.vector(&format!("{p}.velocity_m_per_s"), v, dim)?,
+                Some(v) => {
+                    let v = c.vector(&format!("{p}.velocity_m_per_s"), v, dim)?;
+                    let speed = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    if speed > MAX_SPEED_M_PER_S {
+                        return Err(c.invalid(&format!("{p}.velocity_m_per_s"), format!("{v:?}"), format!("speeds up to {MAX_SPEED_M_PER_S} m/s")));
+                    }
+                    v
+                }
                 None => vec![0.0; dim],
             };
             air_blocks.push(AirBlock { min, max, temperature_c, relative_humidity_percent, velocity });

@@ -1,0 +1,60 @@
+//! Rows of the convergence CSV files and the observed order.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+/// One run of one case at one resolution; the columns of every `reports/*/convergence.csv`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    pub suite: String,
+    pub case: String,
+    pub scheme: String,
+    pub layout: String,
+    pub dim: usize,
+    /// Particles per side (per unit length of the case's domain).
+    pub n: usize,
+    pub h_over_dx: f64,
+    pub dt_s: f64,
+    pub t_end_s: f64,
+    pub error_l2: f64,
+    pub error_linf: f64,
+    /// Order observed against the previous (coarser) row of the same case; empty for the first.
+    pub observed_order: Option<f64>,
+    pub wall_s: f64,
+}
+
+/// Observed orders between successive resolutions: `log(e_i/e_{i+1}) / log(n_{i+1}/n_i)`.
+pub fn observed_orders(n: &[usize], err: &[f64]) -> Vec<f64> {
+    n.windows(2)
+        .zip(err.windows(2))
+        .map(|(n, e)| (e[0] / e[1]).ln() / (n[1] as f64 / n[0] as f64).ln())
+        .collect()
+}
+
+/// Fills `observed_order` of rows that form one sequence of resolutions.
+pub fn with_orders(mut rows: Vec<Row>) -> Vec<Row> {
+    let n: Vec<usize> = rows.iter().map(|r| r.n).collect();
+    let e: Vec<f64> = rows.iter().map(|r| r.error_l2).collect();
+    for (k, p) in observed_orders(&n, &e).into_iter().enumerate() {
+        rows[k + 1].observed_order = Some(p);
+    }
+    rows
+}
+
+/// Whether the full sweep was asked for.
+pub fn full() -> bool {
+    std::env::var("DEWSPH_FULL").is_ok_and(|v| v == "1")
+}
+
+/// Writes `rows` to `reports/<suite>/<file>` in the crate (the committed raw results).
+pub fn write(suite_dir: &str, file: &str, rows: &[Row]) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("reports").join(suite_dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).unwrap();
+    }
+    let bytes = w.into_inner().unwrap();
+    dewsph::io::write_atomic(&dir.join(file), &bytes).unwrap();
+}

@@ -1,0 +1,99 @@
+//! The `dewsph` binary as a user meets it: the default scene runs and leaves frames, bad input gives
+//! a one-line error and a non-zero exit, and outputs are byte-identical with 1 and 2 threads.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn dewsph(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dewsph")).args(args).output().expect("the dewsph binary runs")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dewsph-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn all_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push((p.strip_prefix(dir).unwrap().display().to_string(), std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn default_scene_with_20_steps_leaves_frames_and_diagnostics() {
+    let out = temp("default");
+    let o = dewsph(&["run", "--out", out.to_str().unwrap(), "--steps", "20"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["frames/00000.vtu", "frames/00020.vtu", "frames.pvd", "diagnostics.csv"] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for col in ["step", "time_s", "dt_s", "dt_limit", "particles", "total_mass_kg", "kinetic_energy_j", "thermal_energy_j", "vapour_mass_kg", "liquid_mass_kg", "min_temperature_c", "max_temperature_c"] {
+        assert!(header.split(',').any(|h| h == col), "column {col} missing from {header}");
+    }
+    assert_eq!(csv.lines().count(), 3, "rows at steps 0 and 20 plus the header");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("done: 20 steps") && stderr.contains("neighbors") && stderr.contains("time step bound by"), "{stderr}");
+    let frame = std::fs::read_to_string(out.join("frames/00020.vtu")).unwrap();
+    for field in ["velocity", "density", "pressure", "temperature", "humidity", "kind"] {
+        assert!(frame.contains(&format!("Name=\"{field}\"")), "frame lacks {field}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn outputs_are_byte_identical_with_one_and_two_threads() {
+    let (a, b) = (temp("threads1"), temp("threads2"));
+    for (dir, threads) in [(&a, "1"), (&b, "2")] {
+        let o = dewsph(&["run", "--out", dir.to_str().unwrap(), "--steps", "60", "--threads", threads]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let (fa, fb) = (all_files(&a), all_files(&b));
+    assert_eq!(fa.len(), fb.len());
+    assert!(fa.len() >= 5);
+    for ((na, da), (nb, db)) in fa.iter().zip(&fb) {
+        assert_eq!(na, nb);
+        assert!(da == db, "{na} differs between --threads 1 and --threads 2");
+    }
+    let _ = std::fs::remove_dir_all(&a);
+    let _ = std::fs::remove_dir_all(&b);
+}
+
+fn assert_one_line_error(o: &Output, must_contain: &str) {
+    assert!(!o.status.success(), "exit status must be non-zero");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line expected, got:\n{stderr}");
+    assert!(stderr.starts_with("error: ") && stderr.contains(must_contain), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn bad_input_gives_a_one_line_error_and_non_zero_exit() {
+    assert_one_line_error(&dewsph(&["run", "no-such-scene.toml"]), "no-such-scene.toml: cannot read scene");
+    let bad = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/bad/negative_spacing.toml");
+    assert_one_line_error(&dewsph(&["run", bad]), "particles.spacing_m");
+    assert_one_line_error(&dewsph(&["run", "--steps", "0"]), "--steps 0");
+    assert_one_line_error(&dewsph(&["run", "--threads", "0"]), "--threads 0");
+}
+
+#[test]
+fn check_prints_the_plan() {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/mirror.toml");
+    let o = dewsph(&["check", scene]);
+    assert!(o.status.success());
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("step passes:   neighbors, density, forces, heat, integrate"), "{s}");
+}

@@ -1,0 +1,148 @@
+//! The pipeline: only the passes a scene needs run; the time step is the minimum of the active
+//! limits and records which bound it; a non-finite state stops the run with the step, the particle
+//! and the quantity, leaving readable files.
+
+mod common;
+
+use common::{scene, simulation};
+use dewsph::backend::{Backend, Rates};
+use dewsph::pipeline::timestep::{self, DtLimit, Limits};
+use dewsph::pipeline::{Pass, Plan, RunError};
+use dewsph::run::{RunOptions, run_particles};
+
+/// A 1D bar of static air between two fixed-temperature solids: pure conduction.
+fn diffusion_scene(heat: bool, hot_c: f64) -> String {
+    format!(
+        r#"
+version = 1
+dimension = 1
+[domain]
+min_m = [0.0]
+max_m = [0.2]
+[particles]
+spacing_m = 0.01
+smoothing_length_m = 0.013
+[time]
+steps = 50
+output_every_steps = 10
+max_time_step_s = 100.0
+[air]
+density_kg_per_m3 = 1.2
+thermal_conductivity_w_per_m_k = 0.0262
+heat_capacity_j_per_kg_k = 1005.0
+{}
+[[air_block]]
+min_m = [0.0]
+max_m = [0.2]
+temperature_c = 20.0
+relative_humidity_percent = 50.0
+[[solid_block]]
+min_m = [-0.03]
+max_m = [0.0]
+temperature_c = {hot_c}
+density_kg_per_m3 = 2500.0
+thermal_conductivity_w_per_m_k = 1.0
+heat_capacity_j_per_kg_k = 840.0
+fixed_temperature = true
+"#,
+        if heat { "[heat]\nscheme = \"cleary_monaghan\"" } else { "" }
+    )
+}
+
+#[test]
+fn a_pass_the_scene_does_not_need_never_runs() {
+    // Pure diffusion: no force pass, neighbours and density once.
+    let sc = scene(&diffusion_scene(true, 60.0));
+    assert_eq!(Plan::for_scene(&sc).step, vec![Pass::Heat, Pass::Integrate]);
+    let mut sim = simulation::<1>(&sc, sc.build::<1>());
+    for _ in 0..20 {
+        sim.advance().unwrap();
+    }
+    let calls = |sim: &dewsph::pipeline::Simulation<1, _>, p: Pass| sim.stats().iter().find(|(q, _)| *q == p).unwrap().1.calls;
+    assert_eq!(calls(&sim, Pass::Forces), 0);
+    assert_eq!(calls(&sim, Pass::Neighbors), 1);
+    assert_eq!(calls(&sim, Pass::Density), 1);
+    assert_eq!(calls(&sim, Pass::Heat), 20);
+    // The heat pass did work: the air next to the hot wall warmed.
+    assert!(sim.backend.particles().temperature.iter().any(|&t| t > 20.5));
+
+    // One temperature everywhere: no heat pass even with a [heat] table.
+    let uniform = scene(&diffusion_scene(true, 20.0));
+    let mut sim = simulation::<1>(&uniform, uniform.build::<1>());
+    sim.advance().unwrap();
+    assert_eq!(calls(&sim, Pass::Heat), 0);
+
+    // No [heat] table: no heat pass, temperatures never change.
+    let cold = scene(&diffusion_scene(false, 60.0));
+    let mut sim = simulation::<1>(&cold, cold.build::<1>());
+    for _ in 0..5 {
+        sim.advance().unwrap();
+    }
+    assert_eq!(calls(&sim, Pass::Heat), 0);
+    assert!(sim.backend.particles().temperature.iter().all(|&t| t == 20.0 || t == 60.0));
+}
+
+#[test]
+fn flow_scene_runs_every_flow_pass_each_step() {
+    let sc = dewsph::scene::Scene::default_scene();
+    assert_eq!(Plan::for_scene(&sc).step, vec![Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Integrate]);
+}
+
+#[test]
+fn time_step_is_the_minimum_of_the_active_limits() {
+    let limits = Limits { smoothing_length: 0.01, max_step: 1.0, sound_speed: Some(10.0), viscosity: Some(1e-3), conduction: true };
+    // CFL 0.25·0.01/(10+0) = 2.5e-4, force 0.25·√(0.01/1) = 0.025, viscous 0.125·1e-4/1e-3 = 0.0125,
+    // conduction 0.9/100 = 9e-3.
+    let rates = Rates { max_speed: 0.0, max_acceleration: 1.0, conduction_stiffness: 100.0 };
+    let (dt, limit) = timestep::choose(&limits, &rates);
+    assert_eq!(limit, DtLimit::Cfl);
+    assert!((dt - 2.5e-4).abs() < 1e-18);
+    let stiff = Rates { conduction_stiffness: 1e6, ..rates };
+    let (dt, limit) = timestep::choose(&limits, &stiff);
+    assert_eq!(limit, DtLimit::Conduction);
+    approx::assert_relative_eq!(dt, 0.9e-6, max_relative = 1e-15);
+    let fast = Rates { max_acceleration: 1e5, ..rates };
+    assert_eq!(timestep::choose(&limits, &fast).1, DtLimit::Force);
+    let no_flow = Limits { sound_speed: None, viscosity: None, conduction: false, ..limits };
+    assert_eq!(timestep::choose(&no_flow, &rates), (1.0, DtLimit::MaxStep));
+}
+
+#[test]
+fn pure_diffusion_is_bound_by_the_conduction_limit_and_stays_bounded() {
+    let sc = scene(&diffusion_scene(true, 60.0));
+    let mut sim = simulation::<1>(&sc, sc.build::<1>());
+    for _ in 0..2000 {
+        let info = sim.advance().unwrap();
+        assert_eq!(info.limit, DtLimit::Conduction);
+    }
+    // Maximum principle: every temperature stays within the initial range [20, 60].
+    let t = &sim.backend.particles().temperature;
+    assert!(t.iter().all(|&t| (20.0 - 1e-9..=60.0 + 1e-9).contains(&t)), "temperatures left [20, 60]: {t:?}");
+}
+
+#[test]
+fn a_non_finite_state_stops_the_run_and_leaves_readable_files() {
+    let sc = scene(&diffusion_scene(true, 60.0));
+    let mut p = sc.build::<1>();
+    p.temperature[7] = f64::NAN;
+    let out = std::env::temp_dir().join(format!("dewsph-nonfinite-{}", std::process::id()));
+    let err = run_particles::<1>(&sc, p, &RunOptions { out_dir: out.clone(), steps: Some(10) }, &mut |_, _| {}).unwrap_err();
+    match &err {
+        RunError::NonFinite { step, particle, quantity, .. } => {
+            assert_eq!(*step, 1);
+            assert_eq!(*quantity, "temperature");
+            // Support 2h = 2.6 Δx: in one step the NaN reaches particles 5..=9 and no further.
+            assert!((5..=9).contains(particle), "NaN spreads only to neighbours of particle 7, got {particle}");
+        }
+        other => panic!("expected a non-finite error, got {other}"),
+    }
+    let msg = err.to_string();
+    assert!(msg.starts_with("step 1: particle ") && msg.contains("temperature became NaN"), "{msg}");
+    let frame = std::fs::read_to_string(out.join("frames/00000.vtu")).unwrap();
+    assert!(frame.trim_end().ends_with("</VTKFile>"));
+    let mut rows = csv::Reader::from_path(out.join("diagnostics.csv")).unwrap();
+    assert_eq!(rows.records().count(), 1);
+    let leftovers: Vec<_> = std::fs::read_dir(out.join("frames")).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().ends_with(".tmp")).collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -24,6 +24,9 @@ pub struct UniformGrid<const D: usize> {
     /// `sorted[cell_start[c]..cell_start[c+1]]` are the particles in cell `c`.
     cell_start: Vec<usize>,
     cell_of: Vec<usize>,
+    /// Positions in cell order, wrapped into the box on periodic axes: the candidates of a cell are
+    /// one contiguous run of memory.
+    sorted_pos: Vec<Vector<D>>,
 }
 
 impl<const D: usize> UniformGrid<D> {
@@ -57,6 +60,7 @@ impl<const D: usize> UniformGrid<D> {
             sorted: Vec::new(),
             cell_start: Vec::new(),
             cell_of: Vec::new(),
+            sorted_pos: Vec::new(),
         }
     }
 
@@ -115,6 +119,16 @@ impl<const D: usize> UniformGrid<D> {
             self.sorted[fill[c]] = i as u32;
             fill[c] += 1;
         }
+        let domain = self.domain;
+        self.sorted_pos = self
+            .sorted
+            .par_iter()
+            .map(|&i| {
+                let mut x = positions[i as usize];
+                domain.wrap(&mut x);
+                x
+            })
+            .collect();
     }
 
     /// Particle indices in cell order (after [`UniformGrid::bin`]): a permutation that puts
@@ -123,29 +137,57 @@ impl<const D: usize> UniformGrid<D> {
         self.sorted.iter().map(|&i| i as usize).collect()
     }
 
-    /// The cells around cell coordinates `c` (itself included), each once, in a fixed order.
-    fn around(&self, c: &[usize; D], out: &mut Vec<usize>) {
-        out.clear();
-        let total = 3usize.pow(D as u32);
-        'offsets: for o in 0..total {
-            let mut nc = [0usize; D];
+    /// Calls `visit(first, last, shift)` for runs of cells around cell coordinates `c` (itself
+    /// included): the particles `sorted[cell_start[first]..cell_start[last + 1]]` are candidates,
+    /// seen at their position plus `shift` (a period, on periodic axes whose neighbour cell wrapped).
+    /// Cells along axis 0 are adjacent in memory, so the three cells of a row are one run unless the
+    /// row wraps. Each (cell, image) is visited once; on a periodic axis of two cells the same cell is
+    /// visited as two images, of which at most one can lie within the support (`L ≥ 2 · support`).
+    fn runs(&self, c: &[usize; D], mut visit: impl FnMut(usize, usize, &Vector<D>)) {
+        let extent = self.domain.extent();
+        let rows = 3usize.pow(D as u32 - 1);
+        'rows: for o in 0..rows {
+            let mut shift = Vector::<D>::zeros();
+            let mut base = [0usize; D];
             let mut rest = o;
-            for k in 0..D {
+            for k in 1..D {
                 let step = (rest % 3) as isize - 1;
                 rest /= 3;
                 let n = self.cells[k] as isize;
                 let mut v = c[k] as isize + step;
                 if self.domain.periodic[k] {
-                    v = v.rem_euclid(n);
+                    if v < 0 {
+                        v += n;
+                        shift[k] = -extent[k];
+                    } else if v >= n {
+                        v -= n;
+                        shift[k] = extent[k];
+                    }
                 } else if v < 0 || v >= n {
-                    continue 'offsets;
+                    continue 'rows;
                 }
-                nc[k] = v as usize;
+                base[k] = v as usize;
             }
-            let lin = self.linear(&nc);
-            // Periodic axes with fewer than three cells reach the same cell twice.
-            if !out.contains(&lin) {
-                out.push(lin);
+            let n0 = self.cells[0] as isize;
+            let c0 = c[0] as isize;
+            let row = self.linear(&base);
+            if !self.domain.periodic[0] || (c0 >= 1 && c0 + 1 < n0) {
+                let lo = (c0 - 1).max(0) as usize;
+                let hi = (c0 + 1).min(n0 - 1) as usize;
+                visit(row + lo, row + hi, &shift);
+            } else {
+                for step in -1isize..=1 {
+                    let mut v = c0 + step;
+                    let mut sh = shift;
+                    if v < 0 {
+                        v += n0;
+                        sh[0] = -extent[0];
+                    } else if v >= n0 {
+                        v -= n0;
+                        sh[0] = extent[0];
+                    }
+                    visit(row + v as usize, row + v as usize, &sh);
+                }
             }
         }
     }
@@ -154,26 +196,25 @@ impl<const D: usize> UniformGrid<D> {
     pub fn neighbors(&self, positions: &[Vector<D>]) -> NeighborList {
         assert_eq!(positions.len(), self.cell_of.len(), "bin() the same positions before neighbors()");
         let s2 = self.support * self.support;
-        let chunks: Vec<(Vec<usize>, Vec<u32>)> = (0..positions.len())
-            .collect::<Vec<_>>()
-            .par_chunks(CHUNK)
+        let chunks: Vec<(Vec<usize>, Vec<u32>)> = (0..positions.len().div_ceil(CHUNK))
+            .into_par_iter()
             .map(|chunk| {
-                let mut counts = Vec::with_capacity(chunk.len());
-                let mut list = Vec::with_capacity(chunk.len() * 48);
-                let mut cells = Vec::with_capacity(27);
-                for &i in chunk {
-                    let xi = &positions[i];
-                    self.around(&self.coords(xi), &mut cells);
+                let range = chunk * CHUNK..((chunk + 1) * CHUNK).min(positions.len());
+                let mut counts = Vec::with_capacity(range.len());
+                let mut list = Vec::with_capacity(range.len() * 48);
+                for i in range {
+                    let mut xi = positions[i];
+                    self.domain.wrap(&mut xi);
                     let before = list.len();
-                    for &c in &cells {
-                        for &j in &self.sorted[self.cell_start[c]..self.cell_start[c + 1]] {
-                            if j as usize != i
-                                && self.domain.displacement(xi, &positions[j as usize]).norm_squared() < s2
-                            {
+                    self.runs(&self.coords(&xi), |first, last, shift| {
+                        let span = self.cell_start[first]..self.cell_start[last + 1];
+                        let xi_shifted = xi - shift;
+                        for (xj, &j) in self.sorted_pos[span.clone()].iter().zip(&self.sorted[span]) {
+                            if (xi_shifted - xj).norm_squared() < s2 && j as usize != i {
                                 list.push(j);
                             }
                         }
-                    }
+                    });
                     counts.push(list.len() - before);
                 }
                 (counts, list)

@@ -13,7 +13,6 @@
 use rayon::prelude::*;
 
 use super::Neighborhood;
-use super::brookshaw::pair_weight;
 use super::convection::ConvectionModel;
 use crate::particles::{Kind, Vector};
 
@@ -127,18 +126,20 @@ pub fn momentum<const D: usize>(
         let pi = pressure[i] / (density[i] * density[i]);
         let mut acc = Vector::<D>::zeros();
         nb.for_each(i, |j, r_ij, r| {
-            let grad = nb.kernel.gradient(&r_ij, r);
+            // One kernel derivative serves the gradient and the Brookshaw weight.
+            let dw = nb.kernel.dw_dr(r);
+            let grad = if r > 0.0 { r_ij * (dw / r) } else { Vector::<D>::zeros() };
             if kind[j] == Kind::Air {
                 let pj = pressure[j] / (density[j] * density[j]);
                 acc -= grad * (mass[j] * (pi + pj));
+                let v_ij = velocity[i] - velocity[j];
                 if params.viscosity > 0.0 {
-                    let f = pair_weight(nb.kernel, r);
-                    let coef = mass[j] * params.viscosity * (density[i] + density[j])
-                        / (density[i] * density[j]);
-                    acc += (velocity[i] - velocity[j]) * (coef * f);
+                    let f = r * dw / (r * r + eta2);
+                    let coef = mass[j] * params.viscosity * (density[i] + density[j]) / (density[i] * density[j]);
+                    acc += v_ij * (coef * f);
                 }
                 if av > 0.0 {
-                    let vr = (velocity[i] - velocity[j]).dot(&r_ij);
+                    let vr = v_ij.dot(&r_ij);
                     if vr < 0.0 {
                         let pi_ij = -av * vr / (0.5 * (density[i] + density[j]) * (r * r + eta2));
                         acc -= grad * (mass[j] * pi_ij);

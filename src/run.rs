@@ -74,6 +74,7 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
         heat: scene.heat.unwrap_or(HeatScheme::ClearyMonaghan),
         moving: scene.fluid.is_some(),
         fixed_temperature: fixed,
+        ambient: scene.ambient_layer::<D>(),
     }
 }
 

@@ -14,6 +14,7 @@ use crate::kernel::KernelKind;
 use crate::particles::{Kind, Particles, Vector};
 use crate::physics::convection::ConvectionModel;
 use crate::physics::heat::HeatScheme;
+use crate::physics::heat::ambient::{AmbientLayer, AmbientModel};
 
 /// The default scene: warm humid air in front of a cold vertical mirror, embedded in the binary.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/mirror.toml");
@@ -76,6 +77,7 @@ struct File {
     fluid: Option<FluidFile>,
     convection: Option<ConvectionFile>,
     heat: Option<HeatFile>,
+    ambient: Option<AmbientFile>,
     #[serde(default)]
     air_block: Vec<AirBlockFile>,
     #[serde(default)]
@@ -140,6 +142,17 @@ struct HeatFile {
 
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
+struct AmbientFile {
+    temperature_c: f64,
+    amplitude_c: Option<f64>,
+    period_s: Option<f64>,
+    conductivity_w_per_m_k: f64,
+    high_region_min_m: Vec<f64>,
+    high_region_max_m: Vec<f64>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
 struct AirBlockFile {
     min_m: Vec<f64>,
     max_m: Vec<f64>,
@@ -199,6 +212,14 @@ pub struct Fluid {
     pub gravity: Vec<f64>,
 }
 
+/// Eq. 11: the simulated (high-participation) box and the ambient standing in for the rest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ambient {
+    pub model: AmbientModel,
+    pub high_min: Vec<f64>,
+    pub high_max: Vec<f64>,
+}
+
 /// A validated scene. Lengths in m, times in s, temperatures in °C.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
@@ -220,6 +241,7 @@ pub struct Scene {
     pub fluid: Option<Fluid>,
     pub convection: ConvectionModel,
     pub heat: Option<HeatScheme>,
+    pub ambient: Option<Ambient>,
     pub air_blocks: Vec<AirBlock>,
     pub solid_blocks: Vec<SolidBlock>,
 }
@@ -411,6 +433,30 @@ impl Scene {
             }
         };
         let heat = raw.heat.as_ref().map(|h| h.scheme);
+        let ambient = match &raw.ambient {
+            None => None,
+            Some(a) => {
+                if heat.is_none() {
+                    return Err(c.invalid("ambient", "an [ambient] table", "only together with a [heat] table (Eq. 11 is a heat term)"));
+                }
+                let (high_min, high_max) = c.boxed("ambient.high_region", &a.high_region_min_m, &a.high_region_max_m, dim)?;
+                let amplitude = c.range("ambient.amplitude_c", a.amplitude_c.unwrap_or(0.0), 0.0, false, 50.0, false)?;
+                let temperature = c.temperature("ambient.temperature_c", a.temperature_c, &convection)?;
+                c.temperature("ambient.temperature_c", temperature - amplitude, &convection)
+                    .and_then(|_| c.temperature("ambient.temperature_c", temperature + amplitude, &convection))
+                    .map_err(|_| c.invalid("ambient.amplitude_c", amplitude, format!("an amplitude that keeps ambient.temperature_c = {temperature} ± amplitude inside the valid temperature range")))?;
+                Some(Ambient {
+                    model: AmbientModel {
+                        temperature,
+                        amplitude,
+                        period_s: c.positive("ambient.period_s", a.period_s.unwrap_or(1.0))?,
+                        conductivity: c.range("ambient.conductivity_w_per_m_k", a.conductivity_w_per_m_k, 0.0, true, 1e4, false)?,
+                    },
+                    high_min,
+                    high_max,
+                })
+            }
+        };
         if raw.air_block.is_empty() {
             return Err(c.invalid("air_block", "none", "at least one [[air_block]]"));
         }
@@ -472,6 +518,7 @@ impl Scene {
             fluid,
             convection,
             heat,
+            ambient,
             air_blocks,
             solid_blocks,
         };
@@ -498,9 +545,36 @@ impl Scene {
         (0..self.dimension).map(|k| self.lattice_axis(min[k], max[k])).product()
     }
 
+    /// Whether an air lattice point is simulated: inside the high region when Eq. 11 splits the scene.
+    fn simulated(&self, x: &[f64]) -> bool {
+        self.ambient.as_ref().is_none_or(|a| (0..self.dimension).all(|k| x[k] >= a.high_min[k] && x[k] <= a.high_max[k]))
+    }
+
+    /// Air lattice points of a block, each as a coordinate list.
+    fn block_points(&self, min: &[f64], max: &[f64]) -> Vec<Vec<f64>> {
+        let n: Vec<usize> = (0..self.dimension).map(|k| self.lattice_axis(min[k], max[k])).collect();
+        let total: usize = n.iter().product();
+        (0..total)
+            .map(|lin| {
+                let mut rest = lin;
+                (0..self.dimension)
+                    .map(|k| {
+                        let idx = rest % n[k];
+                        rest /= n[k];
+                        min[k] + (idx as f64 + 0.5) * self.spacing
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
     /// (air, solid) particle counts the scene builds.
     pub fn particle_counts(&self) -> (usize, usize) {
-        let air = self.air_blocks.iter().map(|b| self.block_count(&b.min, &b.max)).sum();
+        let air = self
+            .air_blocks
+            .iter()
+            .map(|b| if self.ambient.is_some() { self.block_points(&b.min, &b.max).iter().filter(|x| self.simulated(x)).count() } else { self.block_count(&b.min, &b.max) })
+            .sum();
         let solid = self.solid_blocks.iter().map(|b| self.block_count(&b.min, &b.max)).sum();
         (air, solid)
     }
@@ -509,7 +583,8 @@ impl Scene {
     pub fn has_temperature_differences(&self) -> bool {
         let mut temps = self.air_blocks.iter().map(|b| b.temperature_c).chain(self.solid_blocks.iter().map(|b| b.temperature_c));
         let first = temps.next().unwrap_or(0.0);
-        temps.any(|t| t != first)
+        let ambient_differs = self.ambient.as_ref().is_some_and(|a| a.model.amplitude > 0.0 || a.model.temperature != first);
+        ambient_differs || temps.any(|t| t != first)
     }
 
     pub fn domain<const D: usize>(&self) -> Domain<D> {
@@ -517,21 +592,6 @@ impl Scene {
         let mut periodic = [false; D];
         periodic.copy_from_slice(&self.periodic);
         Domain::new(Vector::<D>::from_column_slice(&self.domain_min), Vector::<D>::from_column_slice(&self.domain_max), periodic)
-    }
-
-    fn fill<const D: usize>(&self, min: &[f64], max: &[f64], mut put: impl FnMut(Vector<D>)) {
-        let n: Vec<usize> = (0..D).map(|k| self.lattice_axis(min[k], max[k])).collect();
-        let total: usize = n.iter().product();
-        for lin in 0..total {
-            let mut rest = lin;
-            let mut x = Vector::<D>::zeros();
-            for k in 0..D {
-                let idx = rest % n[k];
-                rest /= n[k];
-                x[k] = min[k] + (idx as f64 + 0.5) * self.spacing;
-            }
-            put(x);
-        }
     }
 
     /// The initial particles: air blocks then solid blocks, each on a lattice of spacing `Δx`.
@@ -544,16 +604,41 @@ impl Scene {
         for b in &self.air_blocks {
             let rho = self.convection.rest_density_at(b.temperature_c);
             let v = Vector::<D>::from_column_slice(&b.velocity);
-            self.fill::<D>(&b.min, &b.max, |x| {
-                p.push(Kind::Air, x, v, rho * vol, rho, b.temperature_c, b.relative_humidity_percent, self.air_heat_capacity, self.air_conductivity)
-            });
+            for x in self.block_points(&b.min, &b.max).iter().filter(|x| self.simulated(x)) {
+                let x = Vector::<D>::from_column_slice(x);
+                p.push(Kind::Air, x, v, rho * vol, rho, b.temperature_c, b.relative_humidity_percent, self.air_heat_capacity, self.air_conductivity);
+            }
         }
         for b in &self.solid_blocks {
-            self.fill::<D>(&b.min, &b.max, |x| {
-                p.push(Kind::Solid, x, Vector::zeros(), b.density * vol, b.density, b.temperature_c, 0.0, b.heat_capacity, b.conductivity)
-            });
+            for x in self.block_points(&b.min, &b.max) {
+                let x = Vector::<D>::from_column_slice(&x);
+                p.push(Kind::Solid, x, Vector::zeros(), b.density * vol, b.density, b.temperature_c, 0.0, b.heat_capacity, b.conductivity);
+            }
         }
         p
+    }
+
+    /// Eq. 11's ideal low-region lattice: the air lattice points outside the high region within one
+    /// support `2h` of it (`None` without an `[ambient]` table).
+    pub fn ambient_layer<const D: usize>(&self) -> Option<(AmbientModel, AmbientLayer<D>)> {
+        let a = self.ambient.as_ref()?;
+        let s = 2.0 * self.smoothing_length;
+        let near = |x: &[f64]| (0..self.dimension).all(|k| x[k] > a.high_min[k] - s && x[k] < a.high_max[k] + s);
+        let points: Vec<Vector<D>> = self
+            .air_blocks
+            .iter()
+            .flat_map(|b| self.block_points(&b.min, &b.max))
+            .filter(|x| !self.simulated(x) && near(x))
+            .map(|x| Vector::<D>::from_column_slice(&x))
+            .collect();
+        let layer = AmbientLayer::new(
+            Vector::<D>::from_column_slice(&a.high_min),
+            Vector::<D>::from_column_slice(&a.high_max),
+            points,
+            self.spacing.powi(D as i32),
+            s,
+        );
+        Some((a.model, layer))
     }
 
     /// Whether solid particle block `k` holds its temperature fixed; indexed by particle.

@@ -8,6 +8,7 @@ use crate::neighbor::{NeighborList, UniformGrid};
 use crate::particles::{Kind, Particles, Vector};
 use crate::physics::Neighborhood;
 use crate::physics::fluid::{self, MomentumParams, TaitEos};
+use crate::physics::heat::ambient::{AmbientLayer, AmbientModel, AmbientTerm};
 use crate::physics::heat::{self, HeatScheme, ThermalFields};
 
 /// Everything the passes need that does not change during a run.
@@ -22,6 +23,8 @@ pub struct CpuConfig<const D: usize> {
     pub moving: bool,
     /// Indexed by particle id: temperature held fixed (thermostat solids).
     pub fixed_temperature: Vec<bool>,
+    /// Eq. 11: the ambient and the ideal low-region lattice around the high region.
+    pub ambient: Option<(AmbientModel, AmbientLayer<D>)>,
 }
 
 /// The CPU back end and the state it owns.
@@ -124,7 +127,7 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         self.rates.max_acceleration = amax;
     }
 
-    fn heat(&mut self) {
+    fn heat(&mut self, time_s: f64) {
         let mut rate = std::mem::take(&mut self.heat_rate);
         let fields = ThermalFields {
             kind: &self.p.kind,
@@ -136,8 +139,15 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         };
         let fixed = &self.cfg.fixed_temperature;
         let id = &self.p.id;
-        self.rates.conduction_stiffness =
-            heat::conduction_rate(self.cfg.heat, &self.neighborhood(), &fields, |i| !fixed[id[i] as usize], &mut rate);
+        let ambient = self.cfg.ambient.as_ref().map(|(model, layer)| AmbientTerm { model, layer, time_s });
+        self.rates.conduction_stiffness = heat::conduction_rate(
+            self.cfg.heat,
+            &self.neighborhood(),
+            &fields,
+            |i| !fixed[id[i] as usize],
+            ambient.as_ref(),
+            &mut rate,
+        );
         self.heat_rate = rate;
     }
 

@@ -30,8 +30,8 @@ pub trait Backend<const D: usize> {
     fn density(&mut self);
     /// Accelerations: pressure, viscosity, gravity, Eq. 1 (through the EOS) and Eq. 2.
     fn forces(&mut self);
-    /// Conduction rates `dT/dt`.
-    fn heat(&mut self);
+    /// Conduction rates `dT/dt` (with the Eq. 11 ambient at `T_env(time_s)` where the scene has one).
+    fn heat(&mut self, time_s: f64);
     /// Advances velocities, positions and temperatures by `dt` (symplectic Euler for motion,
     /// forward Euler for temperature).
     fn integrate(&mut self, dt: f64);

@@ -173,7 +173,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             }
             Pass::Density => self.backend.density(),
             Pass::Forces => self.backend.forces(),
-            Pass::Heat => self.backend.heat(),
+            Pass::Heat => self.backend.heat(self.time_s),
             Pass::Integrate => self.backend.integrate(dt),
         }
         let s = &mut self.stats[pass.index()];

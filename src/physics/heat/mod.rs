@@ -101,13 +101,15 @@ pub fn pair_coefficient<const D: usize>(
     }
 }
 
-/// `dT/dt` of every particle into `rate`; returns the Gershgorin bound `max_i Σ_j |c_ij|` (1/s).
-/// Particles for which `active(i)` is false get rate 0 (fixed-temperature particles).
+/// `dT/dt` of every particle into `rate`; returns the Gershgorin bound `max_i Σ_j |c_ij|` (1/s),
+/// with the Eq. 11 ambient coupling `c̄_d g_i` of air particles added to their row when `ambient`
+/// is given. Particles for which `active(i)` is false get rate 0 (fixed-temperature particles).
 pub fn conduction_rate<const D: usize>(
     scheme: HeatScheme,
     nb: &Neighborhood<D>,
     fields: &ThermalFields,
     active: impl Fn(usize) -> bool + Sync,
+    ambient: Option<&ambient::AmbientTerm<D>>,
     rate: &mut [f64],
 ) -> f64 {
     rate.par_iter_mut()
@@ -124,8 +126,22 @@ pub fn conduction_rate<const D: usize>(
                 sum += c * (fields.temperature[j] - t_i);
                 row += c.abs();
             });
+            if let Some(amb) = ambient {
+                if fields.kind[i] == Kind::Air {
+                    let g = amb.layer.coupling(&nb.position[i], nb.kernel);
+                    if g > 0.0 {
+                        let c_bar = amb.model.conductivity / (fields.density[i] * fields.heat_capacity[i]);
+                        sum += c_bar * g * (amb.model.temperature_at(amb.time_s) - t_i);
+                        row += c_bar * g;
+                    }
+                }
+            }
             *out = sum;
             row
         })
         .reduce(|| 0.0, f64::max)
 }
+
+pub mod ambient;
+pub mod implicit;
+pub mod matrix;

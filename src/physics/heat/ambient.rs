@@ -1,0 +1,119 @@
+//! Eq. 11, the equivalent substitution for ambient air (paper Section 5.1, after Ren et al. 2016).
+//!
+//! The scene is split into a high-participation region (a box, simulated with particles) and the
+//! low-participation rest, which is not simulated at all. Following the paper's two hypotheses —
+//! the low region's air is ideally distributed, and it stays at `T_env` up to a small amplitude —
+//! every air particle `i` near the high region's boundary gets one virtual partner `k` at `T_env`.
+//! dewsph gives the partner the aggregate weight of the ideal lattice that the low region would hold
+//! inside `i`'s support (the "larger particle" of the paper):
+//!
+//! `V_k F_ik := Σ_{y ∈ low-region lattice, |x_i - y| < 2h} V_y F(|x_i - y|)`,
+//!
+//! so with `ρ_k = ρ_i` the Eq. 11 term (diffusive sign, see [`super`]) is
+//! `dT_i/dt += c̄_d g_i (T_env(t) - T_i)`, `g_i = -2 V_k F_ik ≥ 0`, `c̄_d = k̄ / (ρ_i c_i)`.
+//! With `k̄` equal to the air's conductivity this is exactly the full-domain operator acting on a low
+//! region frozen at `T_env`; a smaller `k̄` models a resistive boundary layer. Verified against
+//! exponential relaxation, the Robin half-space solution, and full-domain runs in the heat suite.
+
+use std::collections::HashMap;
+
+use crate::kernel::Kernel;
+use crate::particles::Vector;
+use crate::physics::brookshaw::pair_weight;
+
+/// The ambient of Eq. 11: `T_env(t) = T_env + a sin(2π t / period)`, and the conductivity `k̄`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AmbientModel {
+    pub temperature: f64,
+    pub amplitude: f64,
+    pub period_s: f64,
+    pub conductivity: f64,
+}
+
+impl AmbientModel {
+    pub fn temperature_at(&self, t: f64) -> f64 {
+        if self.amplitude == 0.0 {
+            self.temperature
+        } else {
+            self.temperature + self.amplitude * (std::f64::consts::TAU * t / self.period_s).sin()
+        }
+    }
+}
+
+/// The ideal low-region lattice points within one support of the high region, with a cell index
+/// for fast queries.
+#[derive(Clone, Debug)]
+pub struct AmbientLayer<const D: usize> {
+    high_min: Vector<D>,
+    high_max: Vector<D>,
+    points: Vec<Vector<D>>,
+    volume: f64,
+    cell: f64,
+    cells: HashMap<[i64; D], Vec<u32>>,
+}
+
+impl<const D: usize> AmbientLayer<D> {
+    /// `points`: the low-region lattice points (each standing for `volume`) that may lie within the
+    /// support `2h` of the high region `[high_min, high_max]`.
+    pub fn new(high_min: Vector<D>, high_max: Vector<D>, points: Vec<Vector<D>>, volume: f64, support: f64) -> Self {
+        let mut cells: HashMap<[i64; D], Vec<u32>> = HashMap::new();
+        for (k, p) in points.iter().enumerate() {
+            cells.entry(Self::key(p, support)).or_default().push(k as u32);
+        }
+        AmbientLayer { high_min, high_max, points, volume, cell: support, cells }
+    }
+
+    fn key(p: &Vector<D>, cell: f64) -> [i64; D] {
+        let mut k = [0i64; D];
+        for d in 0..D {
+            k[d] = (p[d] / cell).floor() as i64;
+        }
+        k
+    }
+
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// `g(x) = -2 Σ_y V_y F(|x - y|) ≥ 0`, 1/m², summed in a fixed order (cells by offset, points by
+    /// index) so the result is deterministic.
+    pub fn coupling(&self, x: &Vector<D>, kernel: &Kernel<D>) -> f64 {
+        let s = kernel.support_radius();
+        // Layer points lie outside the high region: a particle deeper inside than `2h` has none.
+        let depth = (0..D).map(|d| (x[d] - self.high_min[d]).min(self.high_max[d] - x[d])).fold(f64::INFINITY, f64::min);
+        if depth >= s {
+            return 0.0;
+        }
+        let base = Self::key(x, self.cell);
+        let mut g = 0.0;
+        for o in 0..3usize.pow(D as u32) {
+            let mut key = base;
+            let mut rest = o;
+            for k in key.iter_mut() {
+                *k += (rest % 3) as i64 - 1;
+                rest /= 3;
+            }
+            if let Some(list) = self.cells.get(&key) {
+                for &p in list {
+                    let r = (x - self.points[p as usize]).norm();
+                    if r < s {
+                        g -= 2.0 * self.volume * pair_weight(kernel, r);
+                    }
+                }
+            }
+        }
+        g
+    }
+}
+
+/// The ambient term of one heat pass: the model, its layer, and the time (for `T_env(t)`).
+#[derive(Clone, Copy)]
+pub struct AmbientTerm<'a, const D: usize> {
+    pub model: &'a AmbientModel,
+    pub layer: &'a AmbientLayer<D>,
+    pub time_s: f64,
+}

@@ -87,6 +87,8 @@ fn moments_suite<const D: usize>(rows: &mut Vec<Row>) {
                     error_linf: e,
                     observed_order: None,
                     wall_s: start.elapsed().as_secs_f64(),
+                    outcome: String::new(),
+                    overshoot: 0.0,
                 });
             }
             let seq = with_orders(seq);
@@ -169,6 +171,8 @@ fn interpolation_suite<const D: usize>(rows: &mut Vec<Row>) {
                     error_linf: li,
                     observed_order: None,
                     wall_s: wall,
+                    outcome: String::new(),
+                    overshoot: 0.0,
                 });
             }
         }

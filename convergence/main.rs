@@ -8,4 +8,5 @@
 
 mod report;
 
+mod heat;
 mod kernel_moments;

@@ -22,6 +22,28 @@ pub struct Row {
     /// Order observed against the previous (coarser) row of the same case; empty for the first.
     pub observed_order: Option<f64>,
     pub wall_s: f64,
+    /// How the sequence behaves: `converges`, `converges_slowly`, `stalls`, `max_principle_violated`,
+    /// `blew_up` (see [`classify`]); empty where not classified.
+    pub outcome: String,
+    /// Largest excursion outside the initial range of values, over that range's width (0 for a
+    /// scheme that keeps the maximum principle).
+    pub overshoot: f64,
+}
+
+/// Classifies a sequence of runs of one case: blow-up first, then the maximum principle (an
+/// overshoot above 1e-6 of the range), then the last observed order.
+pub fn classify(rows: &[Row], blew_up: bool) -> &'static str {
+    if blew_up {
+        return "blew_up";
+    }
+    if rows.iter().any(|r| r.overshoot > 1e-6) {
+        return "max_principle_violated";
+    }
+    match rows.last().and_then(|r| r.observed_order) {
+        Some(p) if p >= 1.5 => "converges",
+        Some(p) if p >= 0.5 => "converges_slowly",
+        _ => "stalls",
+    }
 }
 
 /// Observed orders between successive resolutions: `log(e_i/e_{i+1}) / log(n_{i+1}/n_i)`.

@@ -29,3 +29,4 @@ pub mod physics;
 pub mod pipeline;
 pub mod run;
 pub mod scene;
+pub mod verify;

@@ -1,0 +1,311 @@
+//! Heat conduction suite: the three operators of `physics::heat` against the analytic solutions of
+//! NUMERICS.md §3, on regular and jittered lattices, at three or more resolutions each.
+//!
+//! Observed orders are asserted where theory gives one. On a regular lattice at fixed `h/Δx`, the
+//! first-derivative operator is `α_eff ∇² + O(h²)` with `α_eff = m α`, where the lattice moment
+//! `m = Σ_j V_j (-F_ij) (x_ij · e₁)²` differs from 1 by a constant: the lattice sum of the kernel
+//! and the regulariser `η² = 0.01h²` (about 0.5 % at `h/Δx = 1.3`). Against the true `α` the error
+//! therefore stalls at that constant (recorded, and its level checked against the prediction);
+//! against `α_eff`, computed independently from the lattice sum, Eq. 10 and the Cleary–Monaghan form
+//! must show order ≥ 1.8 for smooth data (sine modes, Gaussians; rows `*_alpha_eff`). Everywhere else the
+//! sequence is classified (`converges`, `converges_slowly`, `stalls`, `max_principle_violated`,
+//! `blew_up`) and recorded, and the expected failures are asserted as detected: the second-order
+//! (`∇²W`) form on disordered particles must not be classified `converges`.
+//! Raw results: `reports/heat/convergence.csv`.
+
+use dewsph::kernel::KernelKind;
+use dewsph::particles::{Kind, Vector};
+use dewsph::physics::heat::HeatScheme;
+use dewsph::verify::analytic::{self, Material};
+use dewsph::verify::diffusion::{DiffusionProblem, Layout, Site, Status};
+
+use crate::report::{Row, classify, full, with_orders, write};
+
+/// One analytic case in `D` dimensions.
+pub struct Case<const D: usize> {
+    pub name: &'static str,
+    pub lo: f64,
+    pub hi: f64,
+    pub periodic: bool,
+    pub t_end: f64,
+    /// Amplitude the errors are divided by.
+    pub scale: f64,
+    /// Smooth data: theory gives second order for consistent operators on regular lattices.
+    pub smooth: bool,
+    pub site: Box<dyn Fn(&Vector<D>) -> Option<Site> + Sync>,
+    /// `exact(x, t)` for unit diffusivity; smooth periodic cases are also compared at `α_eff t`.
+    pub exact: Box<dyn Fn(&Vector<D>, f64) -> f64 + Sync>,
+    pub measure: Box<dyn Fn(&Vector<D>) -> bool + Sync>,
+}
+
+fn unit(kind: Kind, t: f64, fixed: bool) -> Site {
+    Site { kind, density: 1.0, heat_capacity: 1.0, conductivity: 1.0, temperature: t, fixed }
+}
+
+/// Unit diffusivity everywhere (k = ρ = c = 1) unless the case says otherwise.
+pub fn sine<const D: usize>() -> Case<D> {
+    let modes = vec![1usize; D];
+    let kk = D as f64 * std::f64::consts::TAU.powi(2);
+    let t_end = 0.5 / kk; // the mode decays to e^-0.5
+    let m2 = modes.clone();
+    Case {
+        name: "sine",
+        lo: 0.0,
+        hi: 1.0,
+        periodic: true,
+        t_end,
+        scale: 1.0,
+        smooth: true,
+        site: Box::new(move |x| Some(unit(Kind::Air, analytic::sine_mode(0.0, 1.0, &modes, 1.0, 1.0, 0.0, x.as_slice()), false))),
+        exact: Box::new(move |x, t| analytic::sine_mode(0.0, 1.0, &m2, 1.0, 1.0, t, x.as_slice())),
+        measure: Box::new(|_| true),
+    }
+}
+
+/// A Gaussian of σ0 = 0.1 in the periodic unit box, compared with the sum of its periodic images
+/// (the infinite-domain solution alone differs by about 1e-4 at the box edge).
+pub fn gaussian<const D: usize>() -> Case<D> {
+    let s0 = 0.1f64 * 0.1;
+    let t_end = s0 / 2.0; // σ² doubles
+    let periodic = move |x: &Vector<D>, t: f64| {
+        let mut sum = 0.0;
+        for o in 0..5usize.pow(D as u32) {
+            let mut rest = o;
+            let mut y = *x;
+            for k in 0..D {
+                y[k] += (rest % 5) as f64 - 2.0;
+                rest /= 5;
+            }
+            sum += analytic::gaussian(D, 0.0, 1.0, s0, 1.0, t, y.norm_squared());
+        }
+        sum
+    };
+    Case {
+        name: "gaussian",
+        lo: -0.5,
+        hi: 0.5,
+        periodic: true,
+        t_end,
+        scale: 1.0,
+        smooth: true,
+        site: Box::new(move |x| Some(unit(Kind::Air, periodic(x, 0.0), false))),
+        exact: Box::new(periodic),
+        measure: Box::new(|_| true),
+    }
+}
+
+/// A periodic top hat (two erf steps at ±1/4), 1D.
+pub fn erf_step() -> Case<1> {
+    let t_end = (0.05f64 / 2.0).powi(2); // 2√(αt) = 0.05
+    let exact = |x: f64, t: f64| analytic::erf_step(0.0, 1.0, 1.0, t, x + 0.25) - analytic::erf_step(0.0, 1.0, 1.0, t, x - 0.25);
+    Case {
+        name: "erf_step",
+        lo: -0.5,
+        hi: 0.5,
+        periodic: true,
+        t_end,
+        scale: 1.0,
+        smooth: false,
+        site: Box::new(|x| Some(unit(Kind::Air, if x[0].abs() < 0.25 { 1.0 } else { 0.0 }, false))),
+        exact: Box::new(move |x, t| exact(x[0], t)),
+        measure: Box::new(|_| true),
+    }
+}
+
+/// Two materials in contact at x = 0 (both mobile "air" so each scheme treats the pair itself).
+pub fn two_materials() -> Case<1> {
+    let left = Material { conductivity: 1.0, density: 1.0, heat_capacity: 1.0, initial: 1.0 };
+    let right = Material { conductivity: 0.25, density: 2.0, heat_capacity: 1.0, initial: 0.0 };
+    let t_end = (0.08f64 / 2.0).powi(2); // 2√(α_left t) = 0.08
+    Case {
+        name: "two_materials",
+        lo: -0.5,
+        hi: 0.5,
+        periodic: false,
+        t_end,
+        scale: 1.0,
+        smooth: false,
+        site: Box::new(move |x| {
+            let m = if x[0] < 0.0 { left } else { right };
+            Some(Site { kind: Kind::Air, density: m.density, heat_capacity: m.heat_capacity, conductivity: m.conductivity, temperature: m.initial, fixed: false })
+        }),
+        exact: Box::new(move |x, t| analytic::two_materials(&left, &right, t, x[0])),
+        measure: Box::new(|x| x[0].abs() < 0.3),
+    }
+}
+
+/// A solid held at 0 for x < 0 against air at 1 for x > 0.
+pub fn fixed_surface() -> Case<1> {
+    let t_end = (0.08f64 / 2.0).powi(2);
+    Case {
+        name: "fixed_surface",
+        lo: -0.1,
+        hi: 0.5,
+        periodic: false,
+        t_end,
+        scale: 1.0,
+        smooth: false,
+        site: Box::new(|x| Some(if x[0] < 0.0 { unit(Kind::Solid, 0.0, true) } else { unit(Kind::Air, 1.0, false) })),
+        exact: Box::new(|x, t| analytic::fixed_surface(0.0, 1.0, 1.0, t, x[0])),
+        measure: Box::new(|x| x[0] > 0.0 && x[0] < 0.3),
+    }
+}
+
+/// The lattice of a case at `n` particles per unit length.
+pub fn problem<const D: usize>(case: &Case<D>, layout: Layout, n: usize, h_over_dx: f64, kernel: KernelKind) -> DiffusionProblem<D> {
+    let dx = 1.0 / n as f64;
+    DiffusionProblem::<D>::lattice(
+        Vector::<D>::repeat(case.lo),
+        Vector::<D>::repeat(case.hi),
+        [case.periodic; D],
+        dx,
+        layout,
+        0x5eed ^ n as u64,
+        kernel,
+        h_over_dx,
+        |x| (case.site)(x),
+    )
+}
+
+/// Runs one case with forward Euler at half the Gershgorin limit; returns the row, whether it blew
+/// up, and (regular periodic lattices) the row measured against `α_eff`.
+pub fn run<const D: usize>(case: &Case<D>, scheme: HeatScheme, layout: Layout, n: usize, h_over_dx: f64) -> (Row, bool, Option<(Row, f64)>) {
+    let mut p = problem(case, layout, n, h_over_dx, KernelKind::CubicSpline);
+    let moment = (layout == Layout::Regular && case.periodic).then(|| lattice_moment(&p));
+    let (lo, hi) = p.temperature_range();
+    let out = p.run_explicit(scheme, 0.5, case.t_end);
+    let blew = matches!(out.status, Status::BlewUp { .. });
+    let (l2, linf) = if blew { (f64::INFINITY, f64::INFINITY) } else { p.errors(|x| (case.exact)(x, case.t_end), |x| (case.measure)(x), case.scale) };
+    let (tlo, thi) = p.temperature_range();
+    let overshoot = ((lo - tlo).max(thi - hi)).max(0.0) / (hi - lo);
+    let row = Row {
+        suite: "heat".into(),
+        case: format!("{}_{}d", case.name, D),
+        scheme: scheme.name().into(),
+        layout: layout.name(),
+        dim: D,
+        n,
+        h_over_dx,
+        dt_s: out.dt,
+        t_end_s: case.t_end,
+        error_l2: l2,
+        error_linf: linf,
+        observed_order: None,
+        wall_s: out.wall_s,
+        outcome: String::new(),
+        overshoot: if blew { f64::INFINITY } else { overshoot },
+    };
+    let effective = moment.filter(|_| !blew).map(|m| {
+        let (l2, linf) = p.errors(|x| (case.exact)(x, m * case.t_end), |x| (case.measure)(x), case.scale);
+        (Row { case: format!("{}_alpha_eff", row.case), error_l2: l2, error_linf: linf, ..row.clone() }, m)
+    });
+    (row, blew, effective)
+}
+
+/// The lattice moment `m = Σ_j V_j (-F_ij) x_ij,1²` at particle 0 (every particle of a regular
+/// periodic lattice sees the same neighbourhood), so that the operator is `m α ∇² + O(h²)`.
+pub fn lattice_moment<const D: usize>(p: &DiffusionProblem<D>) -> f64 {
+    let nb = p.neighborhood();
+    let mut m = 0.0;
+    nb.for_each(0, |j, r_ij, r| {
+        let v = p.particles.mass[j] / p.particles.density[j];
+        m -= v * dewsph::physics::brookshaw::pair_weight(nb.kernel, r) * r_ij[0] * r_ij[0];
+    });
+    m
+}
+
+const LAYOUTS: [Layout; 3] = [Layout::Regular, Layout::Jitter(0.1), Layout::Jitter(0.25)];
+
+/// Runs a case for every scheme and layout over `ns`; asserts and classifies; appends rows.
+fn sweep<const D: usize>(case: &Case<D>, ns: &[usize], rows: &mut Vec<Row>) {
+    for scheme in HeatScheme::ALL {
+        for layout in LAYOUTS {
+            let mut seq = Vec::new();
+            let mut eff = Vec::new();
+            let mut blew = false;
+            for &n in ns {
+                let (row, b, e) = run(case, scheme, layout, n, 1.3);
+                blew |= b;
+                seq.push(row);
+                eff.extend(e);
+            }
+            let mut seq = with_orders(seq);
+            let outcome = classify(&seq, blew);
+            for r in seq.iter_mut() {
+                r.outcome = outcome.into();
+            }
+            let orders: Vec<f64> = seq.iter().filter_map(|r| r.observed_order).collect();
+            eprintln!(
+                "heat {:>16} {:>15} {:>10}: errors {:?} orders {:?} -> {outcome}",
+                seq[0].case,
+                scheme.name(),
+                layout.name(),
+                seq.iter().map(|r| format!("{:.2e}", r.error_l2)).collect::<Vec<_>>(),
+                orders.iter().map(|p| (p * 100.0).round() / 100.0).collect::<Vec<_>>()
+            );
+            let consistent = matches!(scheme, HeatScheme::Eq10 | HeatScheme::ClearyMonaghan);
+            if !eff.is_empty() {
+                let moment = eff[0].1;
+                let mut eff_rows = with_orders(eff.into_iter().map(|(r, _)| r).collect());
+                let eff_orders: Vec<f64> = eff_rows.iter().filter_map(|r| r.observed_order).collect();
+                let eff_outcome = classify(&eff_rows, false);
+                for r in eff_rows.iter_mut() {
+                    r.outcome = eff_outcome.into();
+                }
+                eprintln!(
+                    "heat {:>16} {:>15} {:>10}: lattice moment m = {moment:.6}; against α_eff: errors {:?} orders {:?}",
+                    seq[0].case,
+                    scheme.name(),
+                    layout.name(),
+                    eff_rows.iter().map(|r| format!("{:.2e}", r.error_l2)).collect::<Vec<_>>(),
+                    eff_orders.iter().map(|p| (p * 100.0).round() / 100.0).collect::<Vec<_>>()
+                );
+                if consistent && case.smooth {
+                    for p in &eff_orders {
+                        assert!(*p >= 1.8, "{} {} regular: order {p:.2} < 1.8 against α_eff ({eff_orders:?})", seq[0].case, scheme.name());
+                    }
+                }
+                let eff_last = eff_rows.last().unwrap().error_l2;
+                if consistent && case.name == "sine" && eff_last < 0.1 * seq.last().unwrap().error_l2 {
+                    // Where the stall dominates, it is the moment's: |m - 1| α k² t e^{-α k² t} (to first
+                    // order), times the mode's rms 2^{-D/2}.
+                    let kk = D as f64 * std::f64::consts::TAU.powi(2);
+                    let kt = kk * case.t_end;
+                    let predicted = (moment - 1.0).abs() * kt * (-kt).exp() / 2f64.powf(D as f64 / 2.0);
+                    let last = seq.last().unwrap().error_l2;
+                    assert!((last - predicted).abs() < 0.2 * predicted, "{} {}: stall {last:e} against the predicted {predicted:e}", seq[0].case, scheme.name());
+                }
+                rows.extend(eff_rows);
+            }
+            if consistent {
+                // The first-derivative forms never blow up and keep the maximum principle.
+                assert!(!blew, "{} {} {}: blew up", seq[0].case, scheme.name(), layout.name());
+                assert!(seq.iter().all(|r| r.overshoot <= 1e-9), "{} {} {}: maximum principle violated", seq[0].case, scheme.name(), layout.name());
+            }
+            if scheme == HeatScheme::SecondOrder && layout == Layout::Jitter(0.25) {
+                assert_ne!(outcome, "converges", "{}: the ∇²W form on ±0.25Δx jitter was expected to fail and did not", seq[0].case);
+            }
+            rows.extend(seq);
+        }
+    }
+}
+
+pub fn convergence_rows() -> Vec<Row> {
+    let mut rows = Vec::new();
+    let f = full();
+    sweep(&sine::<1>(), if f { &[32, 64, 128, 256] } else { &[32, 64, 128] }, &mut rows);
+    sweep(&sine::<2>(), if f { &[16, 32, 64, 128] } else { &[16, 32, 64] }, &mut rows);
+    sweep(&sine::<3>(), if f { &[8, 12, 16, 24, 32] } else { &[8, 12, 16] }, &mut rows);
+    sweep(&gaussian::<2>(), if f { &[20, 40, 80, 160] } else { &[20, 40, 80] }, &mut rows);
+    sweep(&gaussian::<3>(), if f { &[12, 16, 24, 32] } else { &[12, 16, 24] }, &mut rows);
+    sweep(&erf_step(), if f { &[100, 200, 400, 800] } else { &[100, 200, 400] }, &mut rows);
+    sweep(&two_materials(), if f { &[100, 200, 400, 800] } else { &[100, 200, 400] }, &mut rows);
+    sweep(&fixed_surface(), if f { &[100, 200, 400, 800] } else { &[100, 200, 400] }, &mut rows);
+    rows
+}
+
+#[test]
+fn heat_operators_converge_where_theory_says_and_failures_are_detected() {
+    let rows = convergence_rows();
+    write("heat", if full() { "convergence_full.csv" } else { "convergence.csv" }, &rows);
+}

@@ -1,0 +1,67 @@
+//! Analytic solutions of `∂u/∂t = α ∇²u` (NUMERICS.md §3; Carslaw & Jaeger, *Conduction of Heat in
+//! Solids*, 2nd ed., 1959, §2.4, §2.7, §2.15). `erf`/`erfc` come from `libm` (a port of musl's,
+//! accurate to about one ulp).
+
+use libm::{erf, erfc};
+
+/// Gaussian pulse in `d` dimensions: `u0 + A (σ0²/σ²)^{d/2} exp(-r²/(2σ²))`, `σ² = σ0² + 2αt`.
+pub fn gaussian(d: usize, u0: f64, amplitude: f64, sigma0_sq: f64, alpha: f64, t: f64, r_sq: f64) -> f64 {
+    let s2 = sigma0_sq + 2.0 * alpha * t;
+    u0 + amplitude * (sigma0_sq / s2).powf(0.5 * d as f64) * (-r_sq / (2.0 * s2)).exp()
+}
+
+/// Step between `u_left` (x < 0) and `u_right` (x > 0) in one material.
+pub fn erf_step(u_left: f64, u_right: f64, alpha: f64, t: f64, x: f64) -> f64 {
+    0.5 * (u_left + u_right) + 0.5 * (u_right - u_left) * erf(x / (2.0 * (alpha * t).sqrt()))
+}
+
+/// Semi-infinite body `x > 0` initially at `t_init`, surface held at `t_surface`.
+pub fn fixed_surface(t_surface: f64, t_init: f64, alpha: f64, t: f64, x: f64) -> f64 {
+    t_surface + (t_init - t_surface) * erf(x / (2.0 * (alpha * t).sqrt()))
+}
+
+/// One side of a two-material contact.
+#[derive(Clone, Copy, Debug)]
+pub struct Material {
+    pub conductivity: f64,
+    pub density: f64,
+    pub heat_capacity: f64,
+    pub initial: f64,
+}
+
+impl Material {
+    pub fn diffusivity(&self) -> f64 {
+        self.conductivity / (self.density * self.heat_capacity)
+    }
+    /// Thermal effusivity `e = √(kρc)`.
+    pub fn effusivity(&self) -> f64 {
+        (self.conductivity * self.density * self.heat_capacity).sqrt()
+    }
+}
+
+/// Two semi-infinite materials in contact at `x = 0` (`left` for x < 0): the interface stays at
+/// `Ts = (e1 T1 + e2 T2)/(e1 + e2)` and each side is `Ts + (T_side - Ts) erf(|x| / (2√(α_side t)))`.
+pub fn two_materials(left: &Material, right: &Material, t: f64, x: f64) -> f64 {
+    let (e1, e2) = (left.effusivity(), right.effusivity());
+    let ts = (e1 * left.initial + e2 * right.initial) / (e1 + e2);
+    let m = if x < 0.0 { left } else { right };
+    ts + (m.initial - ts) * erf(x.abs() / (2.0 * (m.diffusivity() * t).sqrt()))
+}
+
+/// Semi-infinite body `x > 0` initially at `t_init`, with a convective (Robin) surface
+/// `-k ∂u/∂x = h_c (T_env - u)` at `x = 0`, `H = h_c/k`:
+/// `(u - Ti)/(T_env - Ti) = erfc(ξ) - exp(Hx + H²αt) erfc(ξ + H√(αt))`, `ξ = x/(2√(αt))`.
+/// Valid while `ξ + H√(αt)` stays below about 25 (`erfc` underflows beyond).
+pub fn robin(t_init: f64, t_env: f64, big_h: f64, alpha: f64, t: f64, x: f64) -> f64 {
+    let s = (alpha * t).sqrt();
+    let xi = x / (2.0 * s);
+    let theta = erfc(xi) - (big_h * x + big_h * big_h * alpha * t).exp() * erfc(xi + big_h * s);
+    t_init + (t_env - t_init) * theta
+}
+
+/// Periodic sine mode `u0 + A Π_i sin(2π n_i x_i / L) exp(-α k² t)`, `k² = (2π/L)² Σ n_i²`.
+pub fn sine_mode(u0: f64, amplitude: f64, modes: &[usize], length: f64, alpha: f64, t: f64, x: &[f64]) -> f64 {
+    let kk: f64 = modes.iter().map(|&n| (std::f64::consts::TAU * n as f64 / length).powi(2)).sum();
+    let shape: f64 = modes.iter().zip(x).map(|(&n, &xi)| (std::f64::consts::TAU * n as f64 * xi / length).sin()).product();
+    u0 + amplitude * shape * (-alpha * kk * t).exp()
+}

@@ -1,0 +1,249 @@
+//! Static-particle diffusion problems: particles on a regular or jittered lattice, fixed in place,
+//! with one heat operator applied alone, integrated explicitly (forward Euler) or implicitly (θ-method).
+//! Particle volumes are the lattice volume `Δx^D` (density `m/Δx^D`), so what is measured is the
+//! operator's error, not a density estimate's.
+
+use std::time::Instant;
+
+use crate::domain::Domain;
+use crate::kernel::{Kernel, KernelKind};
+use crate::neighbor::{NeighborList, UniformGrid};
+use crate::particles::{Kind, Particles, Vector};
+use crate::physics::Neighborhood;
+use crate::physics::heat::implicit::{Theta, ThetaStepper};
+use crate::physics::heat::{self, HeatScheme, ThermalFields, matrix};
+
+/// How particles are laid out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Layout {
+    Regular,
+    /// Each coordinate displaced by a uniform random amount in `±amount · Δx`.
+    Jitter(f64),
+}
+
+impl Layout {
+    /// The `layout` column of the reports: `regular`, `jitter0.1`, `jitter0.25`.
+    pub fn name(self) -> String {
+        match self {
+            Layout::Regular => "regular".into(),
+            Layout::Jitter(a) => format!("jitter{a}"),
+        }
+    }
+}
+
+/// What one lattice site holds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Site {
+    pub kind: Kind,
+    pub density: f64,
+    pub heat_capacity: f64,
+    pub conductivity: f64,
+    pub temperature: f64,
+    /// Held at its temperature (a Dirichlet particle).
+    pub fixed: bool,
+}
+
+/// A small deterministic generator (SplitMix64) for jitter.
+#[derive(Clone, Debug)]
+pub struct SplitMix(pub u64);
+
+impl SplitMix {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [-1, 1).
+    pub fn symmetric(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Status {
+    Finished,
+    /// A temperature left `[lo - span, hi + span]` of the initial range, or became non-finite.
+    BlewUp { step: usize },
+}
+
+/// Steps taken, wall time and status of a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outcome {
+    pub steps: usize,
+    pub wall_s: f64,
+    pub dt: f64,
+    pub status: Status,
+}
+
+/// A diffusion problem on static particles.
+pub struct DiffusionProblem<const D: usize> {
+    pub particles: Particles<D>,
+    pub fixed: Vec<bool>,
+    pub domain: Domain<D>,
+    pub kernel: Kernel<D>,
+    pub neighbors: NeighborList,
+    pub spacing: f64,
+}
+
+impl<const D: usize> DiffusionProblem<D> {
+    /// A lattice of spacing `dx` over the box `[lo, hi]` (each axis; sites at `lo + (k + ½)dx`),
+    /// with the given periodicity, smoothing length `h_over_dx · dx`, and sites described by `site`
+    /// at each (unjittered) lattice position. Jitter is applied after `site` is evaluated.
+    #[allow(clippy::too_many_arguments)]
+    pub fn lattice(
+        lo: Vector<D>,
+        hi: Vector<D>,
+        periodic: [bool; D],
+        dx: f64,
+        layout: Layout,
+        seed: u64,
+        kernel: KernelKind,
+        h_over_dx: f64,
+        site: impl Fn(&Vector<D>) -> Option<Site>,
+    ) -> Self {
+        let n: Vec<usize> = (0..D).map(|k| ((hi[k] - lo[k]) / dx).round() as usize).collect();
+        let total: usize = n.iter().product();
+        let mut rng = SplitMix(seed);
+        let mut p = Particles::<D>::default();
+        let mut fixed = Vec::new();
+        let vol = dx.powi(D as i32);
+        let domain = Domain::new(lo, hi, periodic);
+        for lin in 0..total {
+            let mut rest = lin;
+            let mut x = Vector::<D>::zeros();
+            for k in 0..D {
+                x[k] = lo[k] + ((rest % n[k]) as f64 + 0.5) * dx;
+                rest /= n[k];
+            }
+            let Some(s) = site(&x) else { continue };
+            if let Layout::Jitter(a) = layout {
+                for k in 0..D {
+                    x[k] += a * dx * rng.symmetric();
+                }
+                domain.wrap(&mut x);
+            }
+            p.push(s.kind, x, Vector::zeros(), s.density * vol, s.density, s.temperature, 0.0, s.heat_capacity, s.conductivity);
+            fixed.push(s.fixed);
+        }
+        let kernel = Kernel::<D>::new(kernel, h_over_dx * dx);
+        let mut grid = UniformGrid::new(domain, kernel.support_radius());
+        grid.bin(&p.position);
+        let neighbors = grid.neighbors(&p.position);
+        DiffusionProblem { particles: p, fixed, domain, kernel, neighbors, spacing: dx }
+    }
+
+    pub fn neighborhood(&self) -> Neighborhood<'_, D> {
+        Neighborhood { position: &self.particles.position, neighbors: &self.neighbors, kernel: &self.kernel, domain: &self.domain }
+    }
+
+    pub fn fields(&self) -> ThermalFields<'_> {
+        ThermalFields {
+            kind: &self.particles.kind,
+            mass: &self.particles.mass,
+            density: &self.particles.density,
+            heat_capacity: &self.particles.heat_capacity,
+            conductivity: &self.particles.conductivity,
+            temperature: &self.particles.temperature,
+        }
+    }
+
+    /// `dT/dt` and the Gershgorin bound `S` of `scheme` at the current temperatures.
+    pub fn rate(&self, scheme: HeatScheme) -> (Vec<f64>, f64) {
+        let mut rate = vec![0.0; self.particles.len()];
+        let fixed = &self.fixed;
+        let s = heat::conduction_rate(scheme, &self.neighborhood(), &self.fields(), |i| !fixed[i], None, &mut rate);
+        (rate, s)
+    }
+
+    /// The operator matrix `A` of `scheme`.
+    pub fn matrix(&self, scheme: HeatScheme) -> faer::sparse::SparseColMat<usize, f64> {
+        let fixed = &self.fixed;
+        matrix::assemble(scheme, &self.neighborhood(), &self.fields(), |i| !fixed[i])
+    }
+
+    /// `(lo, hi)` of the temperatures.
+    pub fn temperature_range(&self) -> (f64, f64) {
+        self.particles.temperature.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)))
+    }
+
+    fn blew_up(&self, lo: f64, hi: f64) -> bool {
+        let span = (hi - lo).max(1e-300);
+        self.particles.temperature.iter().any(|&t| !t.is_finite() || t < lo - span || t > hi + span)
+    }
+
+    /// Forward Euler to `t_end` with `dt = dt_fraction · 1/S` (the last step shortened to land on
+    /// `t_end`). Stops early if the run blows up (a temperature leaves the initial range by more
+    /// than its width: no diffusive operator can do that).
+    pub fn run_explicit(&mut self, scheme: HeatScheme, dt_fraction: f64, t_end: f64) -> Outcome {
+        let start = Instant::now();
+        let (_, s) = self.rate(scheme);
+        let dt = dt_fraction / s;
+        self.run_explicit_dt(scheme, dt, t_end, start)
+    }
+
+    /// Forward Euler with a given `dt`.
+    pub fn run_explicit_fixed(&mut self, scheme: HeatScheme, dt: f64, t_end: f64) -> Outcome {
+        self.run_explicit_dt(scheme, dt, t_end, Instant::now())
+    }
+
+    fn run_explicit_dt(&mut self, scheme: HeatScheme, dt: f64, t_end: f64, start: Instant) -> Outcome {
+        let (lo, hi) = self.temperature_range();
+        let steps = (t_end / dt).ceil().max(1.0) as usize;
+        let mut t = 0.0;
+        for step in 0..steps {
+            let h = dt.min(t_end - t);
+            let (rate, _) = self.rate(scheme);
+            for (temp, r) in self.particles.temperature.iter_mut().zip(&rate) {
+                *temp += h * r;
+            }
+            t += h;
+            if self.blew_up(lo, hi) {
+                return Outcome { steps: step + 1, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::BlewUp { step: step + 1 } };
+            }
+        }
+        Outcome { steps, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::Finished }
+    }
+
+    /// θ-method with `steps` equal steps to `t_end` (factorised once).
+    pub fn run_implicit(&mut self, scheme: HeatScheme, theta: Theta, steps: usize, t_end: f64) -> Outcome {
+        let start = Instant::now();
+        let (lo, hi) = self.temperature_range();
+        let dt = t_end / steps as f64;
+        let stepper = ThetaStepper::new(self.matrix(scheme), dt, theta);
+        for step in 0..steps {
+            stepper.step(&mut self.particles.temperature);
+            if self.blew_up(lo, hi) {
+                return Outcome { steps: step + 1, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::BlewUp { step: step + 1 } };
+            }
+        }
+        Outcome { steps, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::Finished }
+    }
+
+    /// Volume-weighted L2 and max errors against `exact(x)` over the non-fixed particles for which
+    /// `measure(x)` holds, divided by `scale`.
+    pub fn errors(&self, exact: impl Fn(&Vector<D>) -> f64, measure: impl Fn(&Vector<D>) -> bool, scale: f64) -> (f64, f64) {
+        let p = &self.particles;
+        let (mut sum, mut vol, mut max) = (0.0, 0.0, 0.0f64);
+        for i in 0..p.len() {
+            if self.fixed[i] || !measure(&p.position[i]) {
+                continue;
+            }
+            let v = p.mass[i] / p.density[i];
+            let e = p.temperature[i] - exact(&p.position[i]);
+            sum += v * e * e;
+            vol += v;
+            max = max.max(e.abs());
+        }
+        ((sum / vol).sqrt() / scale, max / scale)
+    }
+
+    /// `Σ m c T` over all particles (J, with T in the scene's unit).
+    pub fn thermal_energy(&self) -> f64 {
+        let p = &self.particles;
+        (0..p.len()).map(|i| p.mass[i] * p.heat_capacity[i] * p.temperature[i]).sum()
+    }
+}

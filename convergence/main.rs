@@ -9,4 +9,5 @@
 mod report;
 
 mod heat;
+mod heat_stability;
 mod kernel_moments;

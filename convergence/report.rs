@@ -71,6 +71,11 @@ pub fn full() -> bool {
 
 /// Writes `rows` to `reports/<suite>/<file>` in the crate (the committed raw results).
 pub fn write(suite_dir: &str, file: &str, rows: &[Row]) {
+    write_rows(suite_dir, file, rows)
+}
+
+/// Writes any serialisable rows to `reports/<suite>/<file>`.
+pub fn write_rows<R: Serialize>(suite_dir: &str, file: &str, rows: &[R]) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("reports").join(suite_dir);
     std::fs::create_dir_all(&dir).unwrap();
     let mut w = csv::Writer::from_writer(Vec::new());

@@ -10,4 +10,5 @@ mod report;
 
 mod heat;
 mod heat_stability;
+mod heat_work_precision;
 mod kernel_moments;

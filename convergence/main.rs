@@ -10,5 +10,6 @@ mod report;
 
 mod heat;
 mod heat_stability;
+mod heat_substitution;
 mod heat_work_precision;
 mod kernel_moments;

@@ -22,6 +22,8 @@ struct WorkRow {
     scheme: String,
     /// `explicit`, `backward_euler`, `crank_nicolson`.
     integrator: String,
+    /// The integrator and its step choice, e.g. `explicit 0.9/S`, `crank_nicolson 8 steps`.
+    config: String,
     n: usize,
     h_over_dx: f64,
     dt_s: f64,
@@ -32,22 +34,24 @@ struct WorkRow {
 
 fn sweep<const D: usize>(case: &Case<D>, ns: &[usize], rows: &mut Vec<WorkRow>) {
     let name = format!("{}_{}d", case.name, D);
-    for scheme in [HeatScheme::Eq10, HeatScheme::ClearyMonaghan] {
+    // With one uniform material Eq. 10 and Cleary–Monaghan are the same operator (checked in the
+    // convergence suite), so the sweep runs the conservative form only.
+    for scheme in [HeatScheme::ClearyMonaghan] {
         for &n in ns {
             for h_over_dx in [1.3, 1.6, 2.0] {
-                for fraction in [0.9, 0.45, 0.2] {
+                for fraction in [0.9, 0.2] {
                     let mut p = problem(case, dewsph::verify::diffusion::Layout::Regular, n, h_over_dx, KernelKind::CubicSpline);
                     let out = p.run_explicit(scheme, fraction, case.t_end);
                     assert_eq!(out.status, Status::Finished);
                     let (l2, _) = p.errors(|x| (case.exact)(x, case.t_end), |x| (case.measure)(x), case.scale);
-                    rows.push(WorkRow { case: name.clone(), scheme: scheme.name().into(), integrator: "explicit".into(), n, h_over_dx, dt_s: out.dt, steps: out.steps, error_l2: l2, wall_s: out.wall_s });
+                    rows.push(WorkRow { case: name.clone(), scheme: scheme.name().into(), integrator: "explicit".into(), config: format!("explicit {fraction}/S"), n, h_over_dx, dt_s: out.dt, steps: out.steps, error_l2: l2, wall_s: out.wall_s });
                 }
                 for theta in [Theta::BackwardEuler, Theta::CrankNicolson] {
-                    for steps in [2usize, 8, 32] {
+                    for steps in [8usize, 32] {
                         let mut p = problem(case, dewsph::verify::diffusion::Layout::Regular, n, h_over_dx, KernelKind::CubicSpline);
                         let out = p.run_implicit(scheme, theta, steps, case.t_end);
                         let (l2, _) = p.errors(|x| (case.exact)(x, case.t_end), |x| (case.measure)(x), case.scale);
-                        rows.push(WorkRow { case: name.clone(), scheme: scheme.name().into(), integrator: theta.name().into(), n, h_over_dx, dt_s: out.dt, steps, error_l2: l2, wall_s: out.wall_s });
+                        rows.push(WorkRow { case: name.clone(), scheme: scheme.name().into(), integrator: theta.name().into(), config: format!("{} {steps} steps", theta.name()), n, h_over_dx, dt_s: out.dt, steps, error_l2: l2, wall_s: out.wall_s });
                     }
                 }
             }

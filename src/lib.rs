@@ -25,6 +25,7 @@ pub mod io;
 pub mod kernel;
 pub mod neighbor;
 pub mod particles;
+pub mod report;
 pub mod physics;
 pub mod pipeline;
 pub mod run;

@@ -31,6 +31,12 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Draws every figure from the CSV results under the reports folder (into the same folders).
+    Report {
+        /// The reports folder.
+        #[arg(long, default_value = "reports")]
+        dir: PathBuf,
+    },
     /// Validates a scene file and prints what it builds, without running it.
     Check {
         /// Scene file (TOML).
@@ -114,11 +120,24 @@ fn check(path: PathBuf) -> Result<(), String> {
     Ok(())
 }
 
+fn report(dir: PathBuf) -> Result<(), String> {
+    if !dir.is_dir() {
+        return Err(format!("{}: no such reports folder", dir.display()));
+    }
+    let written = dewsph::report::build_all(&dir).map_err(|e| e.to_string())?;
+    for p in &written {
+        println!("{}", p.display());
+    }
+    eprintln!("{} figures written", written.len());
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run { scene, out, steps, threads } => run(scene, out, steps, threads),
         Command::Check { scene } => check(scene),
+        Command::Report { dir } => report(dir),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,146 @@
+//! Log–log and linear line plots with plotters, text drawn with the bundled DejaVu Sans (so no
+//! system font library is needed).
+
+use std::path::Path;
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use super::ReportError;
+
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+pub fn register_font() -> Result<(), ReportError> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| ReportError("bundled font is invalid".into()))
+}
+
+/// One line of points.
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    /// Dashed-looking (drawn with markers only) for secondary series.
+    pub markers_only: bool,
+}
+
+const COLORS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// Axes of a figure.
+pub struct Axes<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub log_x: bool,
+    pub log_y: bool,
+}
+
+/// Axis numbers: plain for moderate magnitudes, scientific otherwise.
+fn short(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if (1e-2..1e4).contains(&a) {
+        format!("{}", (v * 1e4).round() / 1e4)
+    } else {
+        format!("{v:.0e}")
+    }
+}
+
+fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+    let v: Vec<f64> = values.filter(|x| x.is_finite() && (!log || *x > 0.0)).collect();
+    let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    if !lo.is_finite() {
+        return if log { (0.1, 10.0) } else { (0.0, 1.0) };
+    }
+    if log {
+        (lo / 1.5, hi * 1.5)
+    } else {
+        let pad = 0.05 * (hi - lo).max(1e-12);
+        (lo - pad, hi + pad)
+    }
+}
+
+/// Draws `series` into a PNG at `path`. `reference_slopes` adds dotted lines `y ∝ x^p` through the
+/// first point of the first series (log–log only), labelled "order p".
+pub fn lines(path: &Path, axes: &Axes, series: &[Series], reference_slopes: &[f64]) -> Result<(), ReportError> {
+    let err = |e: String| ReportError(format!("{}: {e}", path.display()));
+    let root = BitMapBackend::new(path, (900, 620)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+    let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+    let (x0, x1) = range(xs, axes.log_x);
+    let (y0, y1) = range(ys, axes.log_y);
+    let mut builder = ChartBuilder::on(&root);
+    builder.caption(axes.title, ("sans-serif", 22)).margin(12).x_label_area_size(48).y_label_area_size(80);
+    macro_rules! draw {
+        ($chart:expr) => {{
+            let mut chart = $chart.map_err(|e| err(e.to_string()))?;
+            chart
+                .configure_mesh()
+                .x_labels(12)
+                .y_labels(12)
+                .x_label_formatter(&|v| short(*v))
+                .y_label_formatter(&|v| short(*v))
+                .x_desc(axes.x_label)
+                .y_desc(axes.y_label)
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 17))
+                .draw()
+                .map_err(|e| err(e.to_string()))?;
+            for (k, s) in series.iter().enumerate() {
+                let color = COLORS[k % COLORS.len()];
+                let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite() && (!axes.log_y || *y > 0.0) && (!axes.log_x || *x > 0.0)).collect();
+                if !s.markers_only {
+                    chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2))).map_err(|e| err(e.to_string()))?
+                        .label(s.name.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(|e| err(e.to_string()))?;
+                } else {
+                    chart.draw_series(pts.iter().map(|&p| Cross::new(p, 5, color.stroke_width(2)))).map_err(|e| err(e.to_string()))?
+                        .label(s.name.clone())
+                        .legend(move |(x, y)| Cross::new((x + 10, y), 5, color.stroke_width(2)));
+                }
+            }
+            if axes.log_x && axes.log_y {
+                if let Some(&(px, py)) = series.first().and_then(|s| s.points.iter().find(|p| p.0 > 0.0 && p.1 > 0.0 && p.1.is_finite())) {
+                    for (k, &slope) in reference_slopes.iter().enumerate() {
+                        // Error falls as n^-p: y = py (x/px)^-p.
+                        let line: Vec<(f64, f64)> = [x0, x1].iter().map(|&x| (x, py * (x / px).powf(-slope))).collect();
+                        let style = BLACK.mix(0.5).stroke_width(1);
+                        chart
+                            .draw_series(DashedLineSeries::new(line, 4 + 2 * k as u32, 4, style))
+                            .map_err(|e| err(e.to_string()))?
+                            .label(format!("order {slope}"))
+                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                    }
+                }
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK.mix(0.3))
+                .label_font(("sans-serif", 13))
+                .position(SeriesLabelPosition::LowerLeft)
+                .draw()
+                .map_err(|e| err(e.to_string()))?;
+        }};
+    }
+    match (axes.log_x, axes.log_y) {
+        (true, true) => draw!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())),
+        (false, true) => draw!(builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())),
+        (true, false) => draw!(builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)),
+        (false, false) => draw!(builder.build_cartesian_2d(x0..x1, y0..y1)),
+    }
+    root.present().map_err(|e| err(e.to_string()))?;
+    Ok(())
+}

@@ -11,7 +11,9 @@
 //! | neighbour search | [`neighbor`] | `tests/neighbor_search.rs` (brute-force oracle, proptest) |
 //! | WCSPH flow, solid boundaries | [`physics::fluid`] | `tests/fluid.rs` (hydrostatic column, momentum in a periodic box) |
 //! | Eq. 1 rest density, Eq. 2 buoyancy | [`physics::convection`] | `tests/fluid.rs` (warm blob rises, cold sinks), `tests/scenes.rs` (singularities rejected) |
-//! | Eq. 10 heat, Cleary–Monaghan, `∇²W` form | [`physics::heat`] | `tests/heat.rs` (diffusive sign, conservation) |
+//! | Eq. 10 heat, Cleary–Monaghan, `∇²W` form | [`physics::heat`] | `tests/heat.rs` (diffusive sign, matrix = rate pass, energy), `convergence/heat.rs` (analytic cases, orders), `convergence/heat_stability.rs` (spectra, Euler blow-up at 2/λ, robustness) |
+//! | implicit conduction (θ-method) | [`physics::heat::implicit`] | `convergence/heat_work_precision.rs` (temporal orders against the exact semi-discrete solution) |
+//! | Eq. 11 ambient substitution | [`physics::heat::ambient`] | `tests/heat.rs` (exponential relaxation), `convergence/heat_substitution.rs` (Robin/Dirichlet half-space, full-domain runs) |
 //! | Eq. 8–9 Magnus | [`physics::phase`] | `tests/heat.rs` (vapour density) |
 //! | adaptive time step | [`pipeline::timestep`] | `tests/pipeline.rs` |
 //!

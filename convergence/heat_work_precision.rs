@@ -35,7 +35,16 @@ struct WorkRow {
 fn sweep<const D: usize>(case: &Case<D>, ns: &[usize], rows: &mut Vec<WorkRow>) {
     let name = format!("{}_{}d", case.name, D);
     // With one uniform material Eq. 10 and Cleary–Monaghan are the same operator (checked in the
-    // convergence suite), so the sweep runs the conservative form only.
+    // convergence suite): the full sweep runs the conservative form, and Eq. 10 and the ∇²W form
+    // are added at h/Δx = 1.3 with explicit steps, for comparison.
+    for scheme in [HeatScheme::Eq10, HeatScheme::SecondOrder] {
+        for &n in ns {
+            let mut p = problem(case, dewsph::verify::diffusion::Layout::Regular, n, 1.3, KernelKind::CubicSpline);
+            let out = p.run_explicit(scheme, 0.9, case.t_end);
+            let (l2, _) = if out.status == Status::Finished { p.errors(|x| (case.exact)(x, case.t_end), |x| (case.measure)(x), case.scale) } else { (f64::INFINITY, 0.0) };
+            rows.push(WorkRow { case: name.clone(), scheme: scheme.name().into(), integrator: "explicit".into(), config: format!("{} explicit 0.9/S", scheme.name()), n, h_over_dx: 1.3, dt_s: out.dt, steps: out.steps, error_l2: l2, wall_s: out.wall_s });
+        }
+    }
     for scheme in [HeatScheme::ClearyMonaghan] {
         for &n in ns {
             for h_over_dx in [1.3, 1.6, 2.0] {

@@ -74,7 +74,15 @@ pub fn heat(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErro
                 let rows = select(&t, &f);
                 Series { name, points: rows.iter().map(|r| (t.num(r, "wall_s").max(1e-6), t.num(r, "error_l2"))).collect(), markers_only: false }
             };
-            let by_config: Vec<Series> = t.distinct("config").iter().map(|c| line(&[("config", c), ("h_over_dx", "1.3")], c.clone())).filter(|s| !s.points.is_empty()).collect();
+            let by_config: Vec<Series> = t
+                .distinct("config")
+                .iter()
+                .map(|c| {
+                    let scheme = t.rows.iter().find(|r| t.get(r, "config") == c).map(|r| t.get(r, "scheme").to_string()).unwrap_or_default();
+                    line(&[("config", c), ("h_over_dx", "1.3")], if c.starts_with(&scheme) { c.clone() } else { format!("{scheme} {c}") })
+                })
+                .filter(|s| !s.points.is_empty())
+                .collect();
             let path = out(&dir, &format!("work_precision_{case}_integrators.png"), written);
             lines(&path, &Axes { title: &format!("heat work–precision, {case}, h/Δx = 1.3 (each line refines n)"), x_label: "wall time [s]", y_label: "L2 error (relative)", log_x: true, log_y: true }, &by_config, &[])?;
             let by_ratio: Vec<Series> = t.distinct("h_over_dx").iter().map(|hd| line(&[("config", "explicit 0.9/S"), ("h_over_dx", hd)], format!("explicit 0.9/S, h/Δx = {hd}"))).filter(|s| !s.points.is_empty()).collect();

@@ -19,10 +19,38 @@ pub enum Kind {
 }
 
 impl Kind {
-    /// Code written to the `kind` field of VTK frames.
+    /// Code written to the `kind` field of VTK frames (drops are written with code 2).
     pub fn code(self) -> i32 {
         self as i32
     }
+}
+
+/// `kind` code of drop points in VTK frames.
+pub const DROP_KIND_CODE: i32 = 2;
+
+/// Liquid water condensed on a surface: until the height-map surface lands, one drop per surface
+/// contact point (the solid particle it condensed on), its mass growing with each event.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Drop<const D: usize> {
+    pub position: Vector<D>,
+    /// kg.
+    pub mass: f64,
+    /// Time of the first condensation here, s.
+    pub born_s: f64,
+    /// Id of the solid particle it sits on.
+    pub on_solid: u32,
+}
+
+/// One condensation event, handed to the surface: where, how much, when.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CondensationEvent<const D: usize> {
+    pub position: Vector<D>,
+    pub mass: f64,
+    pub time_s: f64,
+    /// Id of the air particle that condensed.
+    pub air: u32,
+    /// Id of the solid particle it condensed on.
+    pub solid: u32,
 }
 
 /// Particle state. Every array has the same length; index `i` is one particle. Particles may be
@@ -41,8 +69,10 @@ pub struct Particles<const D: usize> {
     pub pressure: Vec<f64>,
     /// Temperature, °C.
     pub temperature: Vec<f64>,
-    /// Relative humidity, percent (0 for solids).
+    /// Relative humidity, percent (0 for solids), derived from `vapour` and `temperature`.
     pub humidity: Vec<f64>,
+    /// Water vapour carried, kg (0 for solids): the conserved quantity humidity transport moves.
+    pub vapour: Vec<f64>,
     /// Specific heat capacity, J/(kg K).
     pub heat_capacity: Vec<f64>,
     /// Thermal conductivity, W/(m K).
@@ -81,6 +111,7 @@ impl<const D: usize> Particles<D> {
         self.pressure.push(0.0);
         self.temperature.push(temperature);
         self.humidity.push(humidity);
+        self.vapour.push(0.0);
         self.heat_capacity.push(heat_capacity);
         self.conductivity.push(conductivity);
     }
@@ -100,6 +131,7 @@ impl<const D: usize> Particles<D> {
         apply(&mut self.pressure, order);
         apply(&mut self.temperature, order);
         apply(&mut self.humidity, order);
+        apply(&mut self.vapour, order);
         apply(&mut self.heat_capacity, order);
         apply(&mut self.conductivity, order);
     }

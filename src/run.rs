@@ -11,7 +11,7 @@ use crate::kernel::Kernel;
 use crate::particles::{Kind, Particles, Vector};
 use crate::physics::fluid::{MomentumParams, TaitEos};
 use crate::physics::heat::HeatScheme;
-use crate::physics::phase::{KELVIN, vapour_density};
+use crate::physics::phase::KELVIN;
 use crate::pipeline::timestep::DtLimit;
 use crate::pipeline::{Pass, PassStats, RunError, Simulation};
 use crate::scene::Scene;
@@ -75,10 +75,20 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
         moving: scene.fluid.is_some(),
         fixed_temperature: fixed,
         ambient: scene.ambient_layer::<D>(),
+        humidity: scene.humidity.as_ref().map(|h| (h.scheme, h.diffusivity)),
+        condensation: scene.humidity.as_ref().is_some_and(|h| h.condensation),
     }
 }
 
-/// The diagnostics row of the current state.
+/// The diagnostics row of the current state of a back end.
+pub fn diagnostics<const D: usize>(b: &mut impl Backend<D>, step: u64, time_s: f64, dt_s: f64, limit: &str) -> Row {
+    let liquid = b.drops().iter().fold(0.0, |s, d| s + d.mass);
+    let drops = b.drops().len();
+    let latent = b.latent_heat_released_j();
+    Row { liquid_mass_kg: liquid, drops, latent_heat_released_j: latent, ..diagnostics_row(b.particles(), step, time_s, dt_s, limit) }
+}
+
+/// The diagnostics row of a particle state (no liquid).
 pub fn diagnostics_row<const D: usize>(p: &Particles<D>, step: u64, time_s: f64, dt_s: f64, limit: &str) -> Row {
     let (mut mass, mut ke, mut thermal, mut vapour) = (0.0, 0.0, 0.0, 0.0);
     let (mut tmin, mut tmax) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -89,7 +99,7 @@ pub fn diagnostics_row<const D: usize>(p: &Particles<D>, step: u64, time_s: f64,
         tmax = tmax.max(p.temperature[i]);
         if p.kind[i] == Kind::Air {
             ke += 0.5 * p.mass[i] * p.velocity[i].norm_squared();
-            vapour += vapour_density(p.temperature[i], p.humidity[i]) * p.mass[i] / p.density[i];
+            vapour += p.vapour[i];
         }
     }
     Row {
@@ -103,6 +113,8 @@ pub fn diagnostics_row<const D: usize>(p: &Particles<D>, step: u64, time_s: f64,
         thermal_energy_j: thermal,
         vapour_mass_kg: vapour,
         liquid_mass_kg: 0.0,
+        latent_heat_released_j: 0.0,
+        drops: 0,
         min_temperature_c: tmin,
         max_temperature_c: tmax,
     }
@@ -117,19 +129,35 @@ struct Writer {
     out: PathBuf,
     rows: Vec<Row>,
     frames: Vec<(f64, String)>,
+    events: Vec<io::diagnostics::EventRow>,
 }
 
 impl Writer {
     fn new(out: &Path) -> Result<Self, RunError> {
         let frames = out.join("frames");
         std::fs::create_dir_all(&frames).map_err(|e| io_err(&frames, e))?;
-        Ok(Writer { out: out.to_path_buf(), rows: Vec::new(), frames: Vec::new() })
+        Ok(Writer { out: out.to_path_buf(), rows: Vec::new(), frames: Vec::new(), events: Vec::new() })
     }
 
-    fn output<const D: usize>(&mut self, p: &Particles<D>, row: Row) -> Result<(), RunError> {
+    fn output<const D: usize>(&mut self, b: &mut impl Backend<D>, row: Row) -> Result<(), RunError> {
         let name = format!("{:05}.vtu", row.step);
         let path = self.out.join("frames").join(&name);
-        io::write_atomic(&path, vtk::frame(p, row.time_s).as_bytes()).map_err(|e| io_err(&path, e))?;
+        let drops = b.drops().to_vec();
+        let text = vtk::frame(b.particles(), &drops, row.time_s);
+        io::write_atomic(&path, text.as_bytes()).map_err(|e| io_err(&path, e))?;
+        let new_events = b.drain_events();
+        if !new_events.is_empty() || !self.events.is_empty() {
+            self.events.extend(new_events.iter().map(|e| {
+                let mut x = [0.0; 3];
+                for k in 0..D.min(3) {
+                    x[k] = e.position[k];
+                }
+                io::diagnostics::EventRow { time_s: e.time_s, x_m: x[0], y_m: x[1], z_m: x[2], mass_kg: e.mass, air_id: e.air, solid_id: e.solid }
+            }));
+            let csv = self.out.join("condensation.csv");
+            let bytes = io::diagnostics::to_csv(&self.events).map_err(|e| io_err(&csv, e))?;
+            io::write_atomic(&csv, &bytes).map_err(|e| io_err(&csv, e))?;
+        }
         self.frames.push((row.time_s, format!("frames/{name}")));
         let pvd = self.out.join("frames.pvd");
         io::write_atomic(&pvd, vtk::collection(&self.frames).as_bytes()).map_err(|e| io_err(&pvd, e))?;
@@ -167,14 +195,14 @@ pub fn run_particles<const D: usize>(
     let backend = CpuBackend::new(cpu_config::<D>(scene), particles);
     let mut sim = Simulation::new(scene, backend);
     let mut writer = Writer::new(&opts.out_dir)?;
-    let first = diagnostics_row(sim.backend.particles(), 0, 0.0, 0.0, "none");
-    writer.output(sim.backend.particles(), first)?;
+    let first = diagnostics(&mut sim.backend, 0, 0.0, 0.0, "none");
+    writer.output(&mut sim.backend, first)?;
     while sim.step < steps {
         let info = sim.advance()?;
         progress(info.step, steps);
         if info.step % scene.output_every as u64 == 0 || info.step == steps {
-            let row = diagnostics_row(sim.backend.particles(), info.step, info.time_s, info.dt_s, info.limit.name());
-            writer.output(sim.backend.particles(), row)?;
+            let row = diagnostics(&mut sim.backend, info.step, info.time_s, info.dt_s, info.limit.name());
+            writer.output(&mut sim.backend, row)?;
         }
     }
     Ok(Summary {

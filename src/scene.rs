@@ -14,6 +14,7 @@ use crate::kernel::KernelKind;
 use crate::particles::{Kind, Particles, Vector};
 use crate::physics::convection::ConvectionModel;
 use crate::physics::heat::HeatScheme;
+use crate::physics::humidity::HumidityScheme;
 use crate::physics::heat::ambient::{AmbientLayer, AmbientModel};
 
 /// The default scene: warm humid air in front of a cold vertical mirror, embedded in the binary.
@@ -78,6 +79,7 @@ struct File {
     convection: Option<ConvectionFile>,
     heat: Option<HeatFile>,
     ambient: Option<AmbientFile>,
+    humidity: Option<HumidityFile>,
     #[serde(default)]
     air_block: Vec<AirBlockFile>,
     #[serde(default)]
@@ -138,6 +140,14 @@ struct ConvectionFile {
 #[serde(deny_unknown_fields)]
 struct HeatFile {
     scheme: HeatScheme,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct HumidityFile {
+    scheme: String,
+    diffusivity_m2_per_s: f64,
+    condensation: Option<bool>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -220,6 +230,16 @@ pub struct Ambient {
     pub high_max: Vec<f64>,
 }
 
+/// Humidity transport and the phase transition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Humidity {
+    pub scheme: HumidityScheme,
+    /// Vapour diffusivity `D`, m²/s.
+    pub diffusivity: f64,
+    /// Whether vapour condenses on cold surfaces.
+    pub condensation: bool,
+}
+
 /// A validated scene. Lengths in m, times in s, temperatures in °C.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
@@ -242,6 +262,7 @@ pub struct Scene {
     pub convection: ConvectionModel,
     pub heat: Option<HeatScheme>,
     pub ambient: Option<Ambient>,
+    pub humidity: Option<Humidity>,
     pub air_blocks: Vec<AirBlock>,
     pub solid_blocks: Vec<SolidBlock>,
 }
@@ -457,6 +478,16 @@ impl Scene {
                 })
             }
         };
+        let humidity = match &raw.humidity {
+            None => None,
+            Some(h) => Some(Humidity {
+                scheme: HumidityScheme::from_name(&h.scheme).ok_or_else(|| {
+                    c.invalid("humidity.scheme", format!("\"{}\"", h.scheme), "one of \"brookshaw\", \"eq12_cubic\", \"eq12_wendland_c2\", \"eq12_muller_viscosity\", \"eq12_muller_poly6\", \"eq12_muller_spiky\"")
+                })?,
+                diffusivity: c.range("humidity.diffusivity_m2_per_s", h.diffusivity_m2_per_s, 0.0, false, 1e3, false)?,
+                condensation: h.condensation.unwrap_or(true),
+            }),
+        };
         if raw.air_block.is_empty() {
             return Err(c.invalid("air_block", "none", "at least one [[air_block]]"));
         }
@@ -519,6 +550,7 @@ impl Scene {
             convection,
             heat,
             ambient,
+            humidity,
             air_blocks,
             solid_blocks,
         };
@@ -579,6 +611,11 @@ impl Scene {
         (air, solid)
     }
 
+    /// Whether any air holds vapour (else humidity transport and condensation have nothing to do).
+    pub fn has_vapour(&self) -> bool {
+        self.air_blocks.iter().any(|b| b.relative_humidity_percent > 0.0)
+    }
+
     /// Whether any two particles start at different temperatures (else conduction has nothing to do).
     pub fn has_temperature_differences(&self) -> bool {
         let mut temps = self.air_blocks.iter().map(|b| b.temperature_c).chain(self.solid_blocks.iter().map(|b| b.temperature_c));
@@ -604,9 +641,12 @@ impl Scene {
         for b in &self.air_blocks {
             let rho = self.convection.rest_density_at(b.temperature_c);
             let v = Vector::<D>::from_column_slice(&b.velocity);
+            // Vapour from RH at the block temperature; the air's volume is its lattice volume.
+            let vapour = crate::physics::phase::vapour_density(b.temperature_c, b.relative_humidity_percent) * vol;
             for x in self.block_points(&b.min, &b.max).iter().filter(|x| self.simulated(x)) {
                 let x = Vector::<D>::from_column_slice(x);
                 p.push(Kind::Air, x, v, rho * vol, rho, b.temperature_c, b.relative_humidity_percent, self.air_heat_capacity, self.air_conductivity);
+                *p.vapour.last_mut().unwrap() = vapour;
             }
         }
         for b in &self.solid_blocks {

@@ -5,11 +5,13 @@ use super::{Backend, Rates};
 use crate::domain::Domain;
 use crate::kernel::Kernel;
 use crate::neighbor::{NeighborList, UniformGrid};
-use crate::particles::{Kind, Particles, Vector};
+use crate::particles::{CondensationEvent, Drop, Kind, Particles, Vector};
 use crate::physics::Neighborhood;
 use crate::physics::fluid::{self, MomentumParams, TaitEos};
 use crate::physics::heat::ambient::{AmbientLayer, AmbientModel, AmbientTerm};
 use crate::physics::heat::{self, HeatScheme, ThermalFields};
+use crate::physics::humidity::{self, HumidityScheme};
+use crate::physics::phase;
 
 /// Everything the passes need that does not change during a run.
 #[derive(Clone, Debug)]
@@ -25,6 +27,9 @@ pub struct CpuConfig<const D: usize> {
     pub fixed_temperature: Vec<bool>,
     /// Eq. 11: the ambient and the ideal low-region lattice around the high region.
     pub ambient: Option<(AmbientModel, AmbientLayer<D>)>,
+    /// Humidity operator and vapour diffusivity (m²/s), and whether vapour condenses.
+    pub humidity: Option<(HumidityScheme, f64)>,
+    pub condensation: bool,
 }
 
 /// The CPU back end and the state it owns.
@@ -35,6 +40,13 @@ pub struct CpuBackend<const D: usize> {
     nbrs: NeighborList,
     acceleration: Vec<Vector<D>>,
     heat_rate: Vec<f64>,
+    vapour_rate: Vec<f64>,
+    dew_point: Vec<f64>,
+    drops: Vec<Drop<D>>,
+    /// Index into `drops` by solid particle id.
+    drop_of_solid: std::collections::HashMap<u32, usize>,
+    events: Vec<CondensationEvent<D>>,
+    latent_heat: f64,
     rates: Rates,
 }
 
@@ -48,6 +60,12 @@ impl<const D: usize> CpuBackend<D> {
             nbrs: NeighborList::default(),
             acceleration: vec![Vector::zeros(); n],
             heat_rate: vec![0.0; n],
+            vapour_rate: vec![0.0; n],
+            dew_point: vec![f64::NEG_INFINITY; n],
+            drops: Vec::new(),
+            drop_of_solid: std::collections::HashMap::new(),
+            events: Vec::new(),
+            latent_heat: 0.0,
             rates: Rates::default(),
         }
     }
@@ -70,6 +88,11 @@ impl<const D: usize> CpuBackend<D> {
     pub fn heat_rates(&self) -> &[f64] {
         &self.heat_rate
     }
+
+    /// Dew points of the last phase pass, °C (`-∞` for solids and dry air).
+    pub fn dew_points(&self) -> &[f64] {
+        &self.dew_point
+    }
 }
 
 impl<const D: usize> Backend<D> for CpuBackend<D> {
@@ -82,6 +105,7 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         if reorder {
             let order = self.grid.cell_order();
             self.p.permute(&order);
+            self.dew_point = order.iter().map(|&k| self.dew_point[k]).collect();
             self.grid.bin(&self.p.position);
         }
         self.nbrs = self.grid.neighbors(&self.p.position);
@@ -166,6 +190,71 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         });
         let rate = &self.heat_rate;
         self.p.temperature.par_iter_mut().enumerate().for_each(|(i, t)| *t += rate[i] * dt);
+        if self.cfg.humidity.is_some() {
+            // dm_v/dt = V dρ_v/dt: the pair exchanges V_i V_j (ρ_v,j - ρ_v,i) L_ij cancel in the sum.
+            let (vr, mass, density) = (&self.vapour_rate, &self.p.mass, &self.p.density);
+            self.p.vapour.par_iter_mut().enumerate().for_each(|(i, m)| *m += dt * vr[i] * mass[i] / density[i]);
+        }
+    }
+
+    fn humidity(&mut self) {
+        let Some((scheme, diffusivity)) = self.cfg.humidity else { return };
+        let rho_v: Vec<f64> = (0..self.p.len()).map(|i| if self.p.kind[i] == Kind::Air { self.p.vapour[i] * self.p.density[i] / self.p.mass[i] } else { 0.0 }).collect();
+        let mut rate = std::mem::take(&mut self.vapour_rate);
+        self.rates.diffusion_stiffness = humidity::vapour_rate(scheme, &self.neighborhood(), &self.p.kind, &self.p.mass, &self.p.density, &rho_v, diffusivity, &mut rate);
+        self.vapour_rate = rate;
+    }
+
+    fn phase(&mut self, time_s: f64) {
+        let mut rh = std::mem::take(&mut self.p.humidity);
+        let mut dp = std::mem::take(&mut self.dew_point);
+        let events = phase::phase_pass(
+            &self.neighborhood(),
+            &self.p.kind,
+            &self.p.mass,
+            &self.p.density,
+            &self.p.temperature,
+            &self.p.vapour,
+            self.cfg.condensation,
+            &mut rh,
+            &mut dp,
+        );
+        self.p.humidity = rh;
+        self.dew_point = dp;
+        // Applied serially in particle order: vapour to liquid exactly (the same Δm leaves one and
+        // enters the other), latent heat into the solid (or its thermostat, if it is held fixed).
+        for e in events {
+            let (air, solid) = (e.air, e.solid);
+            self.p.vapour[air] -= e.mass;
+            let volume = self.p.mass[air] / self.p.density[air];
+            self.p.humidity[air] = phase::relative_humidity(self.p.temperature[air], self.p.vapour[air] / volume);
+            self.dew_point[air] = phase::dew_point_of_vapour(self.p.temperature[air], self.p.vapour[air] / volume);
+            let q = phase::latent_heat(self.p.temperature[solid]) * e.mass;
+            self.latent_heat += q;
+            let sid = self.p.id[solid];
+            if !self.cfg.fixed_temperature[sid as usize] {
+                self.p.temperature[solid] += q / (self.p.mass[solid] * self.p.heat_capacity[solid]);
+            }
+            let position = self.p.position[solid];
+            let k = *self.drop_of_solid.entry(sid).or_insert_with(|| {
+                self.drops.push(Drop { position, mass: 0.0, born_s: time_s, on_solid: sid });
+                self.drops.len() - 1
+            });
+            self.drops[k].mass += e.mass;
+            self.events.push(CondensationEvent { position, mass: e.mass, time_s, air: self.p.id[air], solid: sid });
+        }
+    }
+
+    fn drops(&self) -> &[Drop<D>] {
+        &self.drops
+    }
+
+    fn drain_events(&mut self) -> Vec<CondensationEvent<D>> {
+        std::mem::take(&mut self.events)
+    }
+
+    fn latent_heat_released_j(&self) -> f64 {
+        self.latent_heat
     }
 
     fn rates(&self) -> Rates {

@@ -7,7 +7,7 @@
 
 pub mod cpu;
 
-use crate::particles::Particles;
+use crate::particles::{CondensationEvent, Drop, Particles};
 
 /// Rates the time-step limiter reads after the force and heat passes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -18,6 +18,8 @@ pub struct Rates {
     pub max_acceleration: f64,
     /// Gershgorin bound `max_i Σ_j |c_ij|` of the conduction operator, 1/s (0 without heat).
     pub conduction_stiffness: f64,
+    /// The same bound for the humidity operator, 1/s (0 without humidity).
+    pub diffusion_stiffness: f64,
 }
 
 /// One implementation of the particle passes.
@@ -32,9 +34,20 @@ pub trait Backend<const D: usize> {
     fn forces(&mut self);
     /// Conduction rates `dT/dt` (with the Eq. 11 ambient at `T_env(time_s)` where the scene has one).
     fn heat(&mut self, time_s: f64);
-    /// Advances velocities, positions and temperatures by `dt` (symplectic Euler for motion,
-    /// forward Euler for temperature).
+    /// Vapour transport rates (Eq. 12 or the Brookshaw form, applied to the vapour density).
+    fn humidity(&mut self);
+    /// Advances velocities, positions, temperatures and vapour by `dt` (symplectic Euler for
+    /// motion, forward Euler for temperature and vapour).
     fn integrate(&mut self, dt: f64);
+    /// RH and dew point of every air particle, and condensation on cold surfaces (Eq. 7–9): moves
+    /// the condensed vapour into drops and releases its latent heat.
+    fn phase(&mut self, time_s: f64);
+    /// The liquid on surfaces.
+    fn drops(&self) -> &[Drop<D>];
+    /// Condensation events since the last call.
+    fn drain_events(&mut self) -> Vec<CondensationEvent<D>>;
+    /// Latent heat released so far, J.
+    fn latent_heat_released_j(&self) -> f64;
     /// What the time-step limiter needs, from the last force and heat passes.
     fn rates(&self) -> Rates;
     /// The current particles (a GPU back end copies them back first).

@@ -15,12 +15,28 @@ pub struct Row {
     pub thermal_energy_j: f64,
     pub vapour_mass_kg: f64,
     pub liquid_mass_kg: f64,
+    /// Latent heat released by condensation so far, J.
+    pub latent_heat_released_j: f64,
+    /// Drops (surface contact points holding liquid).
+    pub drops: usize,
     pub min_temperature_c: f64,
     pub max_temperature_c: f64,
 }
 
+/// One row of `condensation.csv`: a condensation event.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EventRow {
+    pub time_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub z_m: f64,
+    pub mass_kg: f64,
+    pub air_id: u32,
+    pub solid_id: u32,
+}
+
 /// The CSV text of all rows so far (the file is rewritten atomically at each output).
-pub fn to_csv(rows: &[Row]) -> Result<Vec<u8>, csv::Error> {
+pub fn to_csv<R: Serialize>(rows: &[R]) -> Result<Vec<u8>, csv::Error> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
         w.serialize(r)?;

@@ -4,13 +4,16 @@
 
 use std::fmt::Write;
 
-use crate::particles::Particles;
+use crate::particles::{DROP_KIND_CODE, Drop, Particles};
 
 /// The `.vtu` text of a frame. Points are written in 3D (zeros pad lower dimensions), with the point
 /// fields `velocity` (m/s, 3 components), `density` (kg/m³), `pressure` (Pa), `temperature` (°C),
-/// `humidity` (% RH), `kind` (0 air, 1 solid) and `id`.
-pub fn frame<const D: usize>(p: &Particles<D>, time_s: f64) -> String {
-    let n = p.len();
+/// `humidity` (% RH), `liquid_mass` (kg, drops only), `kind` (0 air, 1 solid, 2 drop) and `id`.
+/// Drops follow the particles as extra points (zero velocity, density and pressure; the
+/// temperature of nothing: NaN is avoided, 0 is written).
+pub fn frame<const D: usize>(p: &Particles<D>, drops: &[Drop<D>], time_s: f64) -> String {
+    let np = p.len();
+    let n = np + drops.len();
     let mut s = String::with_capacity(n * 160 + 2048);
     let pad3 = |v: &nalgebra::SVector<f64, D>| -> [f64; 3] {
         let mut out = [0.0; 3];
@@ -25,7 +28,7 @@ pub fn frame<const D: usize>(p: &Particles<D>, time_s: f64) -> String {
     let _ = writeln!(s, "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{time_s:e}</DataArray></FieldData>");
     let _ = writeln!(s, "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">");
     s.push_str("<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
-    for x in &p.position {
+    for x in p.position.iter().chain(drops.iter().map(|d| &d.position)) {
         let [a, b, c] = pad3(x);
         let _ = writeln!(s, "{a:e} {b:e} {c:e}");
     }
@@ -49,15 +52,22 @@ pub fn frame<const D: usize>(p: &Particles<D>, time_s: f64) -> String {
         let [a, b, c] = pad3(v);
         let _ = writeln!(s, "{a:e} {b:e} {c:e}");
     }
+    for _ in drops {
+        s.push_str("0e0 0e0 0e0\n");
+    }
     s.push_str("</DataArray>\n");
-    for (name, values) in [
-        ("density", &p.density),
-        ("pressure", &p.pressure),
-        ("temperature", &p.temperature),
-        ("humidity", &p.humidity),
+    let zeros = vec![0.0; np];
+    let drop_zeros = vec![0.0; drops.len()];
+    let drop_mass: Vec<f64> = drops.iter().map(|d| d.mass).collect();
+    for (name, values, tail) in [
+        ("density", &p.density, &drop_zeros),
+        ("pressure", &p.pressure, &drop_zeros),
+        ("temperature", &p.temperature, &drop_zeros),
+        ("humidity", &p.humidity, &drop_zeros),
+        ("liquid_mass", &zeros, &drop_mass),
     ] {
         let _ = writeln!(s, "<DataArray type=\"Float64\" Name=\"{name}\" format=\"ascii\">");
-        for v in values.iter() {
+        for v in values.iter().chain(tail.iter()) {
             let _ = writeln!(s, "{v:e}");
         }
         s.push_str("</DataArray>\n");
@@ -66,9 +76,15 @@ pub fn frame<const D: usize>(p: &Particles<D>, time_s: f64) -> String {
     for k in &p.kind {
         let _ = write!(s, "{} ", k.code());
     }
+    for _ in drops {
+        let _ = write!(s, "{DROP_KIND_CODE} ");
+    }
     s.push_str("\n</DataArray>\n<DataArray type=\"UInt32\" Name=\"id\" format=\"ascii\">\n");
     for id in &p.id {
         let _ = write!(s, "{id} ");
+    }
+    for d in drops {
+        let _ = write!(s, "{} ", d.on_solid);
     }
     s.push_str("\n</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
     s

@@ -7,6 +7,7 @@ pub mod brookshaw;
 pub mod convection;
 pub mod fluid;
 pub mod heat;
+pub mod humidity;
 pub mod phase;
 
 use crate::domain::Domain;

@@ -5,9 +5,11 @@
 //! never runs (its counter stays 0, which `tests/pipeline.rs` checks):
 //! * no `[fluid]` table: particles never move, so neighbours and density are computed only once, at
 //!   set-up, and there is no force pass (pure-diffusion verification scenes);
-//! * no `[heat]` table, or every particle at one temperature: no heat pass.
+//! * no `[heat]` table, or every particle at one temperature: no heat pass;
+//! * no `[humidity]` table, or no vapour: no humidity and no phase pass.
 //!
-//! Per step: neighbours → density + EOS → forces → heat → choose `dt` → integrate → check the state.
+//! Per step: neighbours → density + EOS → forces → heat → humidity → choose `dt` → integrate →
+//! phase (RH, dew point, condensation) → check the state.
 
 pub mod timestep;
 
@@ -27,11 +29,13 @@ pub enum Pass {
     Density,
     Forces,
     Heat,
+    Humidity,
     Integrate,
+    Phase,
 }
 
 impl Pass {
-    pub const ALL: [Pass; 5] = [Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Integrate];
+    pub const ALL: [Pass; 7] = [Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Humidity, Pass::Integrate, Pass::Phase];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -39,7 +43,9 @@ impl Pass {
             Pass::Density => "density",
             Pass::Forces => "forces",
             Pass::Heat => "heat",
+            Pass::Humidity => "humidity",
             Pass::Integrate => "integrate",
+            Pass::Phase => "phase",
         }
     }
 
@@ -59,8 +65,13 @@ impl Plan {
     pub fn for_scene(scene: &Scene) -> Plan {
         let moving = scene.fluid.is_some();
         let heat = scene.heat.is_some() && scene.has_temperature_differences();
-        // Set-up always bins particles and computes density, so the first frame is complete.
-        let setup = vec![Pass::Neighbors, Pass::Density];
+        let humidity = scene.humidity.is_some() && scene.has_vapour();
+        // Set-up always bins particles and computes density, so the first frame is complete, and
+        // (with humidity) the phase pass, so it starts with RH and dew points.
+        let mut setup = vec![Pass::Neighbors, Pass::Density];
+        if humidity {
+            setup.push(Pass::Phase);
+        }
         let mut step = Vec::new();
         if moving {
             step.extend([Pass::Neighbors, Pass::Density, Pass::Forces]);
@@ -68,7 +79,13 @@ impl Plan {
         if heat {
             step.push(Pass::Heat);
         }
+        if humidity {
+            step.push(Pass::Humidity);
+        }
         step.push(Pass::Integrate);
+        if humidity {
+            step.push(Pass::Phase);
+        }
         Plan { setup, step }
     }
 
@@ -128,8 +145,8 @@ pub struct Simulation<const D: usize, B: Backend<D>> {
     limits: Limits,
     convection: ConvectionModel,
     reorder_every: usize,
-    stats: [PassStats; 5],
-    limit_counts: [u64; 5],
+    stats: [PassStats; 7],
+    limit_counts: [u64; 6],
     pub step: u64,
     pub time_s: f64,
     pub last: Option<StepInfo>,
@@ -145,6 +162,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             sound_speed: scene.fluid.as_ref().map(|f| f.sound_speed),
             viscosity: scene.fluid.as_ref().map(|f| f.kinematic_viscosity),
             conduction: plan.contains(Pass::Heat),
+            diffusion: plan.contains(Pass::Humidity),
         };
         let mut sim = Simulation {
             backend,
@@ -153,7 +171,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             convection: scene.convection,
             reorder_every: scene.reorder_every,
             stats: Default::default(),
-            limit_counts: [0; 5],
+            limit_counts: [0; 6],
             step: 0,
             time_s: 0.0,
             last: None,
@@ -174,7 +192,9 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             Pass::Density => self.backend.density(),
             Pass::Forces => self.backend.forces(),
             Pass::Heat => self.backend.heat(self.time_s),
+            Pass::Humidity => self.backend.humidity(),
             Pass::Integrate => self.backend.integrate(dt),
+            Pass::Phase => self.backend.phase(self.time_s + dt),
         }
         let s = &mut self.stats[pass.index()];
         s.calls += 1;

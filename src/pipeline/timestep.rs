@@ -3,7 +3,10 @@
 //! Flow limits after Monaghan 1992 and Morris et al. 1997 (NUMERICS.md §4), with `h` the smoothing
 //! length: CFL `0.25 h/(c + |v|max)`, force `0.25 √(h/|a|max)`, viscous `0.125 h²/ν`. The conduction
 //! limit is `CONDUCTION_SAFETY / S` with `S` the Gershgorin bound of the heat operator on the current
-//! particles (see [`crate::physics::heat`]): forward Euler is stable for `dt ≤ 1/S`.
+//! particles (see [`crate::physics::heat`]): forward Euler is stable for `dt ≤ 1/S`. The vapour
+//! diffusion limit is the same bound for the humidity operator (exact for the non-negative weights of
+//! the Brookshaw form and Müller's viscosity kernel; for `∇²W` forms with negative weights no step is
+//! guaranteed stable, which the humidity suite measures).
 
 use std::fmt;
 
@@ -28,10 +31,12 @@ pub enum DtLimit {
     Force,
     Viscous,
     Conduction,
+    /// Vapour diffusion (the humidity operator's Gershgorin bound).
+    Diffusion,
 }
 
 impl DtLimit {
-    pub const ALL: [DtLimit; 5] = [DtLimit::MaxStep, DtLimit::Cfl, DtLimit::Force, DtLimit::Viscous, DtLimit::Conduction];
+    pub const ALL: [DtLimit; 6] = [DtLimit::MaxStep, DtLimit::Cfl, DtLimit::Force, DtLimit::Viscous, DtLimit::Conduction, DtLimit::Diffusion];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -40,6 +45,7 @@ impl DtLimit {
             DtLimit::Force => "force",
             DtLimit::Viscous => "viscous",
             DtLimit::Conduction => "conduction",
+            DtLimit::Diffusion => "diffusion",
         }
     }
 }
@@ -61,6 +67,8 @@ pub struct Limits {
     pub viscosity: Option<f64>,
     /// Whether the conduction limit applies (heat pass present).
     pub conduction: bool,
+    /// Whether the vapour-diffusion limit applies (humidity pass present).
+    pub diffusion: bool,
 }
 
 /// Every active limit, in the order of [`DtLimit::ALL`].
@@ -78,6 +86,9 @@ pub fn candidates(l: &Limits, r: &Rates) -> Vec<(DtLimit, f64)> {
     }
     if l.conduction && r.conduction_stiffness > 0.0 {
         out.push((DtLimit::Conduction, CONDUCTION_SAFETY / r.conduction_stiffness));
+    }
+    if l.diffusion && r.diffusion_stiffness > 0.0 {
+        out.push((DtLimit::Diffusion, CONDUCTION_SAFETY / r.diffusion_stiffness));
     }
     out
 }

@@ -95,5 +95,5 @@ fn check_prints_the_plan() {
     let o = dewsph(&["check", scene]);
     assert!(o.status.success());
     let s = String::from_utf8_lossy(&o.stdout);
-    assert!(s.contains("step passes:   neighbors, density, forces, heat, integrate"), "{s}");
+    assert!(s.contains("step passes:   neighbors, density, forces, heat, humidity, integrate, phase"), "{s}");
 }

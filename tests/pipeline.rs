@@ -85,15 +85,15 @@ fn a_pass_the_scene_does_not_need_never_runs() {
 #[test]
 fn flow_scene_runs_every_flow_pass_each_step() {
     let sc = dewsph::scene::Scene::default_scene();
-    assert_eq!(Plan::for_scene(&sc).step, vec![Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Integrate]);
+    assert_eq!(Plan::for_scene(&sc).step, vec![Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Humidity, Pass::Integrate, Pass::Phase]);
 }
 
 #[test]
 fn time_step_is_the_minimum_of_the_active_limits() {
-    let limits = Limits { smoothing_length: 0.01, max_step: 1.0, sound_speed: Some(10.0), viscosity: Some(1e-3), conduction: true };
+    let limits = Limits { smoothing_length: 0.01, max_step: 1.0, sound_speed: Some(10.0), viscosity: Some(1e-3), conduction: true, diffusion: true };
     // CFL 0.25·0.01/(10+0) = 2.5e-4, force 0.25·√(0.01/1) = 0.025, viscous 0.125·1e-4/1e-3 = 0.0125,
     // conduction 0.9/100 = 9e-3.
-    let rates = Rates { max_speed: 0.0, max_acceleration: 1.0, conduction_stiffness: 100.0 };
+    let rates = Rates { max_speed: 0.0, max_acceleration: 1.0, conduction_stiffness: 100.0, diffusion_stiffness: 10.0 };
     let (dt, limit) = timestep::choose(&limits, &rates);
     assert_eq!(limit, DtLimit::Cfl);
     assert!((dt - 2.5e-4).abs() < 1e-18);
@@ -101,9 +101,11 @@ fn time_step_is_the_minimum_of_the_active_limits() {
     let (dt, limit) = timestep::choose(&limits, &stiff);
     assert_eq!(limit, DtLimit::Conduction);
     approx::assert_relative_eq!(dt, 0.9e-6, max_relative = 1e-15);
+    let wet = Rates { diffusion_stiffness: 2e6, ..rates };
+    assert_eq!(timestep::choose(&limits, &wet).1, DtLimit::Diffusion);
     let fast = Rates { max_acceleration: 1e5, ..rates };
     assert_eq!(timestep::choose(&limits, &fast).1, DtLimit::Force);
-    let no_flow = Limits { sound_speed: None, viscosity: None, conduction: false, ..limits };
+    let no_flow = Limits { sound_speed: None, viscosity: None, conduction: false, diffusion: false, ..limits };
     assert_eq!(timestep::choose(&no_flow, &rates), (1.0, DtLimit::MaxStep));
 }
 

@@ -12,4 +12,5 @@ mod heat;
 mod heat_stability;
 mod heat_substitution;
 mod heat_work_precision;
+mod phase;
 mod kernel_moments;

@@ -641,8 +641,8 @@ impl Scene {
         for b in &self.air_blocks {
             let rho = self.convection.rest_density_at(b.temperature_c);
             let v = Vector::<D>::from_column_slice(&b.velocity);
-            // Vapour from RH at the block temperature; the air's volume is its lattice volume.
-            let vapour = crate::physics::phase::vapour_density(b.temperature_c, b.relative_humidity_percent) * vol;
+            // Vapour from RH at the block temperature, as a specific humidity of the particle's mass.
+            let vapour = crate::physics::phase::specific_humidity(b.temperature_c, b.relative_humidity_percent) * rho * vol;
             for x in self.block_points(&b.min, &b.max).iter().filter(|x| self.simulated(x)) {
                 let x = Vector::<D>::from_column_slice(x);
                 p.push(Kind::Air, x, v, rho * vol, rho, b.temperature_c, b.relative_humidity_percent, self.air_heat_capacity, self.air_conductivity);

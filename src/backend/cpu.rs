@@ -191,17 +191,16 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         let rate = &self.heat_rate;
         self.p.temperature.par_iter_mut().enumerate().for_each(|(i, t)| *t += rate[i] * dt);
         if self.cfg.humidity.is_some() {
-            // dm_v/dt = V dρ_v/dt: the pair exchanges V_i V_j (ρ_v,j - ρ_v,i) L_ij cancel in the sum.
-            let (vr, mass, density) = (&self.vapour_rate, &self.p.mass, &self.p.density);
-            self.p.vapour.par_iter_mut().enumerate().for_each(|(i, m)| *m += dt * vr[i] * mass[i] / density[i]);
+            // The pair exchanges of dm_v/dt cancel in the sum: vapour mass is conserved.
+            let vr = &self.vapour_rate;
+            self.p.vapour.par_iter_mut().enumerate().for_each(|(i, m)| *m += dt * vr[i]);
         }
     }
 
     fn humidity(&mut self) {
         let Some((scheme, diffusivity)) = self.cfg.humidity else { return };
-        let rho_v: Vec<f64> = (0..self.p.len()).map(|i| if self.p.kind[i] == Kind::Air { self.p.vapour[i] * self.p.density[i] / self.p.mass[i] } else { 0.0 }).collect();
         let mut rate = std::mem::take(&mut self.vapour_rate);
-        self.rates.diffusion_stiffness = humidity::vapour_rate(scheme, &self.neighborhood(), &self.p.kind, &self.p.mass, &self.p.density, &rho_v, diffusivity, &mut rate);
+        self.rates.diffusion_stiffness = humidity::vapour_rate(scheme, &self.neighborhood(), &self.p.kind, &self.p.mass, &self.p.density, &self.p.vapour, diffusivity, &mut rate);
         self.vapour_rate = rate;
     }
 
@@ -212,7 +211,6 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             &self.neighborhood(),
             &self.p.kind,
             &self.p.mass,
-            &self.p.density,
             &self.p.temperature,
             &self.p.vapour,
             self.cfg.condensation,
@@ -226,9 +224,9 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         for e in events {
             let (air, solid) = (e.air, e.solid);
             self.p.vapour[air] -= e.mass;
-            let volume = self.p.mass[air] / self.p.density[air];
-            self.p.humidity[air] = phase::relative_humidity(self.p.temperature[air], self.p.vapour[air] / volume);
-            self.dew_point[air] = phase::dew_point_of_vapour(self.p.temperature[air], self.p.vapour[air] / volume);
+            let q = self.p.vapour[air] / self.p.mass[air];
+            self.p.humidity[air] = phase::relative_humidity_of(self.p.temperature[air], q);
+            self.dew_point[air] = phase::dew_point_of(q);
             let q = phase::latent_heat(self.p.temperature[solid]) * e.mass;
             self.latent_heat += q;
             let sid = self.p.id[solid];

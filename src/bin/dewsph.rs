@@ -37,6 +37,15 @@ enum Command {
         #[arg(long, default_value = "reports")]
         dir: PathBuf,
     },
+    /// Prints the dew point (°C, Magnus, Eq. 8–9) and the saturation vapour pressure (Pa) of air.
+    Dewpoint {
+        /// Air temperature, °C.
+        #[arg(long = "temperature-c", allow_negative_numbers = true)]
+        temperature_c: f64,
+        /// Relative humidity, percent, in (0, 100].
+        #[arg(long, allow_negative_numbers = true)]
+        rh: f64,
+    },
     /// Validates a scene file and prints what it builds, without running it.
     Check {
         /// Scene file (TOML).
@@ -120,6 +129,15 @@ fn check(path: PathBuf) -> Result<(), String> {
     Ok(())
 }
 
+fn dewpoint(t: f64, rh: f64) -> Result<(), String> {
+    use dewsph::physics::phase;
+    let dp = phase::dew_point_magnus(t, rh).map_err(|e| e.to_string())?;
+    println!("dew point: {dp:.2} °C");
+    println!("saturation vapour pressure at {t} °C: {:.1} Pa (Magnus; IAPWS-95/Murphy–Koop reference {:.1} Pa)", phase::saturation_pressure_magnus(t), phase::saturation_pressure_reference(t));
+    println!("vapour pressure: {:.1} Pa", rh / 100.0 * phase::saturation_pressure_magnus(t));
+    Ok(())
+}
+
 fn report(dir: PathBuf) -> Result<(), String> {
     if !dir.is_dir() {
         return Err(format!("{}: no such reports folder", dir.display()));
@@ -138,6 +156,7 @@ fn main() -> ExitCode {
         Command::Run { scene, out, steps, threads } => run(scene, out, steps, threads),
         Command::Check { scene } => check(scene),
         Command::Report { dir } => report(dir),
+        Command::Dewpoint { temperature_c, rh } => dewpoint(temperature_c, rh),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

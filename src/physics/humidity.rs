@@ -2,10 +2,12 @@
 //!
 //! Eq. 12 diffuses relative humidity with the kernel Laplacian,
 //! `dRH_i/dt = k_diff Σ_j V_j (RH_j - RH_i) ∇²W_ij`. At one temperature RH is proportional to the
-//! vapour density `ρ_v`, but where temperatures differ diffusing RH creates or destroys vapour, so
-//! dewsph applies the same operator to `ρ_v` (Fick's law proper) and derives RH from it
-//! ([`crate::physics::phase::relative_humidity`]). Each pair exchange `V_i V_j (ρ_v,j - ρ_v,i) L_ij`
-//! is antisymmetric, so the vapour mass `Σ V ρ_v` is conserved to round-off.
+//! vapour content, but where temperatures differ diffusing RH creates or destroys vapour, so dewsph
+//! applies the same operator to the specific humidity `q = m_v/m` (Fick's law for a mass fraction,
+//! `∂(ρq)/∂t = ∇·(ρ D ∇q)`) and derives RH and the dew point from `q` at ambient pressure
+//! ([`crate::physics::phase`]). Per particle,
+//! `dm_v,i/dt = D Σ_j ρ̄_ij V_i V_j L_ij (q_j - q_i)`, `ρ̄_ij = 2ρ_iρ_j/(ρ_i+ρ_j)`:
+//! each pair exchange is antisymmetric, so the vapour mass `Σ m_v` is conserved to round-off.
 //!
 //! Forms ([`HumidityScheme`]): Eq. 12 as printed with `∇²W` of a chosen kernel — the cubic spline and
 //! Wendland C2 (whose `∇²W` changes sign inside the support) or Müller et al.'s viscosity kernel
@@ -81,8 +83,9 @@ pub fn laplacian_kernel<const D: usize>(scheme: HumidityScheme, kernel: &Kernel<
     }
 }
 
-/// `dρ_v/dt` of every air particle into `rate` (0 for others); returns the Gershgorin bound
-/// `max_i Σ_j |c_ij|` (1/s) for the time-step limiter.
+/// `dm_v/dt` (kg/s) of every air particle into `rate` (0 for others), from the vapour masses
+/// `vapour` and particle masses `mass`; returns the Gershgorin bound `max_i Σ_j |c_ij|` (1/s) of
+/// `dq_i/dt = Σ_j c_ij (q_j - q_i)` for the time-step limiter.
 #[allow(clippy::too_many_arguments)]
 pub fn vapour_rate<const D: usize>(
     scheme: HumidityScheme,
@@ -90,7 +93,7 @@ pub fn vapour_rate<const D: usize>(
     kind: &[Kind],
     mass: &[f64],
     density: &[f64],
-    vapour_density: &[f64],
+    vapour: &[f64],
     diffusivity: f64,
     rate: &mut [f64],
 ) -> f64 {
@@ -102,11 +105,14 @@ pub fn vapour_rate<const D: usize>(
                 *out = 0.0;
                 return 0.0;
             }
+            let q_i = vapour[i] / mass[i];
             let (mut sum, mut row) = (0.0, 0.0);
             nb.for_each(i, |j, _, r| {
                 if kind[j] == Kind::Air {
-                    let c = pair_coefficient(scheme, nb.kernel, &lap, diffusivity, mass[j] / density[j], r);
-                    sum += c * (vapour_density[j] - vapour_density[i]);
+                    let rho_bar = 2.0 * density[i] * density[j] / (density[i] + density[j]);
+                    // c_ij of dq_i/dt; the mass rate is m_i c_ij (q_j - q_i) = ρ̄ V_i V_j L (q_j - q_i) D.
+                    let c = pair_coefficient(scheme, nb.kernel, &lap, diffusivity, mass[j] / density[j], r) * rho_bar / density[i];
+                    sum += mass[i] * c * (vapour[j] / mass[j] - q_i);
                     row += c.abs();
                 }
             });

@@ -131,32 +131,52 @@ pub fn invert_saturation(curve: impl Fn(f64) -> f64, e: f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// Mass of water vapour per unit volume, kg/m³, of air at `t` °C and `rh` %:
-/// `ρ_v = (RH/100) e_s(T) / (R_v T)` with `T` in kelvin (Magnus `e_s`, as the paper).
-pub fn vapour_density(t: f64, rh: f64) -> f64 {
-    rh / 100.0 * saturation_pressure_magnus(t) / (R_VAPOUR * (t + KELVIN))
+/// Ambient (total) pressure, Pa: air parcels cool and warm at this constant pressure.
+pub const AMBIENT_PRESSURE_PA: f64 = 101_325.0;
+/// `ε = R_d/R_v`, the ratio of the molar masses of water and dry air.
+pub const EPSILON: f64 = 0.622;
+
+/// Vapour partial pressure (Pa) of moist air of specific humidity `q` (kg vapour per kg air) at
+/// ambient pressure: `e = q p / (ε + (1 - ε) q)`.
+pub fn vapour_pressure_of(q: f64) -> f64 {
+    q * AMBIENT_PRESSURE_PA / (EPSILON + (1.0 - EPSILON) * q)
 }
 
-/// Saturation vapour density at `t` °C, kg/m³.
-pub fn saturation_vapour_density(t: f64) -> f64 {
-    vapour_density(t, 100.0)
+/// Specific humidity of air whose vapour partial pressure is `e` Pa: `q = ε e / (p - (1 - ε) e)`.
+pub fn specific_humidity_of(e: f64) -> f64 {
+    EPSILON * e / (AMBIENT_PRESSURE_PA - (1.0 - EPSILON) * e)
 }
 
-/// Relative humidity (%) of air at `t` °C holding `rho_v` kg/m³ of vapour.
-pub fn relative_humidity(t: f64, rho_v: f64) -> f64 {
-    100.0 * rho_v / saturation_vapour_density(t)
+/// Specific humidity of air at `t` °C and `rh` % (Magnus `e_s`, as the paper).
+pub fn specific_humidity(t: f64, rh: f64) -> f64 {
+    specific_humidity_of(rh / 100.0 * saturation_pressure_magnus(t))
 }
 
-/// Dew point (°C) of air holding `rho_v` kg/m³ of vapour at `t` °C: the temperature whose Magnus
-/// saturation pressure equals the vapour's partial pressure `ρ_v R_v T` (Eq. 8 with the RH this
-/// vapour gives). `-∞` for dry air.
-pub fn dew_point_of_vapour(t: f64, rho_v: f64) -> f64 {
-    if rho_v <= 0.0 {
+/// Saturation specific humidity at `t` °C.
+pub fn saturation_specific_humidity(t: f64) -> f64 {
+    specific_humidity(t, 100.0)
+}
+
+/// Relative humidity (%) of air at `t` °C with specific humidity `q`.
+pub fn relative_humidity_of(t: f64, q: f64) -> f64 {
+    100.0 * vapour_pressure_of(q) / saturation_pressure_magnus(t)
+}
+
+/// Dew point (°C) of air with specific humidity `q`: the temperature at which its vapour pressure
+/// saturates when cooled at constant pressure and moisture (Eq. 8–9 inverted for `e`). Independent of
+/// the air's own temperature. `-∞` for dry air.
+pub fn dew_point_of(q: f64) -> f64 {
+    if q <= 0.0 {
         return f64::NEG_INFINITY;
     }
-    let e = rho_v * R_VAPOUR * (t + KELVIN);
-    let g = (e / MAGNUS_E0_PA).ln();
+    let g = (vapour_pressure_of(q) / MAGNUS_E0_PA).ln();
     MAGNUS_C * g / (MAGNUS_B - g)
+}
+
+/// Mass of water vapour per unit volume, kg/m³, of air at `t` °C and `rh` %:
+/// `ρ_v = (RH/100) e_s(T) / (R_v T)` with `T` in kelvin.
+pub fn vapour_density(t: f64, rh: f64) -> f64 {
+    rh / 100.0 * saturation_pressure_magnus(t) / (R_VAPOUR * (t + KELVIN))
 }
 
 /// Condensation of one air particle on one solid neighbour in a step.
@@ -171,8 +191,9 @@ pub struct Condensation {
 }
 
 /// The dynamic phase transition (paper Section 4.3): every air particle's RH and dew point from its
-/// vapour and temperature; where its coldest solid neighbour is below its dew point, the vapour in
-/// excess of saturation at that surface temperature, `Δm = m_v - V ρ_sat(T_s)`, condenses.
+/// specific humidity `q = m_v/m` and temperature; where its coldest solid neighbour is below its dew
+/// point, the vapour in excess of saturation at that surface temperature condenses: the parcel
+/// cooled to the surface at constant pressure holds at most `q_s(T_s)`, so `Δm = m (q - q_s(T_s))`.
 /// Writes `humidity` and `dew_point` (°C, `-∞` for dry air and solids) of every particle and returns
 /// the condensations in particle order. Nothing is applied here: the caller moves `Δm` from vapour
 /// to liquid and deposits the latent heat, so the bookkeeping is in one place.
@@ -181,7 +202,6 @@ pub fn phase_pass<const D: usize>(
     nb: &crate::physics::Neighborhood<D>,
     kind: &[crate::particles::Kind],
     mass: &[f64],
-    density: &[f64],
     temperature: &[f64],
     vapour: &[f64],
     condense: bool,
@@ -196,10 +216,9 @@ pub fn phase_pass<const D: usize>(
             if kind[i] != Kind::Air {
                 return (0.0, f64::NEG_INFINITY, None);
             }
-            let volume = mass[i] / density[i];
-            let rho_v = vapour[i] / volume;
-            let rh = relative_humidity(temperature[i], rho_v);
-            let dp = dew_point_of_vapour(temperature[i], rho_v);
+            let q = vapour[i] / mass[i];
+            let rh = relative_humidity_of(temperature[i], q);
+            let dp = dew_point_of(q);
             if !condense || vapour[i] <= 0.0 {
                 return (rh, dp, None);
             }
@@ -210,7 +229,7 @@ pub fn phase_pass<const D: usize>(
                 }
             });
             let event = coldest.filter(|&j| temperature[j] < dp).and_then(|j| {
-                let excess = vapour[i] - volume * saturation_vapour_density(temperature[j]);
+                let excess = vapour[i] - mass[i] * saturation_specific_humidity(temperature[j]);
                 (excess > 0.0).then_some(Condensation { air: i, solid: j, mass: excess })
             });
             (rh, dp, event)

@@ -306,6 +306,10 @@ pub fn convergence_rows() -> Vec<Row> {
 
 #[test]
 fn heat_operators_converge_where_theory_says_and_failures_are_detected() {
+    crate::report::in_pool(heat_operators_converge_where_theory_says_and_failures_are_detected_body);
+}
+
+fn heat_operators_converge_where_theory_says_and_failures_are_detected_body() {
     let rows = convergence_rows();
     write("heat", if full() { "convergence_full.csv" } else { "convergence.csv" }, &rows);
 }

@@ -198,6 +198,10 @@ fn density_jump(rows: &mut Vec<RobustnessRow>) {
 
 #[test]
 fn spectra_bound_the_explicit_step_and_robustness_cases_are_recorded() {
+    crate::report::in_pool(spectra_bound_the_explicit_step_and_robustness_cases_are_recorded_body);
+}
+
+fn spectra_bound_the_explicit_step_and_robustness_cases_are_recorded_body() {
     let mut rows = Vec::new();
     stability::<1>(64, &mut rows);
     stability::<2>(16, &mut rows);

@@ -231,6 +231,10 @@ fn full_against_substituted(rows: &mut Vec<SubstitutionRow>) {
 
 #[test]
 fn ambient_substitution_matches_robin_and_full_domain_runs_until_the_front_arrives() {
+    crate::report::in_pool(ambient_substitution_matches_robin_and_full_domain_runs_until_the_front_arrives_body);
+}
+
+fn ambient_substitution_matches_robin_and_full_domain_runs_until_the_front_arrives_body() {
     let mut robin = Vec::new();
     for ratio in [1.0, 0.1] {
         let mut seq: Vec<RobinRow> = [100usize, 200, 400].iter().map(|&n| half_space(n, ratio)).collect();

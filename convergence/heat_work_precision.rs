@@ -103,6 +103,10 @@ fn temporal_order() {
 
 #[test]
 fn work_precision_is_recorded_and_implicit_integrators_have_their_order() {
+    crate::report::in_pool(work_precision_is_recorded_and_implicit_integrators_have_their_order_body);
+}
+
+fn work_precision_is_recorded_and_implicit_integrators_have_their_order_body() {
     temporal_order();
     let mut rows = Vec::new();
     sweep(&sine::<2>(), &[16, 32, 64], &mut rows);

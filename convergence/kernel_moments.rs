@@ -189,6 +189,10 @@ fn interpolation_suite<const D: usize>(rows: &mut Vec<Row>) {
 
 #[test]
 fn kernel_moments_and_interpolation_converge() {
+    crate::report::in_pool(kernel_moments_and_interpolation_converge_body);
+}
+
+fn kernel_moments_and_interpolation_converge_body() {
     let mut rows = Vec::new();
     moments_suite::<1>(&mut rows);
     moments_suite::<2>(&mut rows);

@@ -109,7 +109,12 @@ fn surface(sim: &mut Simulation<2, CpuBackend<2>>) -> Vec<usize> {
 
 #[test]
 fn fig4_condensation_starts_earlier_and_yields_more_water_as_humidity_rises() {
-    let t_end = 400.0;
+    crate::report::in_pool(fig4);
+}
+
+fn fig4() {
+    // Past the latest onset (RH 40 %, about 115 s).
+    let t_end = 160.0;
     let mut rows = Vec::new();
     for rh in [40.0, 55.0, 70.0, 85.0] {
         let dp = dew_point_magnus(25.0, rh).unwrap();

@@ -85,3 +85,10 @@ pub fn write_rows<R: Serialize>(suite_dir: &str, file: &str, rows: &[R]) {
     let bytes = w.into_inner().unwrap();
     dewsph::io::write_atomic(&dir.join(file), &bytes).unwrap();
 }
+
+/// Runs `f` on the worker threads of a rayon pool, so that the passes' parallel loops run inline
+/// instead of being injected into the global pool from the test thread, which costs a wake-up per
+/// loop (it dominated small scenes: 3× slower).
+pub fn in_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    rayon::ThreadPoolBuilder::new().build().expect("a rayon pool").install(f)
+}

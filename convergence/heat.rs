@@ -17,7 +17,7 @@ use dewsph::kernel::KernelKind;
 use dewsph::particles::{Kind, Vector};
 use dewsph::physics::heat::HeatScheme;
 use dewsph::verify::analytic::{self, Material};
-use dewsph::verify::diffusion::{DiffusionProblem, Layout, Site, Status};
+use dewsph::verify::diffusion::{DiffusionProblem, Layout, Operator, Site, Status};
 
 use crate::report::{Row, classify, full, with_orders, write};
 
@@ -94,10 +94,20 @@ pub fn gaussian<const D: usize>() -> Case<D> {
     }
 }
 
-/// A periodic top hat (two erf steps at ±1/4), 1D.
-pub fn erf_step() -> Case<1> {
-    let t_end = (0.05f64 / 2.0).powi(2); // 2√(αt) = 0.05
-    let exact = |x: f64, t: f64| analytic::erf_step(0.0, 1.0, 1.0, t, x + 0.25) - analytic::erf_step(0.0, 1.0, 1.0, t, x - 0.25);
+/// A periodic top hat in x (two erf steps at ±1/4), planar in every dimension. Run until the
+/// steps' width `2√(αt)` is 0.05 in 1D and 0.2 in 2D/3D (where the resolutions are coarser).
+pub fn erf_step<const D: usize>() -> Case<D> {
+    let width: f64 = if D == 1 { 0.05 } else { 0.2 };
+    let t_end = (width / 2.0).powi(2);
+    // The hat and its periodic images (the images' steps lie 0.25 beyond the box edge).
+    let exact = |x: f64, t: f64| {
+        (-2..=2)
+            .map(|m| {
+                let y = x + m as f64;
+                analytic::erf_step(0.0, 1.0, 1.0, t, y + 0.25) - analytic::erf_step(0.0, 1.0, 1.0, t, y - 0.25)
+            })
+            .sum::<f64>()
+    };
     Case {
         name: "erf_step",
         lo: -0.5,
@@ -169,19 +179,25 @@ pub fn problem<const D: usize>(case: &Case<D>, layout: Layout, n: usize, h_over_
 
 /// Runs one case with forward Euler at half the Gershgorin limit; returns the row, whether it blew
 /// up, and (regular periodic lattices) the row measured against `α_eff`.
-pub fn run<const D: usize>(case: &Case<D>, scheme: HeatScheme, layout: Layout, n: usize, h_over_dx: f64) -> (Row, bool, Option<(Row, f64)>) {
+pub fn run<const D: usize>(suite: &str, case: &Case<D>, scheme: &Scheme, layout: Layout, n: usize, h_over_dx: f64) -> (Row, bool, Option<(Row, f64)>) {
     let mut p = problem(case, layout, n, h_over_dx, KernelKind::CubicSpline);
-    let moment = (layout == Layout::Regular && case.periodic).then(|| lattice_moment(&p));
+    let moment = (layout == Layout::Regular && case.periodic).then(|| lattice_moment(&p, scheme.op));
     let (lo, hi) = p.temperature_range();
-    let out = p.run_explicit(scheme, 0.5, case.t_end);
+    let mass0 = p.field_mass();
+    let out = p.run_explicit(scheme.op, 0.5, case.t_end);
     let blew = matches!(out.status, Status::BlewUp { .. });
     let (l2, linf) = if blew { (f64::INFINITY, f64::INFINITY) } else { p.errors(|x| (case.exact)(x, case.t_end), |x| (case.measure)(x), case.scale) };
     let (tlo, thi) = p.temperature_range();
     let overshoot = ((lo - tlo).max(thi - hi)).max(0.0) / (hi - lo);
+    if !blew && matches!(scheme.op, Operator::Vapour(_)) {
+        // Every humidity form conserves the vapour mass Σ m q to round-off, whatever the layout.
+        let drift = (p.field_mass() - mass0).abs() / p.particles.mass.iter().zip(&p.particles.temperature).map(|(m, u)| m * u.abs()).sum::<f64>();
+        assert!(drift < 1e-12, "{} {} {} n = {n}: vapour mass drifted by {drift}", case.name, scheme.name, layout.name());
+    }
     let row = Row {
-        suite: "heat".into(),
+        suite: suite.into(),
         case: format!("{}_{}d", case.name, D),
-        scheme: scheme.name().into(),
+        scheme: scheme.name.into(),
         layout: layout.name(),
         dim: D,
         n,
@@ -202,29 +218,56 @@ pub fn run<const D: usize>(case: &Case<D>, scheme: HeatScheme, layout: Layout, n
     (row, blew, effective)
 }
 
-/// The lattice moment `m = Σ_j V_j (-F_ij) x_ij,1²` at particle 0 (every particle of a regular
-/// periodic lattice sees the same neighbourhood), so that the operator is `m α ∇² + O(h²)`.
-pub fn lattice_moment<const D: usize>(p: &DiffusionProblem<D>) -> f64 {
-    let nb = p.neighborhood();
-    let mut m = 0.0;
-    nb.for_each(0, |j, r_ij, r| {
-        let v = p.particles.mass[j] / p.particles.density[j];
-        m -= v * dewsph::physics::brookshaw::pair_weight(nb.kernel, r) * r_ij[0] * r_ij[0];
-    });
-    m
+/// The lattice moment `m` at particle 0 (every particle of a regular periodic lattice sees the same
+/// neighbourhood): the operator applied to `f = x₁²/2` about particle 0, so that the operator is
+/// `m α ∇² + O(h²)`. For the first-derivative form `m = Σ_j V_j (-F_ij) x_ij,1²`.
+pub fn lattice_moment<const D: usize>(p: &DiffusionProblem<D>, op: Operator) -> f64 {
+    let mut q = DiffusionProblem { particles: p.particles.clone(), fixed: p.fixed.clone(), domain: p.domain, kernel: p.kernel, neighbors: p.neighbors.clone(), spacing: p.spacing };
+    let x0 = q.particles.position[0];
+    for j in 0..q.particles.len() {
+        let d = q.domain.displacement(&q.particles.position[j], &x0);
+        q.particles.temperature[j] = 0.5 * d[0] * d[0];
+    }
+    let (rate, _) = q.rate(op);
+    // Unit diffusivity in every case (k = ρ = c = 1, and the vapour operator's D = 1).
+    rate[0]
+}
+
+/// An operator of a suite, with what theory says of it.
+#[derive(Clone, Copy)]
+pub struct Scheme {
+    pub op: Operator,
+    pub name: &'static str,
+    /// Non-negative pair weights (first-derivative forms, Müller's viscosity kernel): must keep the
+    /// maximum principle and never blow up.
+    pub non_negative: bool,
+    /// Consistent up to the lattice moment: second order against `α_eff` asserted for smooth data.
+    pub second_order: bool,
+    /// Expected to fail on ±0.25Δx jitter: asserted as detected (never classified `converges`).
+    pub fails_on_disorder: bool,
+}
+
+pub fn heat_schemes() -> Vec<Scheme> {
+    HeatScheme::ALL
+        .iter()
+        .map(|&h| {
+            let fd = h != HeatScheme::SecondOrder;
+            Scheme { op: Operator::Heat(h), name: h.name(), non_negative: fd, second_order: fd, fails_on_disorder: !fd }
+        })
+        .collect()
 }
 
 const LAYOUTS: [Layout; 3] = [Layout::Regular, Layout::Jitter(0.1), Layout::Jitter(0.25)];
 
 /// Runs a case for every scheme and layout over `ns`; asserts and classifies; appends rows.
-fn sweep<const D: usize>(case: &Case<D>, ns: &[usize], rows: &mut Vec<Row>) {
-    for scheme in HeatScheme::ALL {
+pub fn sweep<const D: usize>(suite: &str, schemes: &[Scheme], case: &Case<D>, ns: &[usize], rows: &mut Vec<Row>) {
+    for scheme in schemes {
         for layout in LAYOUTS {
             let mut seq = Vec::new();
             let mut eff = Vec::new();
             let mut blew = false;
             for &n in ns {
-                let (row, b, e) = run(case, scheme, layout, n, 1.3);
+                let (row, b, e) = run(suite, case, scheme, layout, n, 1.3);
                 blew |= b;
                 seq.push(row);
                 eff.extend(e);
@@ -236,14 +279,14 @@ fn sweep<const D: usize>(case: &Case<D>, ns: &[usize], rows: &mut Vec<Row>) {
             }
             let orders: Vec<f64> = seq.iter().filter_map(|r| r.observed_order).collect();
             eprintln!(
-                "heat {:>16} {:>15} {:>10}: errors {:?} orders {:?} -> {outcome}",
+                "{suite} {:>16} {:>22} {:>10}: errors {:?} orders {:?} -> {outcome}",
                 seq[0].case,
-                scheme.name(),
+                scheme.name,
                 layout.name(),
                 seq.iter().map(|r| format!("{:.2e}", r.error_l2)).collect::<Vec<_>>(),
                 orders.iter().map(|p| (p * 100.0).round() / 100.0).collect::<Vec<_>>()
             );
-            let consistent = matches!(scheme, HeatScheme::Eq10 | HeatScheme::ClearyMonaghan);
+            let consistent = scheme.second_order;
             if !eff.is_empty() {
                 let moment = eff[0].1;
                 let mut eff_rows = with_orders(eff.into_iter().map(|(r, _)| r).collect());
@@ -253,16 +296,16 @@ fn sweep<const D: usize>(case: &Case<D>, ns: &[usize], rows: &mut Vec<Row>) {
                     r.outcome = eff_outcome.into();
                 }
                 eprintln!(
-                    "heat {:>16} {:>15} {:>10}: lattice moment m = {moment:.6}; against α_eff: errors {:?} orders {:?}",
+                    "{suite} {:>16} {:>22} {:>10}: lattice moment m = {moment:.6}; against α_eff: errors {:?} orders {:?}",
                     seq[0].case,
-                    scheme.name(),
+                    scheme.name,
                     layout.name(),
                     eff_rows.iter().map(|r| format!("{:.2e}", r.error_l2)).collect::<Vec<_>>(),
                     eff_orders.iter().map(|p| (p * 100.0).round() / 100.0).collect::<Vec<_>>()
                 );
                 if consistent && case.smooth {
                     for p in &eff_orders {
-                        assert!(*p >= 1.8, "{} {} regular: order {p:.2} < 1.8 against α_eff ({eff_orders:?})", seq[0].case, scheme.name());
+                        assert!(*p >= 1.8, "{} {} regular: order {p:.2} < 1.8 against α_eff ({eff_orders:?})", seq[0].case, scheme.name);
                     }
                 }
                 let eff_last = eff_rows.last().unwrap().error_l2;
@@ -273,34 +316,57 @@ fn sweep<const D: usize>(case: &Case<D>, ns: &[usize], rows: &mut Vec<Row>) {
                     let kt = kk * case.t_end;
                     let predicted = (moment - 1.0).abs() * kt * (-kt).exp() / 2f64.powf(D as f64 / 2.0);
                     let last = seq.last().unwrap().error_l2;
-                    assert!((last - predicted).abs() < 0.2 * predicted, "{} {}: stall {last:e} against the predicted {predicted:e}", seq[0].case, scheme.name());
+                    assert!((last - predicted).abs() < 0.2 * predicted, "{} {}: stall {last:e} against the predicted {predicted:e}", seq[0].case, scheme.name);
                 }
                 rows.extend(eff_rows);
             }
-            if consistent {
-                // The first-derivative forms never blow up and keep the maximum principle.
-                assert!(!blew, "{} {} {}: blew up", seq[0].case, scheme.name(), layout.name());
-                assert!(seq.iter().all(|r| r.overshoot <= 1e-9), "{} {} {}: maximum principle violated", seq[0].case, scheme.name(), layout.name());
+            if scheme.non_negative {
+                // Non-negative weights: never blow up, and keep the maximum principle.
+                assert!(!blew, "{} {} {}: blew up", seq[0].case, scheme.name, layout.name());
+                assert!(seq.iter().all(|r| r.overshoot <= 1e-9), "{} {} {}: maximum principle violated", seq[0].case, scheme.name, layout.name());
             }
-            if scheme == HeatScheme::SecondOrder && layout == Layout::Jitter(0.25) {
-                assert_ne!(outcome, "converges", "{}: the ∇²W form on ±0.25Δx jitter was expected to fail and did not", seq[0].case);
+            if scheme.fails_on_disorder && layout == Layout::Jitter(0.25) {
+                assert_ne!(outcome, "converges", "{} {}: expected to fail on ±0.25Δx jitter, and did not", seq[0].case, scheme.name);
             }
             rows.extend(seq);
         }
     }
 }
 
+/// Resolutions per dimension for the smooth periodic cases (default run, full sweep).
+pub fn resolutions(dim: usize, case: &str) -> &'static [usize] {
+    let f = full();
+    match (dim, case, f) {
+        (1, "erf_step", false) => &[100, 200, 400],
+        (1, "erf_step", true) => &[100, 200, 400, 800],
+        // σ0 = 0.1 needs σ0/h ≥ 5 to be in the asymptotic range.
+        (1, "gaussian", false) => &[64, 128, 256],
+        (1, "gaussian", true) => &[64, 128, 256, 512],
+        (1, _, false) => &[32, 64, 128],
+        (1, _, true) => &[32, 64, 128, 256],
+        (2, "gaussian", false) => &[20, 40, 80],
+        (2, "gaussian", true) => &[20, 40, 80, 160],
+        (2, _, false) => &[16, 32, 64],
+        (2, _, true) => &[16, 32, 64, 128],
+        (_, "gaussian", false) => &[12, 16, 24],
+        (_, "gaussian", true) => &[12, 16, 24, 32],
+        (_, _, false) => &[8, 12, 16],
+        (_, _, true) => &[8, 12, 16, 24, 32],
+    }
+}
+
 pub fn convergence_rows() -> Vec<Row> {
     let mut rows = Vec::new();
+    let s = heat_schemes();
     let f = full();
-    sweep(&sine::<1>(), if f { &[32, 64, 128, 256] } else { &[32, 64, 128] }, &mut rows);
-    sweep(&sine::<2>(), if f { &[16, 32, 64, 128] } else { &[16, 32, 64] }, &mut rows);
-    sweep(&sine::<3>(), if f { &[8, 12, 16, 24, 32] } else { &[8, 12, 16] }, &mut rows);
-    sweep(&gaussian::<2>(), if f { &[20, 40, 80, 160] } else { &[20, 40, 80] }, &mut rows);
-    sweep(&gaussian::<3>(), if f { &[12, 16, 24, 32] } else { &[12, 16, 24] }, &mut rows);
-    sweep(&erf_step(), if f { &[100, 200, 400, 800] } else { &[100, 200, 400] }, &mut rows);
-    sweep(&two_materials(), if f { &[100, 200, 400, 800] } else { &[100, 200, 400] }, &mut rows);
-    sweep(&fixed_surface(), if f { &[100, 200, 400, 800] } else { &[100, 200, 400] }, &mut rows);
+    sweep("heat", &s, &sine::<1>(), resolutions(1, "sine"), &mut rows);
+    sweep("heat", &s, &sine::<2>(), resolutions(2, "sine"), &mut rows);
+    sweep("heat", &s, &sine::<3>(), resolutions(3, "sine"), &mut rows);
+    sweep("heat", &s, &gaussian::<2>(), resolutions(2, "gaussian"), &mut rows);
+    sweep("heat", &s, &gaussian::<3>(), resolutions(3, "gaussian"), &mut rows);
+    sweep("heat", &s, &erf_step::<1>(), resolutions(1, "erf_step"), &mut rows);
+    sweep("heat", &s, &two_materials(), if f { &[100, 200, 400, 800] } else { &[100, 200, 400] }, &mut rows);
+    sweep("heat", &s, &fixed_surface(), if f { &[100, 200, 400, 800] } else { &[100, 200, 400] }, &mut rows);
     rows
 }
 

@@ -12,5 +12,6 @@ mod heat;
 mod heat_stability;
 mod heat_substitution;
 mod heat_work_precision;
+mod humidity;
 mod phase;
 mod kernel_moments;

@@ -131,3 +131,66 @@ pub fn heat(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErro
     }
     Ok(())
 }
+
+pub fn humidity(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError> {
+    let dir = reports.join("humidity");
+    if let Some(t) = Table::read(&dir.join("convergence.csv"))? {
+        convergence(&t, &dir, "humidity", written)?;
+        // Undershoot/overshoot of every form (maximum principle), worst over the resolutions.
+        let mut series = Vec::new();
+        for scheme in t.distinct("scheme") {
+            let cases = t.distinct("case");
+            let pts: Vec<(f64, f64)> = t
+                .distinct("layout")
+                .iter()
+                .map(|layout| {
+                    let jitter = if layout == "regular" { 0.0 } else { layout.trim_start_matches("jitter").parse().unwrap_or(f64::NAN) };
+                    let worst = select(&t, &[("scheme", &scheme), ("layout", layout)])
+                        .iter()
+                        .filter(|r| cases.contains(&t.get(r, "case").to_string()))
+                        .map(|r| t.num(r, "overshoot"))
+                        .map(|o| if o.is_finite() { o } else { 1.0 })
+                        .fold(1e-17f64, f64::max);
+                    (jitter, worst)
+                })
+                .collect();
+            series.push(Series { name: scheme, points: pts, markers_only: false });
+        }
+        let path = out(&dir, "maximum_principle.png", written);
+        lines(&path, &Axes { title: "humidity: worst excursion beyond the initial range (1e-17 = none; 1 = blew up)", x_label: "jitter amplitude [Δx]", y_label: "overshoot / range", log_x: false, log_y: true }, &series, &[])?;
+    }
+    Ok(())
+}
+
+pub fn phase(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError> {
+    let dir = reports.join("phase");
+    if let Some(t) = Table::read(&dir.join("saturation.csv"))? {
+        let col = |c: &str| t.rows.iter().map(|r| (t.num(r, "temperature_c"), 100.0 * t.num(r, c).abs().max(1e-9))).collect::<Vec<_>>();
+        let series = vec![
+            Series { name: "Magnus (Eq. 8–9)".into(), points: col("magnus_rel_error"), markers_only: false },
+            Series { name: "Clausius–Clapeyron (Eq. 7, L_v(T))".into(), points: col("clausius_clapeyron_rel_error"), markers_only: false },
+        ];
+        let path = out(&dir, "saturation_pressure_error.png", written);
+        lines(&path, &Axes { title: "saturation pressure vs IAPWS-95 (T ≥ 0.01 °C) / Murphy–Koop (below)", x_label: "temperature [°C]", y_label: "|relative error| [%]", log_x: false, log_y: true }, &series, &[])?;
+        let col = |c: &str| t.rows.iter().map(|r| (t.num(r, "temperature_c"), t.num(r, c))).collect::<Vec<_>>();
+        let series = vec![
+            Series { name: "Magnus".into(), points: col("dew_point_magnus_error_k"), markers_only: false },
+            Series { name: "Clausius–Clapeyron".into(), points: col("dew_point_clausius_clapeyron_error_k"), markers_only: false },
+        ];
+        let path = out(&dir, "dew_point_error.png", written);
+        lines(&path, &Axes { title: "dew point at 50 % RH against the reference curve", x_label: "air temperature [°C]", y_label: "dew point error [K]", log_x: false, log_y: false }, &series, &[])?;
+    }
+    if let Some(t) = Table::read(&dir.join("onset_vs_rh.csv"))? {
+        let col = |c: &str| t.rows.iter().map(|r| (t.num(r, "rh_percent"), t.num(r, c))).collect::<Vec<_>>();
+        let series = vec![
+            Series { name: "onset in the run".into(), points: col("onset_time_s"), markers_only: false },
+            Series { name: "predicted: glass surface reaches the dew point".into(), points: col("predicted_onset_time_s"), markers_only: true },
+        ];
+        let path = out(&dir, "onset_vs_rh.png", written);
+        lines(&path, &Axes { title: "Fig. 4: onset of condensation on a cooling window", x_label: "relative humidity [%]", y_label: "onset time [s]", log_x: false, log_y: false }, &series, &[])?;
+        let mass = vec![Series { name: "condensed by the end of the run".into(), points: col("condensed_mass_kg"), markers_only: false }];
+        let path = out(&dir, "condensed_mass_vs_rh.png", written);
+        lines(&path, &Axes { title: "Fig. 4: water condensed against humidity", x_label: "relative humidity [%]", y_label: "condensed mass [kg per 4 cm of window]", log_x: false, log_y: false }, &mass, &[])?;
+    }
+    Ok(())
+}

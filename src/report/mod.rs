@@ -28,5 +28,7 @@ pub fn build_all(reports: &Path) -> Result<Vec<PathBuf>, ReportError> {
     let mut written = Vec::new();
     figures::kernel(reports, &mut written)?;
     figures::heat(reports, &mut written)?;
+    figures::humidity(reports, &mut written)?;
+    figures::phase(reports, &mut written)?;
     Ok(written)
 }

@@ -12,6 +12,32 @@ use crate::particles::{Kind, Particles, Vector};
 use crate::physics::Neighborhood;
 use crate::physics::heat::implicit::{Theta, ThetaStepper};
 use crate::physics::heat::{self, HeatScheme, ThermalFields, matrix};
+use crate::physics::humidity::{self, HumidityScheme};
+
+/// The operator a problem applies to its scalar field (`particles.temperature`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Operator {
+    /// A heat operator: diffusivity `k/(ρc)` per particle.
+    Heat(HeatScheme),
+    /// A humidity operator applied to the field as a specific humidity, with unit diffusivity
+    /// scaled by [`VAPOUR_DIFFUSIVITY`].
+    Vapour(HumidityScheme),
+}
+
+/// Diffusivity of [`Operator::Vapour`] problems, m²/s (1, so cases written for unit diffusivity apply).
+pub const VAPOUR_DIFFUSIVITY: f64 = 1.0;
+
+impl From<HeatScheme> for Operator {
+    fn from(s: HeatScheme) -> Self {
+        Operator::Heat(s)
+    }
+}
+
+impl From<HumidityScheme> for Operator {
+    fn from(s: HumidityScheme) -> Self {
+        Operator::Vapour(s)
+    }
+}
 
 /// How particles are laid out.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -151,12 +177,25 @@ impl<const D: usize> DiffusionProblem<D> {
         }
     }
 
-    /// `dT/dt` and the Gershgorin bound `S` of `scheme` at the current temperatures.
-    pub fn rate(&self, scheme: HeatScheme) -> (Vec<f64>, f64) {
+    /// The field's rate of change and the Gershgorin bound `S` of the operator.
+    pub fn rate(&self, op: impl Into<Operator>) -> (Vec<f64>, f64) {
         let mut rate = vec![0.0; self.particles.len()];
         let fixed = &self.fixed;
-        let s = heat::conduction_rate(scheme, &self.neighborhood(), &self.fields(), |i| !fixed[i], None, &mut rate);
-        (rate, s)
+        match op.into() {
+            Operator::Heat(scheme) => {
+                let s = heat::conduction_rate(scheme, &self.neighborhood(), &self.fields(), |i| !fixed[i], None, &mut rate);
+                (rate, s)
+            }
+            Operator::Vapour(scheme) => {
+                let p = &self.particles;
+                let vapour: Vec<f64> = (0..p.len()).map(|i| p.temperature[i] * p.mass[i]).collect();
+                let s = humidity::vapour_rate(scheme, &self.neighborhood(), &p.kind, &p.mass, &p.density, &vapour, VAPOUR_DIFFUSIVITY, &mut rate);
+                for i in 0..p.len() {
+                    rate[i] = if fixed[i] { 0.0 } else { rate[i] / p.mass[i] };
+                }
+                (rate, s)
+            }
+        }
     }
 
     /// The operator matrix `A` of `scheme`.
@@ -178,19 +217,20 @@ impl<const D: usize> DiffusionProblem<D> {
     /// Forward Euler to `t_end` with `dt = dt_fraction · 1/S` (the last step shortened to land on
     /// `t_end`). Stops early if the run blows up (a temperature leaves the initial range by more
     /// than its width: no diffusive operator can do that).
-    pub fn run_explicit(&mut self, scheme: HeatScheme, dt_fraction: f64, t_end: f64) -> Outcome {
+    pub fn run_explicit(&mut self, op: impl Into<Operator>, dt_fraction: f64, t_end: f64) -> Outcome {
+        let op = op.into();
         let start = Instant::now();
-        let (_, s) = self.rate(scheme);
+        let (_, s) = self.rate(op);
         let dt = dt_fraction / s;
-        self.run_explicit_dt(scheme, dt, t_end, start)
+        self.run_explicit_dt(op, dt, t_end, start)
     }
 
     /// Forward Euler with a given `dt`.
-    pub fn run_explicit_fixed(&mut self, scheme: HeatScheme, dt: f64, t_end: f64) -> Outcome {
-        self.run_explicit_dt(scheme, dt, t_end, Instant::now())
+    pub fn run_explicit_fixed(&mut self, op: impl Into<Operator>, dt: f64, t_end: f64) -> Outcome {
+        self.run_explicit_dt(op.into(), dt, t_end, Instant::now())
     }
 
-    fn run_explicit_dt(&mut self, scheme: HeatScheme, dt: f64, t_end: f64, start: Instant) -> Outcome {
+    fn run_explicit_dt(&mut self, scheme: Operator, dt: f64, t_end: f64, start: Instant) -> Outcome {
         let (lo, hi) = self.temperature_range();
         let steps = (t_end / dt).ceil().max(1.0) as usize;
         let mut t = 0.0;
@@ -239,6 +279,12 @@ impl<const D: usize> DiffusionProblem<D> {
             max = max.max(e.abs());
         }
         ((sum / vol).sqrt() / scale, max / scale)
+    }
+
+    /// `Σ m u` over all particles: the vapour mass when the field is a specific humidity.
+    pub fn field_mass(&self) -> f64 {
+        let p = &self.particles;
+        (0..p.len()).map(|i| p.mass[i] * p.temperature[i]).sum()
     }
 
     /// `Σ m c T` over all particles (J, with T in the scene's unit).

@@ -14,7 +14,9 @@
 //! | Eq. 10 heat, Cleary–Monaghan, `∇²W` form | [`physics::heat`] | `tests/heat.rs` (diffusive sign, matrix = rate pass, energy), `convergence/heat.rs` (analytic cases, orders), `convergence/heat_stability.rs` (spectra, Euler blow-up at 2/λ, robustness) |
 //! | implicit conduction (θ-method) | [`physics::heat::implicit`] | `convergence/heat_work_precision.rs` (temporal orders against the exact semi-discrete solution) |
 //! | Eq. 11 ambient substitution | [`physics::heat::ambient`] | `tests/heat.rs` (exponential relaxation), `convergence/heat_substitution.rs` (Robin/Dirichlet half-space, full-domain runs) |
-//! | Eq. 8–9 Magnus | [`physics::phase`] | `tests/heat.rs` (vapour density) |
+//! | Eq. 12 humidity (three kernels, Brookshaw form) | [`physics::humidity`] | `convergence/humidity.rs` (Fick solutions, mass, maximum principle) |
+//! | Eq. 7 Clausius–Clapeyron, Eq. 8–9 Magnus, dew point | [`physics::phase`] | `tests/phase.rs` (IAPWS-95 table, RK4 integration, round trips), `convergence/phase.rs` (error table) |
+//! | condensation, vapour/liquid bookkeeping, Fig. 4 | [`physics::phase::phase_pass`], [`backend::cpu`] | `tests/phase.rs` (conservation over a run), `convergence/phase.rs` (onset against RH) |
 //! | adaptive time step | [`pipeline::timestep`] | `tests/pipeline.rs` |
 //!
 //! ## Conventions

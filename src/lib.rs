@@ -32,6 +32,8 @@ pub mod particles;
 pub mod report;
 pub mod physics;
 pub mod pipeline;
+pub mod rng;
 pub mod run;
 pub mod scene;
+pub mod surface;
 pub mod verify;

@@ -19,23 +19,7 @@ pub fn lattice<const D: usize>(n: usize, dx: f64, origin: f64) -> Vec<Vector<D>>
         .collect()
 }
 
-/// SplitMix64: a small, fixed, well-mixed generator so tests need no RNG crate.
-pub struct SplitMix(pub u64);
-
-impl SplitMix {
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [-1, 1).
-    pub fn symmetric(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
-}
+pub use dewsph::rng::SplitMix;
 
 use dewsph::backend::cpu::CpuBackend;
 use dewsph::particles::Particles;

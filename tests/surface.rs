@@ -1,0 +1,221 @@
+//! The surface model alone, fed a stream of events: geometry, mass bookkeeping over a long run,
+//! determinism by seed, the Eq. 13 threshold, merging, run-off, normals and rendered frames.
+
+use dewsph::rng::SplitMix;
+use dewsph::surface::drops::{SurfaceDrop, WATER_DENSITY, radius};
+use dewsph::surface::geometry::Surface;
+use dewsph::surface::render::{normal_map, write_frame, write_height};
+use dewsph::surface::rodrigues::rotate_from_to;
+use dewsph::surface::{SurfaceParams, SurfaceSim};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+
+/// A mirror tilted `tilt` from vertical: `u` horizontal, `v` up the slope.
+fn tilted_plane(tilt: f64) -> Surface {
+    let t_u = Vector3::x();
+    let t_v = Vector3::new(0.0, tilt.sin(), tilt.cos());
+    Surface::Plane { origin: Vector3::zeros(), t_u, t_v, width: 0.05, height: 0.05 }
+}
+
+fn params(surface: Surface, seed: u64) -> SurfaceParams {
+    SurfaceParams {
+        surface,
+        resolution: (128, 128),
+        film_threshold: 2e-6,
+        spread_radius: 1.5e-3,
+        cluster_radius: 1.2e-3,
+        resistance_pressure: 20.0,
+        mu_range: (0.0, 1.0),
+        residual_max_interval: 0.5,
+        residual_fraction: 0.05,
+        hemispheres: 1.0,
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        seed,
+    }
+}
+
+/// Random events: 1e-8–1e-7 kg each, uniformly over the map.
+fn feed(sim: &mut SurfaceSim, rng: &mut SplitMix, n: usize) {
+    let (ul, vl) = sim.params.surface.extent();
+    for _ in 0..n {
+        let (u, v) = (rng.uniform() * ul, rng.uniform() * vl);
+        sim.deposit(u, v, 1e-8 + 9e-8 * rng.uniform());
+    }
+}
+
+#[test]
+fn nothing_is_lost_over_a_long_run() {
+    let mut sim = SurfaceSim::new(params(tilted_plane(0.0), 7));
+    let mut rng = SplitMix(1);
+    let (mut merged, mut left, mut residuals, mut passes) = (0, 0, 0, 0);
+    for _ in 0..600 {
+        feed(&mut sim, &mut rng, 40);
+        sim.step(0.01);
+        merged += sim.counters.merges;
+        left += sim.counters.left_map;
+        residuals += sim.counters.residuals;
+        passes += sim.counters.paint_passes;
+        let a = sim.accounting();
+        let sum = a.film + a.drops + a.residuals + a.run_off;
+        assert!((sum - a.deposited).abs() <= 1e-12 * a.deposited, "film {} + drops {} + residuals {} + run-off {} != {}", a.film, a.drops, a.residuals, a.run_off, a.deposited);
+    }
+    let a = sim.accounting();
+    eprintln!("{} drops; merges {merged}, left the map {left}, residuals {residuals}, paint passes {passes}; {a:?}", sim.drops.len());
+    // The run exercised every transfer.
+    assert!(merged > 0 && left > 0 && residuals > 0 && a.drops > 0.0 && a.film > 0.0);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_drops() {
+    let run = |seed: u64| {
+        let mut sim = SurfaceSim::new(params(tilted_plane(0.3), seed));
+        let mut rng = SplitMix(99);
+        for _ in 0..200 {
+            feed(&mut sim, &mut rng, 40);
+            sim.step(0.01);
+        }
+        sim.drops.clone()
+    };
+    assert_eq!(run(5), run(5));
+    assert_ne!(run(5), run(6), "the seed sets μ and residuals: different seeds must differ");
+}
+
+/// A single drop on a vertical mirror: pinned while `m g ≤ Σ μ P S` (Eq. 13), running above it.
+/// With μ = 1 everywhere the threshold is analytic: `m g = P S` over the cells it covers.
+#[test]
+fn a_drop_stays_until_its_weight_exceeds_the_resistance() {
+    let mut p = params(tilted_plane(0.0), 3);
+    p.mu_range = (1.0, 1.0);
+    p.residual_fraction = 0.0;
+    let place = |mass: f64| {
+        let mut sim = SurfaceSim::new(p.clone());
+        sim.drops.push(SurfaceDrop { id: 0, u: 0.025, v: 0.04, vel_u: 0.0, vel_v: 0.0, mass, residual: false, since_residual_s: 0.0 });
+        for _ in 0..20 {
+            sim.step(0.01);
+        }
+        sim.drops.iter().find(|d| d.id == 0).map(|d| d.v)
+    };
+    // A hemisphere of radius r covers about π r² of map: m g = P π r² at (2/3) ρ g r = P.
+    let r_star = 1.5 * 20.0 / (WATER_DENSITY * 9.81);
+    let m_star = 2.0 / 3.0 * std::f64::consts::PI * WATER_DENSITY * r_star.powi(3);
+    let small = place(0.5 * m_star).unwrap();
+    assert_eq!(small, 0.04, "a light drop must stay");
+    let big = place(3.0 * m_star).unwrap_or(-1.0);
+    assert!(big < 0.04 - 1e-4, "a heavy drop must run down (v {big})");
+    // On a horizontal surface nothing runs, however heavy.
+    let mut flat = p.clone();
+    flat.surface = Surface::Plane { origin: Vector3::zeros(), t_u: Vector3::x(), t_v: Vector3::y(), width: 0.05, height: 0.05 };
+    let mut sim = SurfaceSim::new(flat);
+    sim.drops.push(SurfaceDrop { id: 0, u: 0.025, v: 0.025, vel_u: 0.0, vel_v: 0.0, mass: 100.0 * m_star, residual: false, since_residual_s: 0.0 });
+    sim.step(0.01);
+    assert_eq!((sim.drops[0].u, sim.drops[0].v), (0.025, 0.025));
+}
+
+#[test]
+fn overlapping_drops_merge_keeping_mass_and_momentum_and_the_lower_survives() {
+    let mut p = params(tilted_plane(0.0), 3);
+    p.resistance_pressure = 1e9; // pinned: only the merge acts
+    let mut sim = SurfaceSim::new(p);
+    let (m1, m2) = (2e-6, 3e-6);
+    sim.drops.push(SurfaceDrop { id: 0, u: 0.025, v: 0.0300, vel_u: 0.0, vel_v: 0.0, mass: m1, residual: false, since_residual_s: 0.0 });
+    sim.drops.push(SurfaceDrop { id: 1, u: 0.025, v: 0.0295, vel_u: 0.0, vel_v: 0.0, mass: m2, residual: false, since_residual_s: 0.0 });
+    sim.step(0.01);
+    assert_eq!(sim.drops.len(), 1);
+    let d = &sim.drops[0];
+    assert_eq!(d.id, 1, "the lower drop survives");
+    assert!((d.mass - (m1 + m2)).abs() < 1e-20);
+    assert!((radius(d.mass, 1.0) - (3.0 * (m1 + m2) / (2.0 * std::f64::consts::PI * WATER_DENSITY)).cbrt()).abs() < 1e-15);
+}
+
+#[test]
+fn a_drop_leaving_the_map_is_counted_as_run_off() {
+    let mut p = params(tilted_plane(0.0), 3);
+    p.mu_range = (0.0, 0.0);
+    p.residual_fraction = 0.0;
+    let mut sim = SurfaceSim::new(p);
+    sim.drops.push(SurfaceDrop { id: 0, u: 0.025, v: 0.001, vel_u: 0.0, vel_v: 0.0, mass: 1e-6, residual: false, since_residual_s: 0.0 });
+    for _ in 0..10 {
+        sim.step(0.01);
+    }
+    assert!(sim.drops.is_empty());
+    assert_eq!(sim.accounting().run_off, 1e-6);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn frames_are_orthonormal_and_projection_inverts_the_parameterisation(fu in 0.01f64..0.99, fv in 0.02f64..0.98, shape in 0usize..3) {
+        let surface = match shape {
+            0 => tilted_plane(0.4),
+            1 => Surface::Cylinder { base: Vector3::new(1.0, 2.0, 0.0), axis: Vector3::z(), reference: Vector3::x(), radius: 0.05, length: 0.2 },
+            _ => Surface::Sphere { center: Vector3::new(0.0, 0.0, 1.0), radius: 0.1 },
+        };
+        let (ul, vl) = surface.extent();
+        let (u, v) = (fu * ul, fv * vl);
+        let (tu, tv, n) = surface.frame(u, v);
+        for (a, b) in [(tu, tv), (tu, n), (tv, n)] {
+            prop_assert!(a.dot(&b).abs() < 1e-12);
+        }
+        for t in [tu, tv, n] {
+            prop_assert!((t.norm() - 1.0).abs() < 1e-12);
+        }
+        let x = surface.point(u, v);
+        let (pu, pv) = surface.project(&(x + n * 1e-3));
+        prop_assert!((pu - u).abs() < 1e-9 && (pv - v).abs() < 1e-9, "({u}, {v}) -> ({pu}, {pv})");
+        // Tangential gravity is gravity minus its normal part.
+        let g = Vector3::new(0.0, 0.0, -9.81);
+        let (gu, gv) = surface.tangential_gravity(u, v, &g);
+        prop_assert!(((tu * gu + tv * gv) - (g - n * g.dot(&n))).norm() < 1e-12);
+    }
+}
+
+#[test]
+fn normal_map_of_a_flat_map_is_the_surface_normal_and_bumps_rotate_with_it() {
+    let mut sim = SurfaceSim::new(params(tilted_plane(0.5), 1));
+    let flat = normal_map(&sim);
+    let (_, _, n) = sim.params.surface.frame(0.0, 0.0);
+    assert!(flat.iter().all(|m| (m - n).norm() < 1e-12));
+    // A bump: its normals are the map-frame normals rotated by R(ẑ → n), which preserves angles.
+    let c = sim.map.index(64, 64);
+    sim.map.height[c] = 1e-3;
+    let bumped = normal_map(&sim);
+    let c2 = sim.map.index(65, 64);
+    let tilt_from_base = bumped[c2].dot(&n).acos();
+    let local = Vector3::new(1e-3 / (2.0 * sim.map.du), 0.0, 1.0).normalize();
+    assert!((tilt_from_base - local.z.acos()).abs() < 1e-12);
+    assert!((rotate_from_to(&Vector3::z(), &Vector3::z(), &n) - n).norm() < 1e-15);
+}
+
+#[test]
+fn frames_and_height_maps_are_written_as_readable_pngs_and_fog_shows() {
+    // A high threshold: the film stays a film (fog) instead of clustering into drops.
+    let mut p = params(tilted_plane(0.0), 2);
+    p.film_threshold = 1e-3;
+    let mut sim = SurfaceSim::new(p);
+    let dir = std::env::temp_dir().join(format!("dewsph-surface-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    write_frame(&sim, &dir.join("clear.png")).unwrap();
+    let mut rng = SplitMix(4);
+    for _ in 0..30 {
+        feed(&mut sim, &mut rng, 20);
+        sim.step(0.01);
+    }
+    write_frame(&sim, &dir.join("fogged.png")).unwrap();
+    write_height(&sim, &dir.join("height.png")).unwrap();
+    let decode = |name: &str| {
+        let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(dir.join(name)).unwrap()));
+        let mut r = dec.read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        let info = r.next_frame(&mut buf).unwrap();
+        (info, buf)
+    };
+    let (info, clear) = decode("clear.png");
+    assert_eq!((info.width, info.height), (128, 128));
+    let (_, fogged) = decode("fogged.png");
+    let mean = |b: &[u8]| b.iter().map(|&x| x as f64).sum::<f64>() / b.len() as f64;
+    assert!(mean(&fogged) > mean(&clear) + 2.0, "fog must brighten the mirror: {} -> {}", mean(&clear), mean(&fogged));
+    let (hinfo, _) = decode("height.png");
+    assert_eq!(hinfo.bit_depth, png::BitDepth::Sixteen);
+    let _ = std::fs::remove_dir_all(&dir);
+}

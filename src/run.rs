@@ -80,12 +80,29 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
     }
 }
 
-/// The diagnostics row of the current state of a back end.
-pub fn diagnostics<const D: usize>(b: &mut impl Backend<D>, step: u64, time_s: f64, dt_s: f64, limit: &str) -> Row {
+/// The diagnostics row of the current state of a simulation. With a surface, `drops` counts the
+/// surface's drops and `film/drop/residual_mass_kg` say where its water is (run-off is the rest of
+/// `liquid_mass_kg`); without one, `drops` counts the contact-point drops.
+pub fn diagnostics<const D: usize, B: Backend<D>>(sim: &mut Simulation<D, B>, step: u64, time_s: f64, dt_s: f64, limit: &str) -> Row {
+    let b = &mut sim.backend;
     let liquid = b.drops().iter().fold(0.0, |s, d| s + d.mass);
-    let drops = b.drops().len();
+    let mut drops = b.drops().len();
     let latent = b.latent_heat_released_j();
-    Row { liquid_mass_kg: liquid, drops, latent_heat_released_j: latent, ..diagnostics_row(b.particles(), step, time_s, dt_s, limit) }
+    let (mut film, mut drop_mass, mut residual) = (0.0, 0.0, 0.0);
+    if let Some(s) = sim.surface.as_ref() {
+        let a = s.accounting();
+        (film, drop_mass, residual) = (a.film, a.drops, a.residuals);
+        drops = s.drops.iter().filter(|d| !d.residual).count();
+    }
+    Row {
+        liquid_mass_kg: liquid,
+        drops,
+        latent_heat_released_j: latent,
+        film_mass_kg: film,
+        drop_mass_kg: drop_mass,
+        residual_mass_kg: residual,
+        ..diagnostics_row(sim.backend.particles(), step, time_s, dt_s, limit)
+    }
 }
 
 /// The diagnostics row of a particle state (no liquid).
@@ -115,6 +132,9 @@ pub fn diagnostics_row<const D: usize>(p: &Particles<D>, step: u64, time_s: f64,
         liquid_mass_kg: 0.0,
         latent_heat_released_j: 0.0,
         drops: 0,
+        film_mass_kg: 0.0,
+        drop_mass_kg: 0.0,
+        residual_mass_kg: 0.0,
         min_temperature_c: tmin,
         max_temperature_c: tmax,
     }
@@ -139,13 +159,21 @@ impl Writer {
         Ok(Writer { out: out.to_path_buf(), rows: Vec::new(), frames: Vec::new(), events: Vec::new() })
     }
 
-    fn output<const D: usize>(&mut self, b: &mut impl Backend<D>, row: Row) -> Result<(), RunError> {
+    fn output<const D: usize, B: Backend<D>>(&mut self, sim: &mut Simulation<D, B>, row: Row) -> Result<(), RunError> {
         let name = format!("{:05}.vtu", row.step);
         let path = self.out.join("frames").join(&name);
-        let drops = b.drops().to_vec();
-        let text = vtk::frame(b.particles(), &drops, row.time_s);
+        let drops = sim.backend.drops().to_vec();
+        let text = vtk::frame(sim.backend.particles(), &drops, row.time_s);
         io::write_atomic(&path, text.as_bytes()).map_err(|e| io_err(&path, e))?;
-        let new_events = b.drain_events();
+        if let Some(surface) = sim.surface.as_ref() {
+            let png = self.out.join("frames").join(format!("{:05}.png", row.step));
+            crate::surface::render::write_frame(surface, &png).map_err(|e| io_err(&png, e))?;
+            let hdir = self.out.join("heightmap");
+            std::fs::create_dir_all(&hdir).map_err(|e| io_err(&hdir, e))?;
+            let hpng = hdir.join(format!("{:05}.png", row.step));
+            crate::surface::render::write_height(surface, &hpng).map_err(|e| io_err(&hpng, e))?;
+        }
+        let new_events = sim.take_events();
         if !new_events.is_empty() || !self.events.is_empty() {
             self.events.extend(new_events.iter().map(|e| {
                 let mut x = [0.0; 3];
@@ -195,14 +223,14 @@ pub fn run_particles<const D: usize>(
     let backend = CpuBackend::new(cpu_config::<D>(scene), particles);
     let mut sim = Simulation::new(scene, backend);
     let mut writer = Writer::new(&opts.out_dir)?;
-    let first = diagnostics(&mut sim.backend, 0, 0.0, 0.0, "none");
-    writer.output(&mut sim.backend, first)?;
+    let first = diagnostics(&mut sim, 0, 0.0, 0.0, "none");
+    writer.output(&mut sim, first)?;
     while sim.step < steps {
         let info = sim.advance()?;
         progress(info.step, steps);
         if info.step % scene.output_every as u64 == 0 || info.step == steps {
-            let row = diagnostics(&mut sim.backend, info.step, info.time_s, info.dt_s, info.limit.name());
-            writer.output(&mut sim.backend, row)?;
+            let row = diagnostics(&mut sim, info.step, info.time_s, info.dt_s, info.limit.name());
+            writer.output(&mut sim, row)?;
         }
     }
     Ok(Summary {

@@ -80,6 +80,7 @@ struct File {
     heat: Option<HeatFile>,
     ambient: Option<AmbientFile>,
     humidity: Option<HumidityFile>,
+    surface: Option<SurfaceTableFile>,
     #[serde(default)]
     air_block: Vec<AirBlockFile>,
     #[serde(default)]
@@ -140,6 +141,24 @@ struct ConvectionFile {
 #[serde(deny_unknown_fields)]
 struct HeatFile {
     scheme: HeatScheme,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+struct SurfaceTableFile {
+    geometry: crate::surface::geometry::SurfaceFile,
+    resolution_u: i64,
+    resolution_v: i64,
+    film_threshold_m: f64,
+    spread_radius_m: f64,
+    cluster_radius_m: f64,
+    resistance_pressure_pa: f64,
+    mu_min: Option<f64>,
+    mu_max: Option<f64>,
+    residual_max_interval_s: f64,
+    residual_fraction: f64,
+    hemispheres: Option<f64>,
+    seed: Option<i64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -263,6 +282,8 @@ pub struct Scene {
     pub heat: Option<HeatScheme>,
     pub ambient: Option<Ambient>,
     pub humidity: Option<Humidity>,
+    /// The surface condensation lands on (Section 6), in 3D scenes.
+    pub surface: Option<crate::surface::SurfaceParams>,
     pub air_blocks: Vec<AirBlock>,
     pub solid_blocks: Vec<SolidBlock>,
 }
@@ -488,6 +509,10 @@ impl Scene {
                 condensation: h.condensation.unwrap_or(true),
             }),
         };
+        let surface = match &raw.surface {
+            None => None,
+            Some(sf) => Some(Scene::validate_surface(&c, sf, dim, fluid.as_ref())?),
+        };
         if raw.air_block.is_empty() {
             return Err(c.invalid("air_block", "none", "at least one [[air_block]]"));
         }
@@ -551,6 +576,7 @@ impl Scene {
             heat,
             ambient,
             humidity,
+            surface,
             air_blocks,
             solid_blocks,
         };
@@ -566,6 +592,64 @@ impl Scene {
             return Err(c.invalid("particles.spacing_m", spacing, format!("a spacing that builds at most {MAX_PARTICLES} particles (this one builds {total})")));
         }
         Ok(scene)
+    }
+
+    fn validate_surface(c: &Checker, sf: &SurfaceTableFile, dim: usize, fluid: Option<&Fluid>) -> Result<crate::surface::SurfaceParams, SceneError> {
+        use crate::surface::geometry::{Surface, SurfaceFile};
+        use nalgebra::Vector3;
+        if dim != 3 {
+            return Err(c.invalid("surface", format!("a surface in a {dim}D scene"), "surfaces only in 3D scenes"));
+        }
+        let unit = |key: &str, v: [f64; 3]| -> Result<Vector3<f64>, SceneError> {
+            let x = Vector3::from(v);
+            if !x.iter().all(|a| a.is_finite()) || x.norm() < 1e-12 {
+                return Err(c.invalid(key, format!("{v:?}"), "a non-zero finite vector"));
+            }
+            Ok(x.normalize())
+        };
+        let point = |key: &str, v: [f64; 3]| -> Result<Vector3<f64>, SceneError> {
+            if v.iter().all(|a| a.is_finite()) { Ok(Vector3::from(v)) } else { Err(c.invalid(key, format!("{v:?}"), "finite numbers")) }
+        };
+        let surface = match sf.geometry {
+            SurfaceFile::Plane { origin_m, u_axis, v_axis, width_m, height_m } => {
+                let (t_u, v0) = (unit("surface.geometry.u_axis", u_axis)?, unit("surface.geometry.v_axis", v_axis)?);
+                let t_v = v0 - t_u * t_u.dot(&v0);
+                if t_v.norm() < 1e-6 {
+                    return Err(c.invalid("surface.geometry.v_axis", format!("{v_axis:?}"), "a direction not parallel to u_axis"));
+                }
+                Surface::Plane { origin: point("surface.geometry.origin_m", origin_m)?, t_u, t_v: t_v.normalize(), width: c.positive("surface.geometry.width_m", width_m)?, height: c.positive("surface.geometry.height_m", height_m)? }
+            }
+            SurfaceFile::Cylinder { base_m, axis, reference, radius_m, length_m } => {
+                let a = unit("surface.geometry.axis", axis)?;
+                let r0 = unit("surface.geometry.reference", reference)?;
+                let r = r0 - a * a.dot(&r0);
+                if r.norm() < 1e-6 {
+                    return Err(c.invalid("surface.geometry.reference", format!("{reference:?}"), "a direction not parallel to the axis"));
+                }
+                Surface::Cylinder { base: point("surface.geometry.base_m", base_m)?, axis: a, reference: r.normalize(), radius: c.positive("surface.geometry.radius_m", radius_m)?, length: c.positive("surface.geometry.length_m", length_m)? }
+            }
+            SurfaceFile::Sphere { center_m, radius_m } => Surface::Sphere { center: point("surface.geometry.center_m", center_m)?, radius: c.positive("surface.geometry.radius_m", radius_m)? },
+        };
+        // Memory guard: each cell holds four 8-byte fields and an id; 2²⁴ cells (4096²) is ~600 MB.
+        let nu = c.count("surface.resolution_u", sf.resolution_u, 1, 4096)?;
+        let nv = c.count("surface.resolution_v", sf.resolution_v, 1, 4096)?;
+        let mu_min = c.range("surface.mu_min", sf.mu_min.unwrap_or(0.0), 0.0, false, 1.0, false)?;
+        let mu_max = c.range("surface.mu_max", sf.mu_max.unwrap_or(1.0), mu_min, false, 1.0, false)?;
+        let gravity = fluid.map(|f| Vector3::new(f.gravity[0], f.gravity[1], f.gravity[2])).unwrap_or(Vector3::new(0.0, 0.0, -9.81));
+        Ok(crate::surface::SurfaceParams {
+            surface,
+            resolution: (nu, nv),
+            film_threshold: c.positive("surface.film_threshold_m", sf.film_threshold_m)?,
+            spread_radius: c.positive("surface.spread_radius_m", sf.spread_radius_m)?,
+            cluster_radius: c.positive("surface.cluster_radius_m", sf.cluster_radius_m)?,
+            resistance_pressure: c.range("surface.resistance_pressure_pa", sf.resistance_pressure_pa, 0.0, false, 1e6, false)?,
+            mu_range: (mu_min, mu_max),
+            residual_max_interval: c.positive("surface.residual_max_interval_s", sf.residual_max_interval_s)?,
+            residual_fraction: c.range("surface.residual_fraction", sf.residual_fraction, 0.0, false, 0.5, false)?,
+            hemispheres: c.range("surface.hemispheres", sf.hemispheres.unwrap_or(1.0), 1.0, false, 100.0, false)?,
+            gravity,
+            seed: sf.seed.unwrap_or(1) as u64,
+        })
     }
 
     /// Lattice points `min + (k + ½) Δx` inside a box, per axis.

@@ -36,12 +36,12 @@ fn default_scene_with_20_steps_leaves_frames_and_diagnostics() {
     let out = temp("default");
     let o = dewsph(&["run", "--out", out.to_str().unwrap(), "--steps", "20"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["frames/00000.vtu", "frames/00020.vtu", "frames.pvd", "diagnostics.csv"] {
+    for f in ["frames/00000.vtu", "frames/00020.vtu", "frames/00020.png", "heightmap/00020.png", "frames.pvd", "diagnostics.csv", "condensation.csv"] {
         assert!(out.join(f).exists(), "{f} missing");
     }
     let csv = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
     let header = csv.lines().next().unwrap();
-    for col in ["step", "time_s", "dt_s", "dt_limit", "particles", "total_mass_kg", "kinetic_energy_j", "thermal_energy_j", "vapour_mass_kg", "liquid_mass_kg", "min_temperature_c", "max_temperature_c"] {
+    for col in ["step", "time_s", "dt_s", "dt_limit", "particles", "total_mass_kg", "kinetic_energy_j", "thermal_energy_j", "vapour_mass_kg", "liquid_mass_kg", "min_temperature_c", "max_temperature_c", "film_mass_kg", "drop_mass_kg", "residual_mass_kg", "drops"] {
         assert!(header.split(',').any(|h| h == col), "column {col} missing from {header}");
     }
     assert_eq!(csv.lines().count(), 3, "rows at steps 0 and 20 plus the header");
@@ -95,5 +95,5 @@ fn check_prints_the_plan() {
     let o = dewsph(&["check", scene]);
     assert!(o.status.success());
     let s = String::from_utf8_lossy(&o.stdout);
-    assert!(s.contains("step passes:   neighbors, density, forces, heat, humidity, integrate, phase"), "{s}");
+    assert!(s.contains("step passes:   neighbors, density, forces, heat, humidity, integrate, phase, surface"), "{s}");
 }

@@ -85,7 +85,7 @@ fn a_pass_the_scene_does_not_need_never_runs() {
 #[test]
 fn flow_scene_runs_every_flow_pass_each_step() {
     let sc = dewsph::scene::Scene::default_scene();
-    assert_eq!(Plan::for_scene(&sc).step, vec![Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Humidity, Pass::Integrate, Pass::Phase]);
+    assert_eq!(Plan::for_scene(&sc).step, vec![Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Humidity, Pass::Integrate, Pass::Phase, Pass::Surface]);
 }
 
 #[test]
@@ -147,4 +147,28 @@ fn a_non_finite_state_stops_the_run_and_leaves_readable_files() {
     let leftovers: Vec<_> = std::fs::read_dir(out.join("frames")).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().ends_with(".tmp")).collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The default scene end to end: every kilogram of water that condensed is on the surface as film,
+/// drops or residuals, or was counted as run-off; and vapour + liquid stays constant.
+#[test]
+fn the_default_scene_accounts_for_every_condensed_kilogram() {
+    let sc = dewsph::scene::Scene::default_scene();
+    let mut sim = simulation::<3>(&sc, sc.build::<3>());
+    let total = |sim: &mut dewsph::pipeline::Simulation<3, dewsph::backend::cpu::CpuBackend<3>>| {
+        let v: f64 = sim.backend.particles().vapour.iter().sum();
+        let l: f64 = sim.backend.drops().iter().map(|d| d.mass).sum();
+        (v, l)
+    };
+    let (v0, l0) = total(&mut sim);
+    for _ in 0..120 {
+        sim.advance().unwrap();
+    }
+    let (v1, l1) = total(&mut sim);
+    assert!(((v1 + l1) - (v0 + l0)).abs() < 1e-13 * (v0 + l0));
+    let a = sim.surface.as_ref().unwrap().accounting();
+    assert!(a.deposited > 0.0 && a.film > 0.0, "the mirror must fog: {a:?}");
+    assert!((a.deposited - l1).abs() < 1e-12 * l1, "surface received {} of {} condensed", a.deposited, l1);
+    let on_surface = a.film + a.drops + a.residuals + a.run_off;
+    assert!((on_surface - l1).abs() < 1e-12 * l1, "film + drops + residuals + run-off = {on_surface}, condensed {l1}");
 }

@@ -17,8 +17,12 @@ pub struct Row {
     pub liquid_mass_kg: f64,
     /// Latent heat released by condensation so far, J.
     pub latent_heat_released_j: f64,
-    /// Drops (surface contact points holding liquid).
+    /// Drops: on the surface when the scene has one (residuals not counted), else contact points.
     pub drops: usize,
+    /// Surface water: vapour film, running and static drops, residual drops, kg.
+    pub film_mass_kg: f64,
+    pub drop_mass_kg: f64,
+    pub residual_mass_kg: f64,
     pub min_temperature_c: f64,
     pub max_temperature_c: f64,
 }

@@ -6,7 +6,8 @@
 //! * no `[fluid]` table: particles never move, so neighbours and density are computed only once, at
 //!   set-up, and there is no force pass (pure-diffusion verification scenes);
 //! * no `[heat]` table, or every particle at one temperature: no heat pass;
-//! * no `[humidity]` table, or no vapour: no humidity and no phase pass.
+//! * no `[humidity]` table, or no vapour: no humidity, phase or surface pass;
+//! * no `[surface]` table: no surface pass (condensed water stays as drops at the contact points).
 //!
 //! Per step: neighbours → density + EOS → forces → heat → humidity → choose `dt` → integrate →
 //! phase (RH, dew point, condensation) → check the state.
@@ -32,10 +33,11 @@ pub enum Pass {
     Humidity,
     Integrate,
     Phase,
+    Surface,
 }
 
 impl Pass {
-    pub const ALL: [Pass; 7] = [Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Humidity, Pass::Integrate, Pass::Phase];
+    pub const ALL: [Pass; 8] = [Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Humidity, Pass::Integrate, Pass::Phase, Pass::Surface];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -46,6 +48,7 @@ impl Pass {
             Pass::Humidity => "humidity",
             Pass::Integrate => "integrate",
             Pass::Phase => "phase",
+            Pass::Surface => "surface",
         }
     }
 
@@ -85,6 +88,9 @@ impl Plan {
         step.push(Pass::Integrate);
         if humidity {
             step.push(Pass::Phase);
+            if scene.surface.is_some() {
+                step.push(Pass::Surface);
+            }
         }
         Plan { setup, step }
     }
@@ -145,11 +151,16 @@ pub struct Simulation<const D: usize, B: Backend<D>> {
     limits: Limits,
     convection: ConvectionModel,
     reorder_every: usize,
-    stats: [PassStats; 7],
+    stats: [PassStats; 8],
     limit_counts: [u64; 6],
     pub step: u64,
     pub time_s: f64,
     pub last: Option<StepInfo>,
+    /// The surface model (height map and drops), when the scene has one.
+    pub surface: Option<crate::surface::SurfaceSim>,
+    /// Condensation events not yet written out; the first `deposited` of them are on the surface.
+    events: Vec<crate::particles::CondensationEvent<D>>,
+    deposited: usize,
 }
 
 impl<const D: usize, B: Backend<D>> Simulation<D, B> {
@@ -175,6 +186,9 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             step: 0,
             time_s: 0.0,
             last: None,
+            surface: scene.surface.clone().map(crate::surface::SurfaceSim::new),
+            events: Vec::new(),
+            deposited: 0,
         };
         for pass in sim.plan.setup.clone() {
             sim.run_pass(pass, 0.0);
@@ -194,7 +208,21 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             Pass::Heat => self.backend.heat(self.time_s),
             Pass::Humidity => self.backend.humidity(),
             Pass::Integrate => self.backend.integrate(dt),
-            Pass::Phase => self.backend.phase(self.time_s + dt),
+            Pass::Phase => {
+                self.backend.phase(self.time_s + dt);
+                let new = self.backend.drain_events();
+                self.events.extend(new);
+            }
+            Pass::Surface => {
+                if let Some(surface) = self.surface.as_mut() {
+                    // Scenes allow a surface only in 3D.
+                    for e in &self.events[self.deposited..] {
+                        surface.deposit_world(&nalgebra::Vector3::new(e.position[0], e.position[1], e.position[2]), e.mass);
+                    }
+                    self.deposited = self.events.len();
+                    surface.step(dt);
+                }
+            }
         }
         let s = &mut self.stats[pass.index()];
         s.calls += 1;
@@ -219,6 +247,13 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
         self.last = Some(info);
         check_state(self.backend.particles(), &self.convection, self.step)?;
         Ok(info)
+    }
+
+    /// Condensation events ready to be written out (with a surface: those it has received).
+    pub fn take_events(&mut self) -> Vec<crate::particles::CondensationEvent<D>> {
+        let upto = if self.surface.is_some() { self.deposited } else { self.events.len() };
+        self.deposited -= upto.min(self.deposited);
+        self.events.drain(..upto).collect()
     }
 
     /// Calls and wall time per pass, for passes that ran at least once.

@@ -17,6 +17,8 @@
 //! | Eq. 12 humidity (three kernels, Brookshaw form) | [`physics::humidity`] | `convergence/humidity.rs` (Fick solutions, mass, maximum principle) |
 //! | Eq. 7 Clausius–Clapeyron, Eq. 8–9 Magnus, dew point | [`physics::phase`] | `tests/phase.rs` (IAPWS-95 table, RK4 integration, round trips), `convergence/phase.rs` (error table) |
 //! | condensation, vapour/liquid bookkeeping, Fig. 4 | [`physics::phase::phase_pass`], [`backend::cpu`] | `tests/phase.rs` (conservation over a run), `convergence/phase.rs` (onset against RH) |
+//! | Section 6 height map, drops, Eq. 13 | [`surface`] | `tests/surface.rs` (mass over a long run, seed, threshold, merging, run-off, PNGs), `tests/pipeline.rs` (default scene accounting) |
+//! | Eq. 14 Rodrigues | [`surface::rodrigues`] | `tests/rodrigues.rs` (proptest against nalgebra, θ near 0 and π, nearly parallel axes) |
 //! | adaptive time step | [`pipeline::timestep`] | `tests/pipeline.rs` |
 //!
 //! ## Conventions

@@ -6,11 +6,12 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use dewsph::rng::SplitMix;
 use dewsph::surface::drops::SurfaceDrop;
 use dewsph::surface::geometry::Surface;
-use dewsph::surface::{SurfaceParams, SurfaceSim};
+use dewsph::surface::{MotionModel, SurfaceParams, SurfaceSim};
 use nalgebra::Vector3;
 
 fn params(n: usize) -> SurfaceParams {
     SurfaceParams {
+        motion: MotionModel::Resistance,
         surface: Surface::Plane { origin: Vector3::zeros(), t_u: Vector3::x(), t_v: Vector3::z(), width: 0.2, height: 0.2 },
         resolution: (n, n),
         film_threshold: 5e-6,

@@ -159,6 +159,9 @@ struct SurfaceTableFile {
     residual_fraction: f64,
     hemispheres: Option<f64>,
     seed: Option<i64>,
+    /// `resistance` (the paper's Eq. 13) or `affinity` (Chen, Chen & Wong 2013).
+    model: Option<String>,
+    static_mass_kg: Option<f64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -526,7 +529,10 @@ impl Scene {
                 }
             }
             let temperature_c = c.temperature(&format!("{p}.temperature_c"), b.temperature_c, &convection)?;
-            let relative_humidity_percent = c.range(&format!("{p}.relative_humidity_percent"), b.relative_humidity_percent, 0.0, false, 100.0, false)?;
+            // Policy: RH = 0 means dry air and is allowed only without a [humidity] table (whose
+            // dew point needs ln(RH/100)); supersaturated air (> 100 %) is rejected.
+            let rh_open = raw.humidity.is_some();
+            let relative_humidity_percent = c.range(&format!("{p}.relative_humidity_percent"), b.relative_humidity_percent, 0.0, rh_open, 100.0, false)?;
             let velocity = match &b.velocity_m_per_s {
                 Some(v) => {
                     let v = c.vector(&format!("{p}.velocity_m_per_s"), v, dim)?;
@@ -636,8 +642,14 @@ impl Scene {
         let mu_min = c.range("surface.mu_min", sf.mu_min.unwrap_or(0.0), 0.0, false, 1.0, false)?;
         let mu_max = c.range("surface.mu_max", sf.mu_max.unwrap_or(1.0), mu_min, false, 1.0, false)?;
         let gravity = fluid.map(|f| Vector3::new(f.gravity[0], f.gravity[1], f.gravity[2])).unwrap_or(Vector3::new(0.0, 0.0, -9.81));
+        let motion = match sf.model.as_deref().unwrap_or("resistance") {
+            "resistance" => crate::surface::MotionModel::Resistance,
+            "affinity" => crate::surface::MotionModel::Affinity { static_mass: c.positive("surface.static_mass_kg", sf.static_mass_kg.unwrap_or(1e-6))? },
+            other => return Err(c.invalid("surface.model", format!("\"{other}\""), "\"resistance\" (Eq. 13) or \"affinity\" (Chen, Chen & Wong 2013)")),
+        };
         Ok(crate::surface::SurfaceParams {
             surface,
+            motion,
             resolution: (nu, nv),
             film_threshold: c.positive("surface.film_threshold_m", sf.film_threshold_m)?,
             spread_radius: c.positive("surface.spread_radius_m", sf.spread_radius_m)?,

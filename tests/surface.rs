@@ -6,7 +6,7 @@ use dewsph::surface::drops::{SurfaceDrop, WATER_DENSITY, radius};
 use dewsph::surface::geometry::Surface;
 use dewsph::surface::render::{normal_map, write_frame, write_height};
 use dewsph::surface::rodrigues::rotate_from_to;
-use dewsph::surface::{SurfaceParams, SurfaceSim};
+use dewsph::surface::{MotionModel, SurfaceParams, SurfaceSim};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
@@ -20,6 +20,7 @@ fn tilted_plane(tilt: f64) -> Surface {
 fn params(surface: Surface, seed: u64) -> SurfaceParams {
     SurfaceParams {
         surface,
+        motion: MotionModel::Resistance,
         resolution: (128, 128),
         film_threshold: 2e-6,
         spread_radius: 1.5e-3,
@@ -218,4 +219,30 @@ fn frames_and_height_maps_are_written_as_readable_pngs_and_fog_shows() {
     let (hinfo, _) = decode("height.png");
     assert_eq!(hinfo.bit_depth, png::BitDepth::Sixteen);
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The Chen, Chen & Wong 2013 baseline: a drop heavier than its static mass moves one cell per step
+/// towards the wettest of the three cells below it; a lighter one stays.
+#[test]
+fn the_affinity_baseline_moves_heavy_drops_one_cell_a_step_towards_water() {
+    let mut p = params(tilted_plane(0.0), 9);
+    p.motion = MotionModel::Affinity { static_mass: 1e-6 };
+    p.residual_fraction = 0.0;
+    let mut sim = SurfaceSim::new(p.clone());
+    let dv = sim.map.dv;
+    sim.drops.push(SurfaceDrop { id: 0, u: 0.0251, v: 0.04, vel_u: 0.0, vel_v: 0.0, mass: 2e-6, residual: false, since_residual_s: 0.0 });
+    sim.drops.push(SurfaceDrop { id: 1, u: 0.0101, v: 0.04, vel_u: 0.0, vel_v: 0.0, mass: 5e-7, residual: false, since_residual_s: 0.0 });
+    sim.step(0.01);
+    let heavy = sim.drops.iter().find(|d| d.id == 0).unwrap();
+    assert!((0.04 - heavy.v - dv).abs() < 1e-12 || (0.04 - heavy.v - dv * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12, "moved {} (cell {dv})", 0.04 - heavy.v);
+    let light = sim.drops.iter().find(|d| d.id == 1).unwrap();
+    assert_eq!((light.u, light.v), (0.0101, 0.04));
+    // Water below-left attracts it there.
+    let mut sim = SurfaceSim::new(p);
+    let (iu, iv) = sim.map.cell_of(0.0251 - 0.7 * sim.map.du, 0.04 - 0.7 * dv).unwrap();
+    let c = sim.map.index(iu, iv);
+    sim.map.height[c] = 1e-3;
+    sim.drops.push(SurfaceDrop { id: 0, u: 0.0251, v: 0.04, vel_u: 0.0, vel_v: 0.0, mass: 2e-6, residual: false, since_residual_s: 0.0 });
+    sim.step(0.01);
+    assert!(sim.drops[0].u < 0.0251, "the drop must step towards the water (u {})", sim.drops[0].u);
 }

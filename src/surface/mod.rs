@@ -22,10 +22,22 @@ use drops::{SurfaceDrop, WATER_DENSITY, radius, residual_probability, resistance
 use geometry::Surface;
 use height_map::{HeightMap, NO_DROP};
 
+/// How drops decide to move.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MotionModel {
+    /// The paper's: weight along the surface against the resistance of Eq. 13.
+    Resistance,
+    /// The baseline of Chen, Chen & Wong 2013: a drop heavier than `static_mass` kg moves one cell
+    /// per step to the one of the three cells below it holding the most water, ties broken by the
+    /// cell's affinity (the μ map serves as the affinity map).
+    Affinity { static_mass: f64 },
+}
+
 /// Parameters of the surface model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SurfaceParams {
     pub surface: Surface,
+    pub motion: MotionModel,
     /// Cells along `u` and `v`.
     pub resolution: (usize, usize),
     /// Film height above which the film around a cell clusters into a drop, m.
@@ -170,7 +182,33 @@ impl SurfaceSim {
         }
     }
 
-    /// Lines 5–9: weight along the surface against Eq. 13's resistance, residuals, leaving the map.
+    /// The baseline's move (Chen, Chen & Wong 2013): one cell towards the wettest of the three cells
+    /// below, then the highest affinity. Returns the displacement `(du, dv)` in metres.
+    fn affinity_step(&self, u: f64, v: f64, gu: f64, gv: f64) -> (f64, f64) {
+        let g = (gu * gu + gv * gv).sqrt();
+        if g == 0.0 {
+            return (0.0, 0.0);
+        }
+        let (du, dv) = (gu / g, gv / g);
+        let mut best: Option<((f64, f64), f64, f64)> = None;
+        for angle in [-std::f64::consts::FRAC_PI_4, 0.0, std::f64::consts::FRAC_PI_4] {
+            let (s, c) = angle.sin_cos();
+            let (su, sv) = ((du * c - dv * s) * self.map.du, (du * s + dv * c) * self.map.dv);
+            let water_affinity = self.map.cell_of(u + su, v + sv).map(|(iu, iv)| {
+                let cidx = self.map.index(iu, iv);
+                (self.map.height[cidx], self.map.mu[cidx])
+            });
+            // Off the map counts as the driest, least affine choice (the drop may still leave).
+            let (w, a) = water_affinity.unwrap_or((-1.0, -1.0));
+            if best.is_none_or(|(_, bw, ba)| w > bw || (w == bw && a > ba)) {
+                best = Some(((su, sv), w, a));
+            }
+        }
+        best.map_or((0.0, 0.0), |(d, _, _)| d)
+    }
+
+    /// Lines 5–9: weight along the surface against Eq. 13's resistance (or the baseline's rule),
+    /// residuals, leaving the map.
     fn move_drops(&mut self, dt: f64) {
         let p = self.params.clone();
         let area = self.map.cell_area();
@@ -183,6 +221,34 @@ impl SurfaceSim {
             }
             let (u, v, m) = (self.drops[k].u, self.drops[k].v, self.drops[k].mass);
             let (gu, gv) = p.surface.tangential_gravity(u, v, &p.gravity);
+            if let MotionModel::Affinity { static_mass } = p.motion {
+                if m > static_mass {
+                    let (su, sv) = self.affinity_step(u, v, gu, gv);
+                    let d = &mut self.drops[k];
+                    d.u += su;
+                    d.v += sv;
+                    (d.vel_u, d.vel_v) = (su / dt, sv / dt);
+                    d.since_residual_s += dt;
+                    if p.residual_fraction > 0.0 && self.rng.uniform() < residual_probability(d.since_residual_s, dt, p.residual_max_interval) {
+                        let left = d.mass * p.residual_fraction;
+                        d.mass -= left;
+                        d.since_residual_s = 0.0;
+                        residuals.push(SurfaceDrop { id: 0, u, v, vel_u: 0.0, vel_v: 0.0, mass: left, residual: true, since_residual_s: 0.0 });
+                    }
+                }
+                let d = &mut self.drops[k];
+                if self.map.cell_of(d.u, d.v).is_none() {
+                    self.run_off += d.mass;
+                    self.drops.remove(k);
+                    self.counters.left_map += 1;
+                    continue;
+                }
+                if p.surface.periodic_u() {
+                    d.u = d.u.rem_euclid(p.surface.extent().0);
+                }
+                k += 1;
+                continue;
+            }
             let weight = m * (gu * gu + gv * gv).sqrt();
             let r = radius(m, p.hemispheres);
             self.map.disc(u, v, r.max(0.5 * self.map.du.min(self.map.dv)), &mut self.scratch);

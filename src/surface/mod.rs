@@ -221,47 +221,40 @@ impl SurfaceSim {
             }
             let (u, v, m) = (self.drops[k].u, self.drops[k].v, self.drops[k].mass);
             let (gu, gv) = p.surface.tangential_gravity(u, v, &p.gravity);
-            if let MotionModel::Affinity { static_mass } = p.motion {
-                if m > static_mass {
-                    let (su, sv) = self.affinity_step(u, v, gu, gv);
+            let moving = match p.motion {
+                MotionModel::Affinity { static_mass } => {
+                    let heavy = m > static_mass;
+                    let (su, sv) = if heavy { self.affinity_step(u, v, gu, gv) } else { (0.0, 0.0) };
                     let d = &mut self.drops[k];
                     d.u += su;
                     d.v += sv;
                     (d.vel_u, d.vel_v) = (su / dt, sv / dt);
-                    d.since_residual_s += dt;
-                    if p.residual_fraction > 0.0 && self.rng.uniform() < residual_probability(d.since_residual_s, dt, p.residual_max_interval) {
-                        let left = d.mass * p.residual_fraction;
-                        d.mass -= left;
-                        d.since_residual_s = 0.0;
-                        residuals.push(SurfaceDrop { id: 0, u, v, vel_u: 0.0, vel_v: 0.0, mass: left, residual: true, since_residual_s: 0.0 });
+                    heavy
+                }
+                MotionModel::Resistance => {
+                    let weight = m * (gu * gu + gv * gv).sqrt();
+                    let r = radius(m, p.hemispheres);
+                    self.map.disc(u, v, r.max(0.5 * self.map.du.min(self.map.dv)), &mut self.scratch);
+                    let f_resist = resistance(self.scratch.iter().map(|&(c, _)| self.map.mu[c]), p.resistance_pressure, area);
+                    let d = &mut self.drops[k];
+                    if weight > f_resist {
+                        // Moving: the resistance acts against the motion (along gravity's direction).
+                        let a = (weight - f_resist) / m;
+                        let g = (gu * gu + gv * gv).sqrt();
+                        d.vel_u += a * gu / g * dt;
+                        d.vel_v += a * gv / g * dt;
+                        d.u += d.vel_u * dt;
+                        d.v += d.vel_v * dt;
+                        true
+                    } else {
+                        d.vel_u = 0.0;
+                        d.vel_v = 0.0;
+                        false
                     }
                 }
-                let d = &mut self.drops[k];
-                if self.map.cell_of(d.u, d.v).is_none() {
-                    self.run_off += d.mass;
-                    self.drops.remove(k);
-                    self.counters.left_map += 1;
-                    continue;
-                }
-                if p.surface.periodic_u() {
-                    d.u = d.u.rem_euclid(p.surface.extent().0);
-                }
-                k += 1;
-                continue;
-            }
-            let weight = m * (gu * gu + gv * gv).sqrt();
-            let r = radius(m, p.hemispheres);
-            self.map.disc(u, v, r.max(0.5 * self.map.du.min(self.map.dv)), &mut self.scratch);
-            let f_resist = resistance(self.scratch.iter().map(|&(c, _)| self.map.mu[c]), p.resistance_pressure, area);
+            };
             let d = &mut self.drops[k];
-            if weight > f_resist {
-                // Moving: the resistance acts against the motion (along gravity's direction).
-                let a = (weight - f_resist) / m;
-                let g = (gu * gu + gv * gv).sqrt();
-                d.vel_u += a * gu / g * dt;
-                d.vel_v += a * gv / g * dt;
-                d.u += d.vel_u * dt;
-                d.v += d.vel_v * dt;
+            if moving {
                 d.since_residual_s += dt;
                 if p.residual_fraction > 0.0 && self.rng.uniform() < residual_probability(d.since_residual_s, dt, p.residual_max_interval) {
                     let left = d.mass * p.residual_fraction;
@@ -269,9 +262,6 @@ impl SurfaceSim {
                     d.since_residual_s = 0.0;
                     residuals.push(SurfaceDrop { id: 0, u, v, vel_u: 0.0, vel_v: 0.0, mass: left, residual: true, since_residual_s: 0.0 });
                 }
-            } else {
-                d.vel_u = 0.0;
-                d.vel_v = 0.0;
             }
             // A drop never leaves the map silently: its mass becomes run-off.
             if self.map.cell_of(d.u, d.v).is_none() {

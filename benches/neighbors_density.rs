@@ -65,9 +65,10 @@ fn bench(c: &mut Criterion) {
         let nb = Neighborhood { position: &pos, neighbors: &nbrs, kernel: &cl.kernel, domain: &cl.dom };
         let kind = vec![Kind::Air; n];
         let mass = vec![1.2e-6; n];
+        let current = vec![1.2; n];
         let mut density = vec![1.2; n];
         g.bench_function(BenchmarkId::new("density", n), |b| {
-            b.iter(|| fluid::summation_density(&nb, &kind, &mass, 1.2, &mut density))
+            b.iter(|| fluid::summation_density(&nb, &kind, &mass, 1.2, &current, &mut density))
         });
         let conv = ConvectionModel { rest_density: 1.2, density_coefficient: 0.005, buoyancy_coefficient: 1.0, max_temperature: 100.0 };
         let eos = TaitEos { sound_speed: 2.0, exponent: 7.0 };

@@ -246,3 +246,39 @@ fn the_affinity_baseline_moves_heavy_drops_one_cell_a_step_towards_water() {
     sim.step(0.01);
     assert!(sim.drops[0].u < 0.0251, "the drop must step towards the water (u {})", sim.drops[0].u);
 }
+
+/// The separable smoothing equals a direct 3×3 box average (cut at the edges, wrapped in periodic u).
+#[test]
+fn smoothing_equals_a_direct_box_average() {
+    for periodic in [false, true] {
+        let mut map = dewsph::surface::height_map::HeightMap::new(13, 7, (1.0, 1.0), periodic, (0.0, 1.0), 1);
+        let mut rng = SplitMix(8);
+        for h in map.height.iter_mut() {
+            *h = rng.uniform();
+        }
+        let before = map.height.clone();
+        map.smooth_and_erode(0.0);
+        for iv in 0..7isize {
+            for iu in 0..13isize {
+                let (mut s, mut n) = (0.0, 0.0);
+                for dv in -1..=1 {
+                    for du in -1..=1 {
+                        let (mut ju, jv) = (iu + du, iv + dv);
+                        if !(0..7).contains(&jv) {
+                            continue;
+                        }
+                        if periodic {
+                            ju = ju.rem_euclid(13);
+                        } else if !(0..13).contains(&ju) {
+                            continue;
+                        }
+                        s += before[(jv * 13 + ju) as usize];
+                        n += 1.0;
+                    }
+                }
+                let got = map.height[(iv * 13 + iu) as usize];
+                assert!((got - s / n).abs() < 1e-15, "({iu}, {iv}) periodic {periodic}: {got} vs {}", s / n);
+            }
+        }
+    }
+}

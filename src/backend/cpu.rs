@@ -41,6 +41,8 @@ pub struct CpuBackend<const D: usize> {
     acceleration: Vec<Vector<D>>,
     heat_rate: Vec<f64>,
     vapour_rate: Vec<f64>,
+    /// Reused output buffer of the density pass.
+    scratch: Vec<f64>,
     dew_point: Vec<f64>,
     drops: Vec<Drop<D>>,
     /// Index into `drops` by solid particle id.
@@ -61,6 +63,7 @@ impl<const D: usize> CpuBackend<D> {
             acceleration: vec![Vector::zeros(); n],
             heat_rate: vec![0.0; n],
             vapour_rate: vec![0.0; n],
+            scratch: Vec::new(),
             dew_point: vec![f64::NEG_INFINITY; n],
             drops: Vec::new(),
             drop_of_solid: std::collections::HashMap::new(),
@@ -112,15 +115,10 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
     }
 
     fn density(&mut self) {
-        let mut density = std::mem::take(&mut self.p.density);
-        fluid::summation_density(
-            &self.neighborhood(),
-            &self.p.kind,
-            &self.p.mass,
-            self.cfg.momentum.convection.rest_density,
-            &mut density,
-        );
-        self.p.density = density;
+        let mut out = std::mem::take(&mut self.scratch);
+        out.resize(self.p.len(), 0.0);
+        fluid::summation_density(&self.neighborhood(), &self.p.kind, &self.p.mass, self.cfg.momentum.convection.rest_density, &self.p.density, &mut out);
+        self.scratch = std::mem::replace(&mut self.p.density, out);
         let mut pressure = std::mem::take(&mut self.p.pressure);
         fluid::equation_of_state(&self.p.kind, &self.p.density, &self.p.temperature, &self.cfg.eos, &self.cfg.momentum.convection, &mut pressure);
         self.p.pressure = pressure;

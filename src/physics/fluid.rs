@@ -16,33 +16,30 @@ use super::Neighborhood;
 use super::convection::ConvectionModel;
 use crate::particles::{Kind, Vector};
 
-/// Summation density of the air particles:
-/// `ρ_i = Σ_{air j, i included} m_j W_ij + Σ_{solid b} ρ0 V_b W_ib`, `V_b = m_b/ρ_b`. Solid densities
-/// are left alone.
+/// Summation density of the air particles into `out`:
+/// `ρ_i = Σ_{air j, i included} m_j W_ij + Σ_{solid b} ρ0 V_b W_ib`, `V_b = m_b/ρ_b` with the solid
+/// densities read from `density` (the current state); solids copy their density to `out`.
 pub fn summation_density<const D: usize>(
     nb: &Neighborhood<D>,
     kind: &[Kind],
     mass: &[f64],
     rest_density: f64,
-    density: &mut [f64],
+    density: &[f64],
+    out: &mut [f64],
 ) {
     let w0 = nb.kernel.w(0.0);
-    // Solid densities are read while air densities are written: compute into a fresh vector.
-    let new: Vec<f64> = (0..density.len())
-        .into_par_iter()
-        .map(|i| {
-            if kind[i] != Kind::Air {
-                return density[i];
-            }
-            let mut sum = mass[i] * w0;
-            nb.for_each(i, |j, _, r| {
-                let m = if kind[j] == Kind::Air { mass[j] } else { rest_density * mass[j] / density[j] };
-                sum += m * nb.kernel.w(r);
-            });
-            sum
-        })
-        .collect();
-    density.copy_from_slice(&new);
+    out.par_iter_mut().enumerate().for_each(|(i, rho)| {
+        if kind[i] != Kind::Air {
+            *rho = density[i];
+            return;
+        }
+        let mut sum = mass[i] * w0;
+        nb.for_each(i, |j, _, r| {
+            let m = if kind[j] == Kind::Air { mass[j] } else { rest_density * mass[j] / density[j] };
+            sum += m * nb.kernel.w(r);
+        });
+        *rho = sum;
+    });
 }
 
 /// The Tait equation of state with a temperature-dependent rest density (Eq. 1),

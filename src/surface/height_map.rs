@@ -125,34 +125,38 @@ impl HeightMap {
         self.film[c] / (super::drops::WATER_DENSITY * self.cell_area())
     }
 
-    /// Box smoothing of the height field (one 3×3 pass) and erosion of heights below `floor`.
-    /// Both act on the rendered height only; masses live in the film and the drops.
+    /// Box smoothing of the height field (one 3×3 pass, as two separable 3-point passes; at the
+    /// map's edges the box is cut) and erosion of heights below `floor`. Both act on the rendered
+    /// height only; masses live in the film and the drops.
     pub fn smooth_and_erode(&mut self, floor: f64) {
-        let mut out = self.height.clone();
-        for iv in 0..self.nv {
-            for iu in 0..self.nu {
-                let (mut s, mut n) = (0.0, 0.0);
-                for dv in -1isize..=1 {
-                    for du in -1isize..=1 {
-                        let jv = iv as isize + dv;
-                        let mut ju = iu as isize + du;
-                        if jv < 0 || jv >= self.nv as isize {
-                            continue;
-                        }
-                        if self.periodic_u {
-                            ju = ju.rem_euclid(self.nu as isize);
-                        } else if ju < 0 || ju >= self.nu as isize {
-                            continue;
-                        }
-                        s += self.height[self.index(ju as usize, jv as usize)];
-                        n += 1.0;
-                    }
-                }
-                let c = self.index(iu, iv);
-                let v = s / n;
-                out[c] = if v < floor { 0.0 } else { v };
+        let (nu, nv) = (self.nu, self.nv);
+        // Along u: sums of up to three cells and how many there were.
+        let mut row_sum = vec![0.0; nu * nv];
+        let mut row_n = vec![0.0; nu];
+        for iu in 0..nu {
+            row_n[iu] = if self.periodic_u || (iu > 0 && iu + 1 < nu) { 3.0 } else if nu == 1 { 1.0 } else { 2.0 };
+        }
+        for iv in 0..nv {
+            let r = &self.height[iv * nu..(iv + 1) * nu];
+            let out = &mut row_sum[iv * nu..(iv + 1) * nu];
+            for iu in 0..nu {
+                let left = if iu > 0 { r[iu - 1] } else if self.periodic_u { r[nu - 1] } else { 0.0 };
+                let right = if iu + 1 < nu { r[iu + 1] } else if self.periodic_u { r[0] } else { 0.0 };
+                out[iu] = left + r[iu] + right;
             }
         }
-        self.height = out;
+        // Along v, then normalise by the box's cell count.
+        for iv in 0..nv {
+            let (v0, v1) = (iv.saturating_sub(1), (iv + 1).min(nv - 1));
+            let nvc = (v1 - v0 + 1) as f64;
+            for iu in 0..nu {
+                let mut s = 0.0;
+                for jv in v0..=v1 {
+                    s += row_sum[jv * nu + iu];
+                }
+                let v = s / (nvc * row_n[iu]);
+                self.height[iv * nu + iu] = if v < floor { 0.0 } else { v };
+            }
+        }
     }
 }

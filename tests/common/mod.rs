@@ -19,6 +19,7 @@ pub fn lattice<const D: usize>(n: usize, dx: f64, origin: f64) -> Vec<Vector<D>>
         .collect()
 }
 
+#[allow(unused_imports)]
 pub use dewsph::rng::SplitMix;
 
 use dewsph::backend::cpu::CpuBackend;

@@ -6,6 +6,8 @@
 //! others are tested against.
 
 pub mod cpu;
+#[cfg(feature = "gpu")]
+pub mod gpu;
 
 use crate::particles::{CondensationEvent, Drop, Particles};
 

@@ -194,3 +194,22 @@ pub fn phase(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErr
     }
     Ok(())
 }
+
+pub fn gpu(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError> {
+    let dir = reports.join("gpu");
+    let mut series = Vec::new();
+    for file in ["agreement_density.csv", "agreement_heat.csv"] {
+        if let Some(t) = Table::read(&dir.join(file))? {
+            for r in &t.rows {
+                let name = format!("{} on {} ({} particles)", t.get(r, "pass"), t.get(r, "case"), t.get(r, "particles"));
+                let pts = vec![(1.0, t.num(r, "median_error_over_tolerance").max(1e-6)), (2.0, t.num(r, "max_error_over_tolerance").max(1e-6))];
+                series.push(Series { name, points: pts, markers_only: false });
+            }
+        }
+    }
+    if !series.is_empty() {
+        let path = out(&dir, "agreement.png", written);
+        lines(&path, &Axes { title: "GPU (f32) against the CPU reference: error / tolerance", x_label: "1 = median particle, 2 = worst particle", y_label: "error / (8 u (n + 4 L/h) Σ|term|)", log_x: false, log_y: true }, &series, &[])?;
+    }
+    Ok(())
+}

@@ -30,5 +30,6 @@ pub fn build_all(reports: &Path) -> Result<Vec<PathBuf>, ReportError> {
     figures::heat(reports, &mut written)?;
     figures::humidity(reports, &mut written)?;
     figures::phase(reports, &mut written)?;
+    figures::gpu(reports, &mut written)?;
     Ok(written)
 }

@@ -1,0 +1,52 @@
+// Shared by the GPU kernels (prepended to each shader): the cubic spline of `kernel/cubic_spline.rs`
+// (q = r/h, support 2h; `sigma` is its normalisation) and the minimum image on periodic axes.
+
+struct Params {
+    n: u32,
+    scheme: u32,
+    h: f32,
+    sigma: f32,
+    extent: vec4<f32>,
+    periodic: vec4<u32>,
+    rest_density: f32,
+    eta2: f32,
+    _pad0: f32,
+    _pad1: f32,
+};
+
+fn cubic_f(q: f32) -> f32 {
+    if (q < 1.0) {
+        return 1.0 - 1.5 * q * q + 0.75 * q * q * q;
+    }
+    if (q < 2.0) {
+        let s = 2.0 - q;
+        return 0.25 * s * s * s;
+    }
+    return 0.0;
+}
+
+fn cubic_df(q: f32) -> f32 {
+    if (q < 1.0) {
+        return -3.0 * q + 2.25 * q * q;
+    }
+    if (q < 2.0) {
+        let s = 2.0 - q;
+        return -0.75 * s * s;
+    }
+    return 0.0;
+}
+
+fn min_image(d: vec3<f32>, p: Params) -> vec3<f32> {
+    var out = d;
+    for (var k = 0u; k < 3u; k = k + 1u) {
+        if (p.periodic[k] != 0u) {
+            let l = p.extent[k];
+            if (out[k] > 0.5 * l) {
+                out[k] = out[k] - l;
+            } else if (out[k] < -0.5 * l) {
+                out[k] = out[k] + l;
+            }
+        }
+    }
+    return out;
+}

@@ -1,0 +1,272 @@
+//! The wgpu back end (feature `gpu`): particle passes as WGSL compute shaders, each `.wgsl` beside
+//! this file, checked against the CPU reference (`tests/gpu.rs`).
+//!
+//! So far the density and heat (Eq. 10, Cleary–Monaghan) passes run on the device, on neighbour
+//! lists built by the CPU grid; neighbour search, forces, humidity and integration are still to come,
+//! and the pipeline does not yet drive this back end (`dewsph run` is CPU only).
+//!
+//! Precision: f32. Positions are stored relative to the domain's minimum corner so that f32 keeps its
+//! digits. Agreement with the f64 reference is checked per particle against
+//! `|g - c| ≤ k · u · (n_i + 4 L/h) · B_i`, with `u = 2⁻²⁴`, `n_i` the particle's neighbour count,
+//! `L/h` the largest domain extent over the smoothing length (position rounding of `u L` moves `q` by
+//! `u L/h`), `k = 8`, and `B_i` the sum of the absolute values of the terms (computed by the CPU): for
+//! density `B_i = ρ_i` (all terms are positive), for heat `B_i = Σ_j |c_ij| (|T_i| + |T_j|)`, which
+//! also covers the rounding of the temperatures themselves.
+
+use std::borrow::Cow;
+
+use wgpu::util::DeviceExt;
+
+use crate::domain::Domain;
+use crate::kernel::{Kernel, KernelKind};
+use crate::neighbor::NeighborList;
+use crate::particles::{Kind, Vector};
+use crate::physics::brookshaw::ETA2_OVER_H2;
+use crate::physics::heat::HeatScheme;
+
+const COMMON: &str = include_str!("common.wgsl");
+const DENSITY: &str = include_str!("density.wgsl");
+const HEAT: &str = include_str!("heat.wgsl");
+
+/// Why the GPU back end cannot run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GpuError {
+    /// No Vulkan adapter (install a driver, or Mesa's lavapipe, or use `--backend cpu`).
+    NoAdapter(String),
+    /// The device could not be opened.
+    Device(String),
+    /// A shader failed to compile (reported at start-up).
+    Shader { name: &'static str, message: String },
+    /// A buffer would exceed the adapter's limit.
+    Limit { limit: &'static str, bytes: u64, max: u64, particles: usize },
+    /// Something the GPU passes do not support yet.
+    Unsupported(String),
+}
+
+impl std::fmt::Display for GpuError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GpuError::NoAdapter(m) => write!(f, "no GPU adapter found ({m}); install a Vulkan driver (or Mesa's lavapipe) or run with --backend cpu"),
+            GpuError::Device(m) => write!(f, "cannot open the GPU device: {m}"),
+            GpuError::Shader { name, message } => write!(f, "shader {name} failed to compile: {message}"),
+            GpuError::Limit { limit, bytes, max, particles } => write!(f, "{particles} particles need a {bytes}-byte buffer, above the adapter's {limit} of {max} bytes"),
+            GpuError::Unsupported(m) => write!(f, "not supported on the GPU yet: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for GpuError {}
+
+/// The uniform block of every shader (`Params` in `common.wgsl`; 64 bytes, vec4-aligned).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    n: u32,
+    scheme: u32,
+    h: f32,
+    sigma: f32,
+    extent: [f32; 4],
+    periodic: [u32; 4],
+    rest_density: f32,
+    eta2: f32,
+    _pad: [f32; 2],
+}
+
+/// An opened device with the compiled pipelines.
+pub struct GpuContext {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    /// The adapter, for reports ("llvmpipe (LLVM ...)" on lavapipe).
+    pub adapter_name: String,
+    density: wgpu::ComputePipeline,
+    heat: wgpu::ComputePipeline,
+    max_storage: u64,
+}
+
+impl GpuContext {
+    /// Opens the first adapter and compiles every shader; a shader error is reported here, at
+    /// start-up, with the shader's name.
+    pub fn new() -> Result<GpuContext, GpuError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())).map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let adapter_name = adapter.get_info().name;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("dewsph"),
+            required_features: wgpu::Features::empty(),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+        let max_storage = device.limits().max_storage_buffer_binding_size as u64;
+        let compile = |name: &'static str, body: &str| -> Result<wgpu::ComputePipeline, GpuError> {
+            let guard = device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(name),
+                source: wgpu::ShaderSource::Wgsl(Cow::Owned(format!("{COMMON}\n{body}"))),
+            });
+            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(name),
+                layout: None,
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            match pollster::block_on(guard.pop()) {
+                Some(e) => Err(GpuError::Shader { name, message: e.to_string() }),
+                None => Ok(pipeline),
+            }
+        };
+        let density = compile("density.wgsl", DENSITY)?;
+        let heat = compile("heat.wgsl", HEAT)?;
+        Ok(GpuContext { device, queue, adapter_name, density, heat, max_storage })
+    }
+
+    fn check_size(&self, bytes: u64, particles: usize) -> Result<(), GpuError> {
+        if bytes > self.max_storage {
+            return Err(GpuError::Limit { limit: "max_storage_buffer_binding_size", bytes, max: self.max_storage, particles });
+        }
+        Ok(())
+    }
+
+    fn storage<T: bytemuck::Pod>(&self, label: &str, data: &[T]) -> wgpu::Buffer {
+        // Zero-length bindings are invalid: pad empty arrays with one element.
+        let bytes: &[u8] = bytemuck::cast_slice(data);
+        let padded;
+        let contents = if bytes.is_empty() {
+            padded = vec![0u8; 16];
+            &padded[..]
+        } else {
+            bytes
+        };
+        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC })
+    }
+
+    /// Runs `pipeline` over `n` particles with `inputs` bound at 0.. (binding `out_binding` is the
+    /// f32 output), and reads the output back.
+    fn run(&self, pipeline: &wgpu::ComputePipeline, params: &Params, inputs: &[(u32, &wgpu::Buffer)], out_binding: u32, n: usize) -> Vec<f32> {
+        let uniform = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("params"), contents: bytemuck::bytes_of(params), usage: wgpu::BufferUsages::UNIFORM });
+        let out_size = (n.max(1) * 4) as u64;
+        let out = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("out"), size: out_size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("staging"), size: out_size, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }, wgpu::BindGroupEntry { binding: out_binding, resource: out.as_entire_binding() }];
+        for (b, buf) in inputs {
+            entries.push(wgpu::BindGroupEntry { binding: *b, resource: buf.as_entire_binding() });
+        }
+        let layout = pipeline.get_bind_group_layout(0);
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &layout, entries: &entries });
+        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: None, timestamp_writes: None });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups((n as u32).div_ceil(64).max(1), 1, 1);
+        }
+        enc.copy_buffer_to_buffer(&out, 0, &staging, 0, out_size);
+        self.queue.submit([enc.finish()]);
+        staging.map_async(wgpu::MapMode::Read, .., |r| r.expect("mapping the result buffer"));
+        self.device.poll(wgpu::PollType::wait_indefinitely()).expect("device poll");
+        let data = staging.get_mapped_range(..).expect("the mapped result");
+        let values: Vec<f32> = bytemuck::cast_slice(&data[..n * 4]).to_vec();
+        drop(data);
+        staging.unmap();
+        values
+    }
+}
+
+/// The particle data a GPU pass reads, converted once: f32, positions relative to the domain.
+pub struct GpuInputs {
+    n: usize,
+    params: Params,
+    pos: wgpu::Buffer,
+    mass: wgpu::Buffer,
+    kind: wgpu::Buffer,
+    density: wgpu::Buffer,
+    offsets: wgpu::Buffer,
+    nbr: wgpu::Buffer,
+}
+
+impl GpuInputs {
+    /// Uploads positions (relative to `domain.min`), masses, kinds, densities and the CSR neighbour
+    /// list. Cubic spline kernels only, so far.
+    #[allow(clippy::too_many_arguments)]
+    pub fn upload<const D: usize>(
+        ctx: &GpuContext,
+        domain: &Domain<D>,
+        kernel: &Kernel<D>,
+        position: &[Vector<D>],
+        mass: &[f64],
+        kind: &[Kind],
+        density: &[f64],
+        neighbors: &NeighborList,
+        rest_density: f64,
+    ) -> Result<GpuInputs, GpuError> {
+        if kernel.kind() != KernelKind::CubicSpline {
+            return Err(GpuError::Unsupported(format!("kernel {}", kernel.kind().name())));
+        }
+        let n = position.len();
+        ctx.check_size((n * 16) as u64, n)?;
+        ctx.check_size((neighbors.indices.len() * 4) as u64, n)?;
+        let pos: Vec<[f32; 4]> = position
+            .iter()
+            .map(|x| {
+                let mut p = [0.0f32; 4];
+                for k in 0..D {
+                    p[k] = (x[k] - domain.min[k]) as f32;
+                }
+                p
+            })
+            .collect();
+        let mut extent = [0.0f32; 4];
+        let mut periodic = [0u32; 4];
+        for k in 0..D {
+            extent[k] = (domain.max[k] - domain.min[k]) as f32;
+            periodic[k] = domain.periodic[k] as u32;
+        }
+        let h = kernel.smoothing_length();
+        let params = Params {
+            n: n as u32,
+            scheme: 0,
+            h: h as f32,
+            sigma: kernel.w(0.0) as f32,
+            extent,
+            periodic,
+            rest_density: rest_density as f32,
+            eta2: (ETA2_OVER_H2 * h * h) as f32,
+            _pad: [0.0; 2],
+        };
+        let f32s = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+        let kinds: Vec<u32> = kind.iter().map(|&k| k as u32).collect();
+        let offsets: Vec<u32> = neighbors.offsets.iter().map(|&o| o as u32).collect();
+        Ok(GpuInputs {
+            n,
+            params,
+            pos: ctx.storage("pos", &pos),
+            mass: ctx.storage("mass", &f32s(mass)),
+            kind: ctx.storage("kind", &kinds),
+            density: ctx.storage("density", &f32s(density)),
+            offsets: ctx.storage("offsets", &offsets),
+            nbr: ctx.storage("nbr", &neighbors.indices),
+        })
+    }
+
+    /// Summation density (the twin of `physics::fluid::summation_density`).
+    pub fn density(&self, ctx: &GpuContext) -> Vec<f32> {
+        let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr)];
+        ctx.run(&ctx.density, &self.params, &inputs, 7, self.n)
+    }
+
+    /// Conduction rates (the twin of `physics::heat::conduction_rate`, without the ambient term).
+    pub fn heat(&self, ctx: &GpuContext, scheme: HeatScheme, temperature: &[f64], heat_capacity: &[f64], conductivity: &[f64], active: &[bool]) -> Result<Vec<f32>, GpuError> {
+        let code = match scheme {
+            HeatScheme::Eq10 => 0,
+            HeatScheme::ClearyMonaghan => 1,
+            HeatScheme::SecondOrder => return Err(GpuError::Unsupported("the second-order heat form".into())),
+        };
+        let thermal: Vec<[f32; 4]> = (0..self.n).map(|i| [temperature[i] as f32, heat_capacity[i] as f32, conductivity[i] as f32, if active[i] { 1.0 } else { 0.0 }]).collect();
+        let thermal = ctx.storage("thermal", &thermal);
+        let params = Params { scheme: code, ..self.params };
+        let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr), (8, &thermal)];
+        Ok(ctx.run(&ctx.heat, &params, &inputs, 7, self.n))
+    }
+}

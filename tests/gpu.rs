@@ -1,0 +1,204 @@
+//! The wgpu back end against the CPU reference, pass by pass, on identical inputs (a jittered 3D
+//! lattice of air with a solid wall, and a random periodic cloud), within the tolerance stated in
+//! `backend::gpu`: `|g - c| ≤ 8 u (n_i + 4 L/h) B_i`, `u = 2⁻²⁴`.
+//!
+//! Without any adapter these tests say that they were skipped and why; with `DEWSPH_REQUIRE_GPU=1`
+//! (set by `.ci/run`, which installs Mesa's lavapipe) a missing adapter fails them. They run one at
+//! a time (a lock), as GPU tests should. Raw results: `reports/gpu/agreement.csv`.
+#![cfg(feature = "gpu")]
+
+use std::sync::Mutex;
+
+use dewsph::backend::gpu::{GpuContext, GpuInputs};
+use dewsph::domain::Domain;
+use dewsph::kernel::{Kernel, KernelKind};
+use dewsph::neighbor::{NeighborList, UniformGrid};
+use dewsph::particles::{Kind, Vector};
+use dewsph::physics::Neighborhood;
+use dewsph::physics::fluid;
+use dewsph::physics::heat::{self, HeatScheme, ThermalFields, pair_coefficient};
+use dewsph::rng::SplitMix;
+use serde::Serialize;
+
+static GPU: Mutex<()> = Mutex::new(());
+
+fn context() -> Option<GpuContext> {
+    match GpuContext::new() {
+        Ok(c) => Some(c),
+        Err(e) if std::env::var("DEWSPH_REQUIRE_GPU").is_ok_and(|v| v == "1") => panic!("DEWSPH_REQUIRE_GPU=1 but {e}"),
+        Err(e) => {
+            eprintln!("GPU test SKIPPED: {e}");
+            None
+        }
+    }
+}
+
+struct Cloud {
+    pos: Vec<Vector<3>>,
+    kind: Vec<Kind>,
+    mass: Vec<f64>,
+    density: Vec<f64>,
+    temperature: Vec<f64>,
+    heat_capacity: Vec<f64>,
+    conductivity: Vec<f64>,
+    domain: Domain<3>,
+    kernel: Kernel<3>,
+    nbrs: NeighborList,
+    name: &'static str,
+}
+
+/// A jittered lattice of air (8 cm cube, 4 mm spacing) over a 3-layer solid floor at 5 °C.
+fn lattice_with_wall() -> Cloud {
+    let dx = 0.004;
+    let mut rng = SplitMix(11);
+    let (mut pos, mut kind, mut mass, mut density, mut temperature, mut cp, mut k) = (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    for iz in 0..23 {
+        for iy in 0..20 {
+            for ix in 0..20 {
+                let solid = iz < 3;
+                let mut x = Vector::<3>::new((ix as f64 + 0.5) * dx, (iy as f64 + 0.5) * dx, (iz as f64 - 2.5) * dx);
+                if !solid {
+                    for d in 0..3 {
+                        x[d] += 0.2 * dx * rng.symmetric();
+                    }
+                }
+                pos.push(x);
+                kind.push(if solid { Kind::Solid } else { Kind::Air });
+                let rho = if solid { 2500.0 } else { 1.2 };
+                mass.push(rho * dx * dx * dx);
+                density.push(rho);
+                temperature.push(if solid { 5.0 } else { 25.0 + 3.0 * (x[0] * 40.0).sin() });
+                cp.push(if solid { 840.0 } else { 1005.0 });
+                k.push(if solid { 1.0 } else { 2.62 });
+            }
+        }
+    }
+    let domain = Domain::new(Vector::<3>::new(0.0, 0.0, -0.012), Vector::<3>::new(0.08, 0.08, 0.08), [true, true, false]);
+    finish(pos, kind, mass, density, temperature, cp, k, domain, 1.3 * dx, "lattice_with_wall")
+}
+
+/// Uniformly random air in a periodic 5 cm box.
+fn random_cloud() -> Cloud {
+    let mut rng = SplitMix(3);
+    let n = 6000;
+    let l = 0.05;
+    let pos: Vec<Vector<3>> = (0..n).map(|_| Vector::<3>::new(rng.uniform() * l, rng.uniform() * l, rng.uniform() * l)).collect();
+    let dx = l / (n as f64).cbrt();
+    let temperature = pos.iter().map(|x| 20.0 + 10.0 * (x[1] * 100.0).cos()).collect();
+    let domain = Domain::periodic(Vector::<3>::zeros(), Vector::<3>::repeat(l));
+    finish(pos, vec![Kind::Air; n], vec![1.2 * dx * dx * dx; n], vec![1.2; n], temperature, vec![1005.0; n], vec![0.0262; n], domain, 1.2 * dx, "random_cloud")
+}
+
+#[allow(clippy::too_many_arguments)]
+fn finish(pos: Vec<Vector<3>>, kind: Vec<Kind>, mass: Vec<f64>, density: Vec<f64>, temperature: Vec<f64>, heat_capacity: Vec<f64>, conductivity: Vec<f64>, domain: Domain<3>, h: f64, name: &'static str) -> Cloud {
+    let kernel = Kernel::<3>::new(KernelKind::CubicSpline, h);
+    let mut grid = UniformGrid::new(domain, kernel.support_radius());
+    grid.bin(&pos);
+    let nbrs = grid.neighbors(&pos);
+    let mut c = Cloud { pos, kind, mass, density, temperature, heat_capacity, conductivity, domain, kernel, nbrs, name };
+    // Realistic densities: one CPU density pass first.
+    let mut out = c.density.clone();
+    fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut out);
+    c.density = out;
+    c
+}
+
+fn nb(c: &Cloud) -> Neighborhood<'_, 3> {
+    Neighborhood { position: &c.pos, neighbors: &c.nbrs, kernel: &c.kernel, domain: &c.domain }
+}
+
+#[derive(Serialize)]
+struct Agreement {
+    pass: String,
+    case: String,
+    particles: usize,
+    max_abs_error: f64,
+    max_error_over_tolerance: f64,
+    median_error_over_tolerance: f64,
+    adapter: String,
+}
+
+/// Checks `gpu` against `cpu` with bounds `b`; returns the agreement row.
+fn compare(pass: &str, c: &Cloud, cpu: &[f64], gpu: &[f32], bound: &[f64], adapter: &str) -> Agreement {
+    let u = 2f64.powi(-24);
+    let l_over_h = (0..3).map(|k| c.domain.extent()[k]).fold(0.0, f64::max) / c.kernel.smoothing_length();
+    let mut ratios = Vec::with_capacity(cpu.len());
+    let mut max_abs: f64 = 0.0;
+    for i in 0..cpu.len() {
+        let n_i = c.nbrs.of(i).len() as f64;
+        let tol = 8.0 * u * (n_i + 4.0 * l_over_h) * bound[i] + 1e-30;
+        let err = (gpu[i] as f64 - cpu[i]).abs();
+        max_abs = max_abs.max(err);
+        assert!(err <= tol, "{pass} {}: particle {i}: GPU {} vs CPU {} (error {err:e} above tolerance {tol:e})", c.name, gpu[i], cpu[i]);
+        ratios.push(err / tol);
+    }
+    ratios.sort_by(f64::total_cmp);
+    Agreement {
+        pass: pass.into(),
+        case: c.name.into(),
+        particles: cpu.len(),
+        max_abs_error: max_abs,
+        max_error_over_tolerance: *ratios.last().unwrap(),
+        median_error_over_tolerance: ratios[ratios.len() / 2],
+        adapter: adapter.into(),
+    }
+}
+
+fn write(rows: &[Agreement], file: &str) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/gpu");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut w = csv::Writer::from_path(dir.join(file)).unwrap();
+    for r in rows {
+        w.serialize(r).unwrap();
+    }
+}
+
+#[test]
+fn density_should_match_reference() {
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(ctx) = context() else { return };
+    let mut rows = Vec::new();
+    for c in [lattice_with_wall(), random_cloud()] {
+        let mut cpu = c.density.clone();
+        fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut cpu);
+        let inputs = GpuInputs::upload(&ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2).unwrap();
+        let gpu = inputs.density(&ctx);
+        // All density terms are positive: the sum of their magnitudes is the density itself.
+        rows.push(compare("density", &c, &cpu, &gpu, &cpu, &ctx.adapter_name));
+    }
+    for r in &rows {
+        eprintln!("density {}: max error {:.3e} kg/m³, {:.3} of the tolerance (median {:.3})", r.case, r.max_abs_error, r.max_error_over_tolerance, r.median_error_over_tolerance);
+    }
+    write(&rows, "agreement_density.csv");
+}
+
+#[test]
+fn heat_should_match_reference() {
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(ctx) = context() else { return };
+    let mut rows = Vec::new();
+    for c in [lattice_with_wall(), random_cloud()] {
+        let active = vec![true; c.pos.len()];
+        let fields = ThermalFields { kind: &c.kind, mass: &c.mass, density: &c.density, heat_capacity: &c.heat_capacity, conductivity: &c.conductivity, temperature: &c.temperature };
+        let inputs = GpuInputs::upload(&ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2).unwrap();
+        for scheme in [HeatScheme::Eq10, HeatScheme::ClearyMonaghan] {
+            let mut cpu = vec![0.0; c.pos.len()];
+            heat::conduction_rate(scheme, &nb(&c), &fields, |_| true, None, &mut cpu);
+            let bound: Vec<f64> = (0..c.pos.len())
+                .map(|i| {
+                    let mut b = 0.0;
+                    nb(&c).for_each(i, |j, _, r| {
+                        b += pair_coefficient(scheme, &nb(&c), &fields, i, j, r).abs() * (c.temperature[i].abs() + c.temperature[j].abs());
+                    });
+                    b
+                })
+                .collect();
+            let gpu = inputs.heat(&ctx, scheme, &c.temperature, &c.heat_capacity, &c.conductivity, &active).unwrap();
+            rows.push(compare(&format!("heat_{}", scheme.name()), &c, &cpu, &gpu, &bound, &ctx.adapter_name));
+        }
+    }
+    for r in &rows {
+        eprintln!("{} {}: max error {:.3e} K/s, {:.3} of the tolerance (median {:.3})", r.pass, r.case, r.max_abs_error, r.max_error_over_tolerance, r.median_error_over_tolerance);
+    }
+    write(&rows, "agreement_heat.csv");
+}

@@ -88,15 +88,17 @@ pub fn diagnostics<const D: usize, B: Backend<D>>(sim: &mut Simulation<D, B>, st
     let liquid = b.drops().iter().fold(0.0, |s, d| s + d.mass);
     let mut drops = b.drops().len();
     let latent = b.latent_heat_released_j();
-    let (mut film, mut drop_mass, mut residual) = (0.0, 0.0, 0.0);
+    let (mut film, mut drop_mass, mut residual, mut running) = (0.0, 0.0, 0.0, 0);
     if let Some(s) = sim.surface.as_ref() {
         let a = s.accounting();
         (film, drop_mass, residual) = (a.film, a.drops, a.residuals);
         drops = s.drops.iter().filter(|d| !d.residual).count();
+        running = s.drops.iter().filter(|d| d.vel_u != 0.0 || d.vel_v != 0.0).count();
     }
     Row {
         liquid_mass_kg: liquid,
         drops,
+        running_drops: running,
         latent_heat_released_j: latent,
         film_mass_kg: film,
         drop_mass_kg: drop_mass,
@@ -132,6 +134,7 @@ pub fn diagnostics_row<const D: usize>(p: &Particles<D>, step: u64, time_s: f64,
         liquid_mass_kg: 0.0,
         latent_heat_released_j: 0.0,
         drops: 0,
+        running_drops: 0,
         film_mass_kg: 0.0,
         drop_mass_kg: 0.0,
         residual_mass_kg: 0.0,

@@ -19,6 +19,8 @@ pub struct Row {
     pub latent_heat_released_j: f64,
     /// Drops: on the surface when the scene has one (residuals not counted), else contact points.
     pub drops: usize,
+    /// Surface drops moving this step (their weight beats the resistance of Eq. 13).
+    pub running_drops: usize,
     /// Surface water: vapour film, running and static drops, residual drops, kg.
     pub film_mass_kg: f64,
     pub drop_mass_kg: f64,

@@ -153,6 +153,26 @@ fn write(rows: &[Agreement], file: &str) {
     }
 }
 
+/// The tolerance has teeth: a GPU density computed with a smoothing length 0.1 % off lies outside it.
+#[test]
+fn a_slightly_wrong_gpu_pass_falls_outside_the_tolerance() {
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(ctx) = context() else { return };
+    let c = random_cloud();
+    let mut cpu = c.density.clone();
+    fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut cpu);
+    let wrong = Kernel::<3>::new(KernelKind::CubicSpline, c.kernel.smoothing_length() * 1.001);
+    let inputs = GpuInputs::upload(&ctx, &c.domain, &wrong, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2).unwrap();
+    let gpu = inputs.density(&ctx);
+    let u = 2f64.powi(-24);
+    let l_over_h = 0.05 / c.kernel.smoothing_length();
+    let worst = (0..cpu.len())
+        .map(|i| (gpu[i] as f64 - cpu[i]).abs() / (8.0 * u * (c.nbrs.of(i).len() as f64 + 4.0 * l_over_h) * cpu[i]))
+        .fold(0.0, f64::max);
+    eprintln!("0.1 % wrong h: worst error {worst:.1} times the tolerance");
+    assert!(worst > 1.0, "a 0.1 % error in h went unnoticed ({worst} of the tolerance)");
+}
+
 #[test]
 fn density_should_match_reference() {
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
@@ -170,6 +190,74 @@ fn density_should_match_reference() {
         eprintln!("density {}: max error {:.3e} kg/m³, {:.3} of the tolerance (median {:.3})", r.case, r.max_abs_error, r.max_error_over_tolerance, r.median_error_over_tolerance);
     }
     write(&rows, "agreement_density.csv");
+}
+
+#[test]
+fn forces_should_match_reference() {
+    use dewsph::physics::brookshaw::pair_weight;
+    use dewsph::physics::convection::ConvectionModel;
+    use dewsph::physics::fluid::{MomentumParams, TaitEos};
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(ctx) = context() else { return };
+    let mut rows = Vec::new();
+    for c in [lattice_with_wall(), random_cloud()] {
+        let n = c.pos.len();
+        let mut rng = SplitMix(21);
+        let velocity: Vec<Vector<3>> = (0..n).map(|i| if c.kind[i] == Kind::Air { Vector::<3>::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * 0.2 } else { Vector::zeros() }).collect();
+        let conv = ConvectionModel { rest_density: 1.2, density_coefficient: 0.005, buoyancy_coefficient: 5.0, max_temperature: 100.0 };
+        let eos = TaitEos { sound_speed: 2.0, exponent: 7.0 };
+        let mut pressure = vec![0.0; n];
+        fluid::equation_of_state(&c.kind, &c.density, &c.temperature, &eos, &conv, &mut pressure);
+        let params = MomentumParams {
+            gravity: Vector::<3>::new(0.0, 0.0, -9.81),
+            up: Vector::<3>::new(0.0, 0.0, 1.0),
+            viscosity: 1e-4,
+            artificial_viscosity: 0.1,
+            sound_speed: 2.0,
+            smoothing_length: c.kernel.smoothing_length(),
+            convection: conv,
+        };
+        let mut cpu = vec![Vector::<3>::zeros(); n];
+        fluid::momentum(&nb(&c), &c.kind, &c.mass, &c.density, &pressure, &velocity, &c.temperature, &params, &mut cpu);
+        // Σ of the magnitudes of every term of a_i.
+        let h = c.kernel.smoothing_length();
+        let eta2 = 0.01 * h * h;
+        let av = 0.1 * 2.0 * h;
+        let bound: Vec<f64> = (0..n)
+            .map(|i| {
+                if c.kind[i] != Kind::Air {
+                    return 0.0;
+                }
+                let pi = pressure[i] / (c.density[i] * c.density[i]);
+                let mut b = 9.81 + 5.0 / (100.0 - c.temperature[i]);
+                nb(&c).for_each(i, |j, rij, r| {
+                    let g = c.kernel.gradient(&rij, r).norm();
+                    if c.kind[j] == Kind::Air {
+                        let pj = pressure[j] / (c.density[j] * c.density[j]);
+                        b += c.mass[j] * (pi + pj) * g;
+                        let coef = c.mass[j] * 1e-4 * (c.density[i] + c.density[j]) / (c.density[i] * c.density[j]);
+                        b += (coef * pair_weight(&c.kernel, r)).abs() * (velocity[i].norm() + velocity[j].norm());
+                        let vr = (velocity[i] - velocity[j]).dot(&rij).abs();
+                        b += c.mass[j] * av * vr / (0.5 * (c.density[i] + c.density[j]) * (r * r + eta2)) * g;
+                    } else {
+                        b += 2.0 * 1.2 * c.mass[j] / c.density[j] * pi * g;
+                    }
+                });
+                b
+            })
+            .collect();
+        let inputs = GpuInputs::upload(&ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2).unwrap();
+        let gpu = inputs.forces(&ctx, &velocity, &pressure, &c.temperature, &params).unwrap();
+        for k in 0..3 {
+            let cpu_k: Vec<f64> = cpu.iter().map(|a| a[k]).collect();
+            let gpu_k: Vec<f32> = gpu.iter().map(|a| a[k]).collect();
+            rows.push(compare(&format!("forces_{}", ["x", "y", "z"][k]), &c, &cpu_k, &gpu_k, &bound, &ctx.adapter_name));
+        }
+    }
+    for r in &rows {
+        eprintln!("{} {}: max error {:.3e} m/s², {:.3} of the tolerance (median {:.3})", r.pass, r.case, r.max_abs_error, r.max_error_over_tolerance, r.median_error_over_tolerance);
+    }
+    write(&rows, "agreement_forces.csv");
 }
 
 #[test]

@@ -1,9 +1,10 @@
 //! The wgpu back end (feature `gpu`): particle passes as WGSL compute shaders, each `.wgsl` beside
 //! this file, checked against the CPU reference (`tests/gpu.rs`).
 //!
-//! So far the density and heat (Eq. 10, Cleary–Monaghan) passes run on the device, on neighbour
-//! lists built by the CPU grid; neighbour search, forces, humidity and integration are still to come,
-//! and the pipeline does not yet drive this back end (`dewsph run` is CPU only).
+//! So far the density, forces (pressure, viscosity, walls, gravity, Eq. 2) and heat (Eq. 10,
+//! Cleary–Monaghan) passes run on the device, on neighbour lists built by the CPU grid; neighbour
+//! search, humidity and integration are still to come, and the pipeline does not yet drive this back
+//! end (`dewsph run` is CPU only).
 //!
 //! Precision: f32. Positions are stored relative to the domain's minimum corner so that f32 keeps its
 //! digits. Agreement with the f64 reference is checked per particle against
@@ -11,7 +12,8 @@
 //! `L/h` the largest domain extent over the smoothing length (position rounding of `u L` moves `q` by
 //! `u L/h`), `k = 8`, and `B_i` the sum of the absolute values of the terms (computed by the CPU): for
 //! density `B_i = ρ_i` (all terms are positive), for heat `B_i = Σ_j |c_ij| (|T_i| + |T_j|)`, which
-//! also covers the rounding of the temperatures themselves.
+//! also covers the rounding of the temperatures themselves, for forces the sum of the magnitudes of
+//! every pair term and body force (per component the error is bounded by the vector's).
 
 use std::borrow::Cow;
 
@@ -27,6 +29,7 @@ use crate::physics::heat::HeatScheme;
 const COMMON: &str = include_str!("common.wgsl");
 const DENSITY: &str = include_str!("density.wgsl");
 const HEAT: &str = include_str!("heat.wgsl");
+const FORCES: &str = include_str!("forces.wgsl");
 
 /// Why the GPU back end cannot run.
 #[derive(Debug, Clone, PartialEq)]
@@ -80,7 +83,20 @@ pub struct GpuContext {
     pub adapter_name: String,
     density: wgpu::ComputePipeline,
     heat: wgpu::ComputePipeline,
+    forces: wgpu::ComputePipeline,
     max_storage: u64,
+}
+
+/// The flow uniforms of `forces.wgsl` (48 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Flow {
+    gravity: [f32; 4],
+    up: [f32; 4],
+    viscosity: f32,
+    av: f32,
+    buoyancy: f32,
+    max_temperature: f32,
 }
 
 impl GpuContext {
@@ -119,7 +135,8 @@ impl GpuContext {
         };
         let density = compile("density.wgsl", DENSITY)?;
         let heat = compile("heat.wgsl", HEAT)?;
-        Ok(GpuContext { device, queue, adapter_name, density, heat, max_storage })
+        let forces = compile("forces.wgsl", FORCES)?;
+        Ok(GpuContext { device, queue, adapter_name, density, heat, forces, max_storage })
     }
 
     fn check_size(&self, bytes: u64, particles: usize) -> Result<(), GpuError> {
@@ -142,11 +159,19 @@ impl GpuContext {
         self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC })
     }
 
+    fn uniform<T: bytemuck::Pod>(&self, value: &T) -> wgpu::Buffer {
+        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("uniform"), contents: bytemuck::bytes_of(value), usage: wgpu::BufferUsages::UNIFORM })
+    }
+
     /// Runs `pipeline` over `n` particles with `inputs` bound at 0.. (binding `out_binding` is the
-    /// f32 output), and reads the output back.
+    /// output, `width` f32 per particle), and reads the output back.
     fn run(&self, pipeline: &wgpu::ComputePipeline, params: &Params, inputs: &[(u32, &wgpu::Buffer)], out_binding: u32, n: usize) -> Vec<f32> {
-        let uniform = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("params"), contents: bytemuck::bytes_of(params), usage: wgpu::BufferUsages::UNIFORM });
-        let out_size = (n.max(1) * 4) as u64;
+        self.run_wide(pipeline, params, inputs, out_binding, n, 1)
+    }
+
+    fn run_wide(&self, pipeline: &wgpu::ComputePipeline, params: &Params, inputs: &[(u32, &wgpu::Buffer)], out_binding: u32, n: usize, width: usize) -> Vec<f32> {
+        let uniform = self.uniform(params);
+        let out_size = (n.max(1) * 4 * width) as u64;
         let out = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("out"), size: out_size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("staging"), size: out_size, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
         let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }, wgpu::BindGroupEntry { binding: out_binding, resource: out.as_entire_binding() }];
@@ -167,7 +192,7 @@ impl GpuContext {
         staging.map_async(wgpu::MapMode::Read, .., |r| r.expect("mapping the result buffer"));
         self.device.poll(wgpu::PollType::wait_indefinitely()).expect("device poll");
         let data = staging.get_mapped_range(..).expect("the mapped result");
-        let values: Vec<f32> = bytemuck::cast_slice(&data[..n * 4]).to_vec();
+        let values: Vec<f32> = bytemuck::cast_slice(&data[..n * 4 * width]).to_vec();
         drop(data);
         staging.unmap();
         values
@@ -254,6 +279,53 @@ impl GpuInputs {
     pub fn density(&self, ctx: &GpuContext) -> Vec<f32> {
         let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr)];
         ctx.run(&ctx.density, &self.params, &inputs, 7, self.n)
+    }
+
+    /// Accelerations (the twin of `physics::fluid::momentum`), 3D vectors per particle.
+    #[allow(clippy::too_many_arguments)]
+    pub fn forces<const D: usize>(
+        &self,
+        ctx: &GpuContext,
+        velocity: &[Vector<D>],
+        pressure: &[f64],
+        temperature: &[f64],
+        params: &crate::physics::fluid::MomentumParams<D>,
+    ) -> Result<Vec<[f32; 3]>, GpuError> {
+        if params.convection.rest_density as f32 != self.params.rest_density {
+            return Err(GpuError::Unsupported("a rest density different from the upload's".into()));
+        }
+        let vel_p: Vec<[f32; 4]> = (0..self.n)
+            .map(|i| {
+                let mut v = [0.0f32; 4];
+                for k in 0..D {
+                    v[k] = velocity[i][k] as f32;
+                }
+                v[3] = pressure[i] as f32;
+                v
+            })
+            .collect();
+        let vec4 = |x: &Vector<D>| {
+            let mut v = [0.0f32; 4];
+            for k in 0..D {
+                v[k] = x[k] as f32;
+            }
+            v
+        };
+        let flow = Flow {
+            gravity: vec4(&params.gravity),
+            up: vec4(&params.up),
+            viscosity: params.viscosity as f32,
+            av: (params.artificial_viscosity * params.sound_speed * params.smoothing_length) as f32,
+            buoyancy: params.convection.buoyancy_coefficient as f32,
+            max_temperature: params.convection.max_temperature as f32,
+        };
+        let vel_p = ctx.storage("vel_p", &vel_p);
+        let temps: Vec<f32> = temperature.iter().map(|&t| t as f32).collect();
+        let temps = ctx.storage("temperature", &temps);
+        let flow = ctx.uniform(&flow);
+        let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr), (8, &vel_p), (9, &temps), (10, &flow)];
+        let out = ctx.run_wide(&ctx.forces, &self.params, &inputs, 7, self.n, 4);
+        Ok(out.chunks_exact(4).map(|c| [c[0], c[1], c[2]]).collect())
     }
 
     /// Conduction rates (the twin of `physics::heat::conduction_rate`, without the ambient term).

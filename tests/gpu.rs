@@ -261,6 +261,45 @@ fn forces_should_match_reference() {
 }
 
 #[test]
+fn humidity_should_match_reference() {
+    use dewsph::physics::humidity::{self, HumidityScheme};
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let Some(ctx) = context() else { return };
+    let mut rows = Vec::new();
+    for c in [lattice_with_wall(), random_cloud()] {
+        let n = c.pos.len();
+        let vapour: Vec<f64> = (0..n).map(|i| if c.kind[i] == Kind::Air { c.mass[i] * (0.01 + 0.004 * (c.pos[i][0] * 90.0).sin()) } else { 0.0 }).collect();
+        let inputs = GpuInputs::upload(&ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2).unwrap();
+        for scheme in [HumidityScheme::Brookshaw, HumidityScheme::Eq12(KernelKind::CubicSpline)] {
+            let d = 2.5e-3;
+            let mut cpu = vec![0.0; n];
+            humidity::vapour_rate(scheme, &nb(&c), &c.kind, &c.mass, &c.density, &vapour, d, &mut cpu);
+            let lap = humidity::laplacian_kernel(scheme, &c.kernel);
+            let bound: Vec<f64> = (0..n)
+                .map(|i| {
+                    let mut b = 0.0;
+                    if c.kind[i] == Kind::Air {
+                        nb(&c).for_each(i, |j, _, r| {
+                            if c.kind[j] == Kind::Air {
+                                let coef = humidity::pair_coefficient(scheme, &c.kernel, &lap, d, c.mass[j] / c.density[j], r) * 2.0 * c.density[j] / (c.density[i] + c.density[j]);
+                                b += c.mass[i] * coef.abs() * (vapour[i] / c.mass[i] + vapour[j] / c.mass[j]);
+                            }
+                        });
+                    }
+                    b
+                })
+                .collect();
+            let gpu = inputs.humidity(&ctx, scheme, &vapour, &c.mass, d).unwrap();
+            rows.push(compare(&format!("humidity_{}", scheme.name()), &c, &cpu, &gpu, &bound, &ctx.adapter_name));
+        }
+    }
+    for r in &rows {
+        eprintln!("{} {}: max error {:.3e} kg/s, {:.3} of the tolerance (median {:.3})", r.pass, r.case, r.max_abs_error, r.max_error_over_tolerance, r.median_error_over_tolerance);
+    }
+    write(&rows, "agreement_humidity.csv");
+}
+
+#[test]
 fn heat_should_match_reference() {
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
     let Some(ctx) = context() else { return };

@@ -198,7 +198,7 @@ pub fn phase(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErr
 pub fn gpu(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError> {
     let dir = reports.join("gpu");
     let mut series = Vec::new();
-    for file in ["agreement_density.csv", "agreement_forces.csv", "agreement_heat.csv"] {
+    for file in ["agreement_density.csv", "agreement_forces.csv", "agreement_heat.csv", "agreement_humidity.csv"] {
         if let Some(t) = Table::read(&dir.join(file))? {
             for r in &t.rows {
                 let name = format!("{} on {} ({} particles)", t.get(r, "pass"), t.get(r, "case"), t.get(r, "particles"));

@@ -7,6 +7,7 @@ struct Params {
     h: f32,
     sigma: f32,
     extent: vec4<f32>,
+    // xyz: periodic axes; w: the dimension.
     periodic: vec4<u32>,
     rest_density: f32,
     eta2: f32,

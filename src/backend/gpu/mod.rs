@@ -1,10 +1,9 @@
 //! The wgpu back end (feature `gpu`): particle passes as WGSL compute shaders, each `.wgsl` beside
 //! this file, checked against the CPU reference (`tests/gpu.rs`).
 //!
-//! So far the density, forces (pressure, viscosity, walls, gravity, Eq. 2) and heat (Eq. 10,
-//! Cleary–Monaghan) passes run on the device, on neighbour lists built by the CPU grid; neighbour
-//! search, humidity and integration are still to come, and the pipeline does not yet drive this back
-//! end (`dewsph run` is CPU only).
+//! So far the density, forces (pressure, viscosity, walls, gravity, Eq. 2), heat (Eq. 10,
+//! Cleary–Monaghan) and humidity (Brookshaw, Eq. 12 with the cubic spline) passes run on the device,
+//! on neighbour lists built by the CPU grid; neighbour search and integration are still to come.
 //!
 //! Precision: f32. Positions are stored relative to the domain's minimum corner so that f32 keeps its
 //! digits. Agreement with the f64 reference is checked per particle against
@@ -30,6 +29,7 @@ const COMMON: &str = include_str!("common.wgsl");
 const DENSITY: &str = include_str!("density.wgsl");
 const HEAT: &str = include_str!("heat.wgsl");
 const FORCES: &str = include_str!("forces.wgsl");
+const HUMIDITY: &str = include_str!("humidity.wgsl");
 
 /// Why the GPU back end cannot run.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,6 +84,7 @@ pub struct GpuContext {
     density: wgpu::ComputePipeline,
     heat: wgpu::ComputePipeline,
     forces: wgpu::ComputePipeline,
+    humidity: wgpu::ComputePipeline,
     max_storage: u64,
 }
 
@@ -136,7 +137,8 @@ impl GpuContext {
         let density = compile("density.wgsl", DENSITY)?;
         let heat = compile("heat.wgsl", HEAT)?;
         let forces = compile("forces.wgsl", FORCES)?;
-        Ok(GpuContext { device, queue, adapter_name, density, heat, forces, max_storage })
+        let humidity = compile("humidity.wgsl", HUMIDITY)?;
+        Ok(GpuContext { device, queue, adapter_name, density, heat, forces, humidity, max_storage })
     }
 
     fn check_size(&self, bytes: u64, particles: usize) -> Result<(), GpuError> {
@@ -248,6 +250,8 @@ impl GpuInputs {
             extent[k] = (domain.max[k] - domain.min[k]) as f32;
             periodic[k] = domain.periodic[k] as u32;
         }
+        // The fourth slot carries the dimension (the ∇²W of the humidity pass needs it).
+        periodic[3] = D as u32;
         let h = kernel.smoothing_length();
         let params = Params {
             n: n as u32,
@@ -326,6 +330,22 @@ impl GpuInputs {
         let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr), (8, &vel_p), (9, &temps), (10, &flow)];
         let out = ctx.run_wide(&ctx.forces, &self.params, &inputs, 7, self.n, 4);
         Ok(out.chunks_exact(4).map(|c| [c[0], c[1], c[2]]).collect())
+    }
+
+    /// Vapour mass rates `dm_v/dt` (the twin of `physics::humidity::vapour_rate`), for the Brookshaw
+    /// form and Eq. 12 with the cubic spline.
+    pub fn humidity(&self, ctx: &GpuContext, scheme: crate::physics::humidity::HumidityScheme, vapour: &[f64], mass: &[f64], diffusivity: f64) -> Result<Vec<f32>, GpuError> {
+        use crate::physics::humidity::HumidityScheme;
+        let code = match scheme {
+            HumidityScheme::Brookshaw => 0,
+            HumidityScheme::Eq12(KernelKind::CubicSpline) => 1,
+            other => return Err(GpuError::Unsupported(format!("humidity scheme {}", other.name()))),
+        };
+        let data: Vec<[f32; 2]> = (0..self.n).map(|i| [(vapour[i] / mass[i]) as f32, diffusivity as f32]).collect();
+        let data = ctx.storage("vapour", &data);
+        let params = Params { scheme: code, ..self.params };
+        let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr), (8, &data)];
+        Ok(ctx.run(&ctx.humidity, &params, &inputs, 7, self.n))
     }
 
     /// Conduction rates (the twin of `physics::heat::conduction_rate`, without the ambient term).

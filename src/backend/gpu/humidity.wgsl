@@ -1,0 +1,58 @@
+// Vapour transport, the GPU twin of `physics::humidity::vapour_rate` for the Brookshaw form
+// (scheme 0) and Eq. 12 with the cubic spline's ∇²W (scheme 1): dm_v/dt per air particle.
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> mass: array<f32>;
+@group(0) @binding(3) var<storage, read> kind: array<u32>;
+@group(0) @binding(4) var<storage, read> density: array<f32>;
+@group(0) @binding(5) var<storage, read> offsets: array<u32>;
+@group(0) @binding(6) var<storage, read> nbr: array<u32>;
+@group(0) @binding(7) var<storage, read_write> rate: array<f32>;
+// x: specific humidity q = m_v/m, y: vapour diffusivity D (same for all).
+@group(0) @binding(8) var<storage, read> vapour: array<vec2<f32>>;
+
+fn cubic_d2f(q: f32) -> f32 {
+    if (q < 1.0) {
+        return -3.0 + 4.5 * q;
+    }
+    if (q < 2.0) {
+        return 1.5 * (2.0 - q);
+    }
+    return 0.0;
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.n) {
+        return;
+    }
+    if (kind[i] != 0u) {
+        rate[i] = 0.0;
+        return;
+    }
+    let qi = vapour[i].x;
+    let d = vapour[i].y;
+    let dim = f32(params.periodic.w);
+    var sum = 0.0;
+    for (var k = offsets[i]; k < offsets[i + 1u]; k = k + 1u) {
+        let j = nbr[k];
+        if (kind[j] != 0u) {
+            continue;
+        }
+        let r = length(min_image(pos[i].xyz - pos[j].xyz, params));
+        let q = r / params.h;
+        var l = 0.0;
+        if (params.scheme == 0u) {
+            let dw = params.sigma * cubic_df(q) / params.h;
+            l = -2.0 * r * dw / (r * r + params.eta2);
+        } else if (r > 0.0) {
+            l = params.sigma * (cubic_d2f(q) + (dim - 1.0) * cubic_df(q) / q) / (params.h * params.h);
+        }
+        let rho_bar = 2.0 * density[i] * density[j] / (density[i] + density[j]);
+        let c = d * (mass[j] / density[j]) * l * rho_bar / density[i];
+        sum = sum + mass[i] * c * (vapour[j].x - qi);
+    }
+    rate[i] = sum;
+}

@@ -16,12 +16,23 @@ use crate::pipeline::timestep::DtLimit;
 use crate::pipeline::{Pass, PassStats, RunError, Simulation};
 use crate::scene::Scene;
 
+/// Which back end runs the particle passes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BackendChoice {
+    /// The f64 reference.
+    #[default]
+    Cpu,
+    /// Density, forces, heat and humidity on the GPU (feature `gpu`), the rest on the CPU.
+    Gpu,
+}
+
 /// How to run a scene.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     pub out_dir: PathBuf,
     /// Overrides the scene's `time.steps`.
     pub steps: Option<usize>,
+    pub backend: BackendChoice,
 }
 
 /// What a finished run reports.
@@ -221,9 +232,21 @@ pub fn run_particles<const D: usize>(
     opts: &RunOptions,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<Summary, RunError> {
+    match opts.backend {
+        BackendChoice::Cpu => run_with(scene, CpuBackend::new(cpu_config::<D>(scene), particles), opts, progress),
+        #[cfg(feature = "gpu")]
+        BackendChoice::Gpu => {
+            let b = crate::backend::gpu::GpuBackend::new(cpu_config::<D>(scene), particles).map_err(|e| RunError::Backend { message: e.to_string() })?;
+            run_with(scene, b, opts, progress)
+        }
+        #[cfg(not(feature = "gpu"))]
+        BackendChoice::Gpu => Err(RunError::Backend { message: "this build has no GPU back end (built without the `gpu` feature); use --backend cpu".into() }),
+    }
+}
+
+fn run_with<const D: usize, B: Backend<D>>(scene: &Scene, backend: B, opts: &RunOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<Summary, RunError> {
     let start = Instant::now();
     let steps = opts.steps.unwrap_or(scene.steps) as u64;
-    let backend = CpuBackend::new(cpu_config::<D>(scene), particles);
     let mut sim = Simulation::new(scene, backend);
     let mut writer = Writer::new(&opts.out_dir)?;
     let first = diagnostics(&mut sim, 0, 0.0, 0.0, "none");

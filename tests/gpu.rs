@@ -289,7 +289,7 @@ fn humidity_should_match_reference() {
                     b
                 })
                 .collect();
-            let gpu = inputs.humidity(&ctx, scheme, &vapour, &c.mass, d).unwrap();
+            let (gpu, _) = inputs.humidity(&ctx, scheme, &vapour, &c.mass, d).unwrap();
             rows.push(compare(&format!("humidity_{}", scheme.name()), &c, &cpu, &gpu, &bound, &ctx.adapter_name));
         }
     }
@@ -320,7 +320,7 @@ fn heat_should_match_reference() {
                     b
                 })
                 .collect();
-            let gpu = inputs.heat(&ctx, scheme, &c.temperature, &c.heat_capacity, &c.conductivity, &active).unwrap();
+            let (gpu, _) = inputs.heat(&ctx, scheme, &c.temperature, &c.heat_capacity, &c.conductivity, &active).unwrap();
             rows.push(compare(&format!("heat_{}", scheme.name()), &c, &cpu, &gpu, &bound, &ctx.adapter_name));
         }
     }
@@ -328,4 +328,53 @@ fn heat_should_match_reference() {
         eprintln!("{} {}: max error {:.3e} K/s, {:.3} of the tolerance (median {:.3})", r.pass, r.case, r.max_abs_error, r.max_error_over_tolerance, r.median_error_over_tolerance);
     }
     write(&rows, "agreement_heat.csv");
+}
+
+/// Multi-step runs are chaotic in detail, so the GPU back end is compared with the CPU on invariants
+/// after 60 steps of the default scene (flow, heat, humidity, condensation): total mass exactly,
+/// thermal energy and vapour + liquid to 1e-6, kinetic energy to 1e-3, and the air's centre of mass
+/// to 1e-6 of the domain.
+#[test]
+fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
+    use dewsph::backend::Backend;
+    use dewsph::backend::cpu::CpuBackend;
+    use dewsph::backend::gpu::GpuBackend;
+    use dewsph::pipeline::Simulation;
+    use dewsph::run::{cpu_config, diagnostics};
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    if context().is_none() {
+        return;
+    }
+    let sc = dewsph::scene::Scene::default_scene();
+    let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
+    let mut gpu = Simulation::new(&sc, GpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()).unwrap());
+    for _ in 0..60 {
+        cpu.advance().unwrap();
+        gpu.advance().unwrap();
+    }
+    let (ta, tb) = (cpu.time_s, gpu.time_s);
+    let (a, b) = (diagnostics(&mut cpu, 60, ta, 0.0, ""), diagnostics(&mut gpu, 60, tb, 0.0, ""));
+    let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
+    eprintln!(
+        "after 60 steps: thermal {:.2e}, vapour+liquid {:.2e}, kinetic {:.2e} relative differences",
+        rel(a.thermal_energy_j, b.thermal_energy_j),
+        rel(a.vapour_mass_kg + a.liquid_mass_kg, b.vapour_mass_kg + b.liquid_mass_kg),
+        rel(a.kinetic_energy_j, b.kinetic_energy_j)
+    );
+    assert_eq!(a.total_mass_kg, b.total_mass_kg);
+    assert!(rel(a.thermal_energy_j, b.thermal_energy_j) < 1e-6);
+    assert!(rel(a.vapour_mass_kg + a.liquid_mass_kg, b.vapour_mass_kg + b.liquid_mass_kg) < 1e-6);
+    assert!(rel(a.kinetic_energy_j, b.kinetic_energy_j) < 1e-3);
+    let com = |p: &dewsph::particles::Particles<3>| {
+        let (mut c, mut m) = (Vector::<3>::zeros(), 0.0);
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Air {
+                c += p.position[i] * p.mass[i];
+                m += p.mass[i];
+            }
+        }
+        c / m
+    };
+    let shift = (com(cpu.backend.particles()) - com(gpu.backend.particles())).norm();
+    assert!(shift < 1e-6 * 0.12, "centre of mass moved apart by {shift} m");
 }

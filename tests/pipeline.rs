@@ -128,7 +128,7 @@ fn a_non_finite_state_stops_the_run_and_leaves_readable_files() {
     let mut p = sc.build::<1>();
     p.temperature[7] = f64::NAN;
     let out = std::env::temp_dir().join(format!("dewsph-nonfinite-{}", std::process::id()));
-    let err = run_particles::<1>(&sc, p, &RunOptions { out_dir: out.clone(), steps: Some(10) }, &mut |_, _| {}).unwrap_err();
+    let err = run_particles::<1>(&sc, p, &RunOptions { out_dir: out.clone(), steps: Some(10), ..Default::default() }, &mut |_, _| {}).unwrap_err();
     match &err {
         RunError::NonFinite { step, particle, quantity, .. } => {
             assert_eq!(*step, 1);

@@ -47,7 +47,7 @@ fn every_example_scene_is_valid_and_runs_two_steps() {
     for path in examples {
         let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
         let out = std::env::temp_dir().join(format!("dewsph-smoke-{}-{}", std::process::id(), path.file_stem().unwrap().to_string_lossy()));
-        let summary = run_scene(&scene, &RunOptions { out_dir: out.clone(), steps: Some(2) }, &mut |_, _| {})
+        let summary = run_scene(&scene, &RunOptions { out_dir: out.clone(), steps: Some(2), ..Default::default() }, &mut |_, _| {})
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_eq!(summary.steps, 2);
         assert!(out.join("frames/00000.vtu").exists() && out.join("frames/00002.vtu").exists());

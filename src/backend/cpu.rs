@@ -34,22 +34,23 @@ pub struct CpuConfig<const D: usize> {
 
 /// The CPU back end and the state it owns.
 pub struct CpuBackend<const D: usize> {
-    cfg: CpuConfig<D>,
-    p: Particles<D>,
-    grid: UniformGrid<D>,
-    nbrs: NeighborList,
-    acceleration: Vec<Vector<D>>,
-    heat_rate: Vec<f64>,
-    vapour_rate: Vec<f64>,
+    // Fields are crate-visible so the GPU back end can reuse the CPU passes it does not replace.
+    pub(crate) cfg: CpuConfig<D>,
+    pub(crate) p: Particles<D>,
+    pub(crate) grid: UniformGrid<D>,
+    pub(crate) nbrs: NeighborList,
+    pub(crate) acceleration: Vec<Vector<D>>,
+    pub(crate) heat_rate: Vec<f64>,
+    pub(crate) vapour_rate: Vec<f64>,
     /// Reused output buffer of the density pass.
-    scratch: Vec<f64>,
-    dew_point: Vec<f64>,
-    drops: Vec<Drop<D>>,
+    pub(crate) scratch: Vec<f64>,
+    pub(crate) dew_point: Vec<f64>,
+    pub(crate) drops: Vec<Drop<D>>,
     /// Index into `drops` by solid particle id.
-    drop_of_solid: std::collections::HashMap<u32, usize>,
-    events: Vec<CondensationEvent<D>>,
-    latent_heat: f64,
-    rates: Rates,
+    pub(crate) drop_of_solid: std::collections::HashMap<u32, usize>,
+    pub(crate) events: Vec<CondensationEvent<D>>,
+    pub(crate) latent_heat: f64,
+    pub(crate) rates: Rates,
 }
 
 impl<const D: usize> CpuBackend<D> {

@@ -15,6 +15,12 @@ struct Cli {
     command: Command,
 }
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum BackendArg {
+    Cpu,
+    Gpu,
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Runs a scene and writes frames/*.vtu, frames.pvd and diagnostics.csv into the output folder.
@@ -30,6 +36,10 @@ enum Command {
         /// Worker threads (results are bit-identical for any count). Default: all cores.
         #[arg(long)]
         threads: Option<usize>,
+        /// Back end of the particle passes: `cpu` (the f64 reference) or `gpu` (density, forces,
+        /// heat and humidity in f32 on the GPU, the rest on the CPU).
+        #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
+        backend: BackendArg,
     },
     /// Draws every figure from the CSV results under the reports folder (into the same folders).
     Report {
@@ -60,7 +70,7 @@ fn load(scene: Option<&PathBuf>) -> Result<Scene, String> {
     }
 }
 
-fn run(scene: Option<PathBuf>, out: PathBuf, steps: Option<usize>, threads: Option<usize>) -> Result<(), String> {
+fn run(scene: Option<PathBuf>, out: PathBuf, steps: Option<usize>, threads: Option<usize>, backend: BackendArg) -> Result<(), String> {
     let scene = load(scene.as_ref())?;
     if steps == Some(0) {
         return Err("--steps 0: allowed values are 1 or more".to_string());
@@ -90,7 +100,11 @@ fn run(scene: Option<PathBuf>, out: PathBuf, steps: Option<usize>, threads: Opti
             .expect("valid progress template")
             .progress_chars("=> "),
     );
-    let opts = RunOptions { out_dir: out, steps };
+    let backend = match backend {
+        BackendArg::Cpu => dewsph::run::BackendChoice::Cpu,
+        BackendArg::Gpu => dewsph::run::BackendChoice::Gpu,
+    };
+    let opts = RunOptions { out_dir: out, steps, backend };
     let result = pool.install(|| run_scene(&scene, &opts, &mut |step, _| bar.set_position(step)));
     bar.finish_and_clear();
     let summary = result.map_err(|e| e.to_string())?;
@@ -153,7 +167,7 @@ fn report(dir: PathBuf) -> Result<(), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scene, out, steps, threads } => run(scene, out, steps, threads),
+        Command::Run { scene, out, steps, threads, backend } => run(scene, out, steps, threads, backend),
         Command::Check { scene } => check(scene),
         Command::Report { dir } => report(dir),
         Command::Dewpoint { temperature_c, rh } => dewpoint(temperature_c, rh),

@@ -116,6 +116,8 @@ pub enum RunError {
     Singular { step: u64, particle: u32, temperature_c: f64, limit_c: f64, equation: &'static str },
     /// An output file could not be written.
     Io { path: String, message: String },
+    /// The chosen back end cannot run this scene (no adapter, an unsupported feature).
+    Backend { message: String },
 }
 
 impl fmt::Display for RunError {
@@ -129,6 +131,7 @@ impl fmt::Display for RunError {
                 "step {step}: particle {particle}: temperature {temperature_c} °C reached the singularity of {equation} at {limit_c} °C; the run stopped"
             ),
             RunError::Io { path, message } => write!(f, "{path}: cannot write: {message}"),
+            RunError::Backend { message } => f.write_str(message),
         }
     }
 }

@@ -8,7 +8,8 @@
 @group(0) @binding(4) var<storage, read> density: array<f32>;
 @group(0) @binding(5) var<storage, read> offsets: array<u32>;
 @group(0) @binding(6) var<storage, read> nbr: array<u32>;
-@group(0) @binding(7) var<storage, read_write> rate: array<f32>;
+// x: dT/dt, y: the Gershgorin row sum Σ_j |c_ij| (for the time-step limiter).
+@group(0) @binding(7) var<storage, read_write> rate: array<vec2<f32>>;
 // x: temperature, y: heat capacity, z: conductivity, w: 1 if active.
 @group(0) @binding(8) var<storage, read> thermal: array<vec4<f32>>;
 
@@ -20,10 +21,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let ti = thermal[i];
     if (ti.w == 0.0) {
-        rate[i] = 0.0;
+        rate[i] = vec2<f32>(0.0);
         return;
     }
     var sum = 0.0;
+    var row = 0.0;
     for (var k = offsets[i]; k < offsets[i + 1u]; k = k + 1u) {
         let j = nbr[k];
         let tj = thermal[j];
@@ -43,6 +45,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             c = -vj * kmean * f / (density[i] * ti.y);
         }
         sum = sum + c * (tj.x - ti.x);
+        row = row + abs(c);
     }
-    rate[i] = sum;
+    rate[i] = vec2<f32>(sum, row);
 }

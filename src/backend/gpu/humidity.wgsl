@@ -8,7 +8,8 @@
 @group(0) @binding(4) var<storage, read> density: array<f32>;
 @group(0) @binding(5) var<storage, read> offsets: array<u32>;
 @group(0) @binding(6) var<storage, read> nbr: array<u32>;
-@group(0) @binding(7) var<storage, read_write> rate: array<f32>;
+// x: dm_v/dt, y: the Gershgorin row sum of dq/dt.
+@group(0) @binding(7) var<storage, read_write> rate: array<vec2<f32>>;
 // x: specific humidity q = m_v/m, y: vapour diffusivity D (same for all).
 @group(0) @binding(8) var<storage, read> vapour: array<vec2<f32>>;
 
@@ -29,13 +30,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     if (kind[i] != 0u) {
-        rate[i] = 0.0;
+        rate[i] = vec2<f32>(0.0);
         return;
     }
     let qi = vapour[i].x;
     let d = vapour[i].y;
     let dim = f32(params.periodic.w);
     var sum = 0.0;
+    var row = 0.0;
     for (var k = offsets[i]; k < offsets[i + 1u]; k = k + 1u) {
         let j = nbr[k];
         if (kind[j] != 0u) {
@@ -53,6 +55,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let rho_bar = 2.0 * density[i] * density[j] / (density[i] + density[j]);
         let c = d * (mass[j] / density[j]) * l * rho_bar / density[i];
         sum = sum + mass[i] * c * (vapour[j].x - qi);
+        row = row + abs(c);
     }
-    rate[i] = sum;
+    rate[i] = vec2<f32>(sum, row);
 }

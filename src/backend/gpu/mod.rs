@@ -14,6 +14,10 @@
 //! also covers the rounding of the temperatures themselves, for forces the sum of the magnitudes of
 //! every pair term and body force (per component the error is bounded by the vector's).
 
+mod hybrid;
+
+pub use hybrid::GpuBackend;
+
 use std::borrow::Cow;
 
 use wgpu::util::DeviceExt;
@@ -334,7 +338,8 @@ impl GpuInputs {
 
     /// Vapour mass rates `dm_v/dt` (the twin of `physics::humidity::vapour_rate`), for the Brookshaw
     /// form and Eq. 12 with the cubic spline.
-    pub fn humidity(&self, ctx: &GpuContext, scheme: crate::physics::humidity::HumidityScheme, vapour: &[f64], mass: &[f64], diffusivity: f64) -> Result<Vec<f32>, GpuError> {
+    /// Returns the rates and the largest Gershgorin row sum.
+    pub fn humidity(&self, ctx: &GpuContext, scheme: crate::physics::humidity::HumidityScheme, vapour: &[f64], mass: &[f64], diffusivity: f64) -> Result<(Vec<f32>, f32), GpuError> {
         use crate::physics::humidity::HumidityScheme;
         let code = match scheme {
             HumidityScheme::Brookshaw => 0,
@@ -345,11 +350,12 @@ impl GpuInputs {
         let data = ctx.storage("vapour", &data);
         let params = Params { scheme: code, ..self.params };
         let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr), (8, &data)];
-        Ok(ctx.run(&ctx.humidity, &params, &inputs, 7, self.n))
+        Ok(split_rate_row(ctx.run_wide(&ctx.humidity, &params, &inputs, 7, self.n, 2)))
     }
 
     /// Conduction rates (the twin of `physics::heat::conduction_rate`, without the ambient term).
-    pub fn heat(&self, ctx: &GpuContext, scheme: HeatScheme, temperature: &[f64], heat_capacity: &[f64], conductivity: &[f64], active: &[bool]) -> Result<Vec<f32>, GpuError> {
+    /// Returns the rates and the largest Gershgorin row sum.
+    pub fn heat(&self, ctx: &GpuContext, scheme: HeatScheme, temperature: &[f64], heat_capacity: &[f64], conductivity: &[f64], active: &[bool]) -> Result<(Vec<f32>, f32), GpuError> {
         let code = match scheme {
             HeatScheme::Eq10 => 0,
             HeatScheme::ClearyMonaghan => 1,
@@ -359,6 +365,13 @@ impl GpuInputs {
         let thermal = ctx.storage("thermal", &thermal);
         let params = Params { scheme: code, ..self.params };
         let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr), (8, &thermal)];
-        Ok(ctx.run(&ctx.heat, &params, &inputs, 7, self.n))
+        Ok(split_rate_row(ctx.run_wide(&ctx.heat, &params, &inputs, 7, self.n, 2)))
     }
+}
+
+/// `(rate, row)` pairs into the rates and the largest row sum.
+fn split_rate_row(v: Vec<f32>) -> (Vec<f32>, f32) {
+    let rates = v.chunks_exact(2).map(|c| c[0]).collect();
+    let row = v.chunks_exact(2).map(|c| c[1]).fold(0.0f32, f32::max);
+    (rates, row)
 }

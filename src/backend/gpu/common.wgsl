@@ -15,6 +15,16 @@ struct Params {
     _pad1: f32,
 };
 
+// The bindings every pass shares: parameters, particles (positions relative to the domain's
+// minimum corner), and the CSR neighbour list. Binding 7 is each pass's output, 8 and up its extras.
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read> mass: array<f32>;
+@group(0) @binding(3) var<storage, read> kind: array<u32>;
+@group(0) @binding(4) var<storage, read> density: array<f32>;
+@group(0) @binding(5) var<storage, read> offsets: array<u32>;
+@group(0) @binding(6) var<storage, read> nbr: array<u32>;
+
 fn cubic_f(q: f32) -> f32 {
     if (q < 1.0) {
         return 1.0 - 1.5 * q * q + 0.75 * q * q * q;

@@ -1,12 +1,5 @@
 // Summation density, the GPU twin of `physics::fluid::summation_density` (cubic spline kernel).
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> mass: array<f32>;
-@group(0) @binding(3) var<storage, read> kind: array<u32>;
-@group(0) @binding(4) var<storage, read> density_in: array<f32>;
-@group(0) @binding(5) var<storage, read> offsets: array<u32>;
-@group(0) @binding(6) var<storage, read> nbr: array<u32>;
 @group(0) @binding(7) var<storage, read_write> density_out: array<f32>;
 
 @compute @workgroup_size(64)
@@ -16,7 +9,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     if (kind[i] != 0u) {
-        density_out[i] = density_in[i];
+        density_out[i] = density[i];
         return;
     }
     var sum = mass[i] * params.sigma;
@@ -25,7 +18,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let r = length(min_image(pos[i].xyz - pos[j].xyz, params));
         var m = mass[j];
         if (kind[j] != 0u) {
-            m = params.rest_density * mass[j] / density_in[j];
+            m = params.rest_density * mass[j] / density[j];
         }
         sum = sum + m * params.sigma * cubic_f(r / params.h);
     }

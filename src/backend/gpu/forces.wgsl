@@ -10,13 +10,6 @@ struct Flow {
     max_temperature: f32,
 };
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> mass: array<f32>;
-@group(0) @binding(3) var<storage, read> kind: array<u32>;
-@group(0) @binding(4) var<storage, read> density: array<f32>;
-@group(0) @binding(5) var<storage, read> offsets: array<u32>;
-@group(0) @binding(6) var<storage, read> nbr: array<u32>;
 @group(0) @binding(7) var<storage, read_write> acc: array<vec4<f32>>;
 // xyz: velocity, w: pressure.
 @group(0) @binding(8) var<storage, read> vel_p: array<vec4<f32>>;

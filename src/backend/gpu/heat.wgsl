@@ -1,13 +1,6 @@
 // Conduction rates, the GPU twin of `physics::heat::conduction_rate` for Eq. 10 (scheme 0) and the
 // Cleary–Monaghan form (scheme 1); pairs with a solid always use Cleary–Monaghan.
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> mass: array<f32>;
-@group(0) @binding(3) var<storage, read> kind: array<u32>;
-@group(0) @binding(4) var<storage, read> density: array<f32>;
-@group(0) @binding(5) var<storage, read> offsets: array<u32>;
-@group(0) @binding(6) var<storage, read> nbr: array<u32>;
 // x: dT/dt, y: the Gershgorin row sum Σ_j |c_ij| (for the time-step limiter).
 @group(0) @binding(7) var<storage, read_write> rate: array<vec2<f32>>;
 // x: temperature, y: heat capacity, z: conductivity, w: 1 if active.

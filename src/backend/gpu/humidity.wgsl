@@ -1,13 +1,6 @@
 // Vapour transport, the GPU twin of `physics::humidity::vapour_rate` for the Brookshaw form
 // (scheme 0) and Eq. 12 with the cubic spline's ∇²W (scheme 1): dm_v/dt per air particle.
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> pos: array<vec4<f32>>;
-@group(0) @binding(2) var<storage, read> mass: array<f32>;
-@group(0) @binding(3) var<storage, read> kind: array<u32>;
-@group(0) @binding(4) var<storage, read> density: array<f32>;
-@group(0) @binding(5) var<storage, read> offsets: array<u32>;
-@group(0) @binding(6) var<storage, read> nbr: array<u32>;
 // x: dm_v/dt, y: the Gershgorin row sum of dq/dt.
 @group(0) @binding(7) var<storage, read_write> rate: array<vec2<f32>>;
 // x: specific humidity q = m_v/m, y: vapour diffusivity D (same for all).

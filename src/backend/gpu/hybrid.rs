@@ -26,6 +26,11 @@ impl<const D: usize> GpuBackend<D> {
             return Err(GpuError::Unsupported(format!("kernel {}; use --backend cpu", cfg.kernel.kind().name())));
         }
         let ctx = GpuContext::new()?;
+        // Buffers must fit the adapter: positions (16 bytes a particle) and the neighbour list,
+        // estimated at 64 neighbours a particle (3D, h/Δx up to 1.3).
+        let n = particles.len();
+        ctx.check_size((n * 16) as u64, n)?;
+        ctx.check_size((n * 64 * 4) as u64, n)?;
         Ok(GpuBackend { cpu: CpuBackend::new(cfg, particles), ctx })
     }
 

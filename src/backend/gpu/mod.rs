@@ -145,7 +145,7 @@ impl GpuContext {
         Ok(GpuContext { device, queue, adapter_name, density, heat, forces, humidity, max_storage })
     }
 
-    fn check_size(&self, bytes: u64, particles: usize) -> Result<(), GpuError> {
+    pub(crate) fn check_size(&self, bytes: u64, particles: usize) -> Result<(), GpuError> {
         if bytes > self.max_storage {
             return Err(GpuError::Limit { limit: "max_storage_buffer_binding_size", bytes, max: self.max_storage, particles });
         }

@@ -31,7 +31,11 @@ fn bench(c: &mut Criterion) {
         for k in 0..n_side {
             for j in 0..n_side {
                 for i in 0..n_side {
-                    pos.push(Vector::<3>::new((i as f64 + 0.5 + 0.1 * rng.symmetric()) * dx, (j as f64 + 0.5 + 0.1 * rng.symmetric()) * dx, (k as f64 + 0.5 + 0.1 * rng.symmetric()) * dx));
+                    pos.push(Vector::<3>::new(
+                        (i as f64 + 0.5 + 0.1 * rng.symmetric()) * dx,
+                        (j as f64 + 0.5 + 0.1 * rng.symmetric()) * dx,
+                        (k as f64 + 0.5 + 0.1 * rng.symmetric()) * dx,
+                    ));
                 }
             }
         }
@@ -45,13 +49,20 @@ fn bench(c: &mut Criterion) {
         let pos: Vec<Vector<3>> = order.iter().map(|&i| pos[i]).collect();
         grid.bin(&pos);
         let nbrs = grid.neighbors(&pos);
-        let nb = Neighborhood { position: &pos, neighbors: &nbrs, kernel: &kernel, domain: &dom };
+        let nb = Neighborhood {
+            position: &pos,
+            neighbors: &nbrs,
+            kernel: &kernel,
+            domain: &dom,
+        };
         let kind = vec![Kind::Air; n];
         let mass = vec![1.2e-6; n];
         let density = vec![1.2; n];
         let temperature: Vec<f64> = pos.iter().map(|x| 20.0 + x[0]).collect();
         let (cp, k) = (vec![1005.0; n], vec![0.0262; n]);
-        let inputs = match GpuInputs::upload(&ctx, &dom, &kernel, &pos, &mass, &kind, &density, &nbrs, 1.2) {
+        let inputs = match GpuInputs::upload(
+            &ctx, &dom, &kernel, &pos, &mass, &kind, &density, &nbrs, 1.2,
+        ) {
             Ok(i) => i,
             Err(e) => {
                 eprintln!("{n} particles: {e}");
@@ -59,12 +70,45 @@ fn bench(c: &mut Criterion) {
             }
         };
         let mut out = vec![0.0; n];
-        g.bench_function(BenchmarkId::new("density_cpu", n), |b| b.iter(|| fluid::summation_density(&nb, &kind, &mass, 1.2, &density, &mut out)));
-        g.bench_function(BenchmarkId::new("density_gpu", n), |b| b.iter(|| inputs.density(&ctx)));
-        let fields = ThermalFields { kind: &kind, mass: &mass, density: &density, heat_capacity: &cp, conductivity: &k, temperature: &temperature };
-        g.bench_function(BenchmarkId::new("heat_cpu", n), |b| b.iter(|| heat::conduction_rate(HeatScheme::ClearyMonaghan, &nb, &fields, |_| true, None, &mut out)));
+        g.bench_function(BenchmarkId::new("density_cpu", n), |b| {
+            b.iter(|| fluid::summation_density(&nb, &kind, &mass, 1.2, &density, &mut out))
+        });
+        g.bench_function(BenchmarkId::new("density_gpu", n), |b| {
+            b.iter(|| inputs.density(&ctx))
+        });
+        let fields = ThermalFields {
+            kind: &kind,
+            mass: &mass,
+            density: &density,
+            heat_capacity: &cp,
+            conductivity: &k,
+            temperature: &temperature,
+        };
+        g.bench_function(BenchmarkId::new("heat_cpu", n), |b| {
+            b.iter(|| {
+                heat::conduction_rate(
+                    HeatScheme::ClearyMonaghan,
+                    &nb,
+                    &fields,
+                    |_| true,
+                    None,
+                    &mut out,
+                )
+            })
+        });
         let active = vec![true; n];
-        g.bench_function(BenchmarkId::new("heat_gpu", n), |b| b.iter(|| inputs.heat(&ctx, HeatScheme::ClearyMonaghan, &temperature, &cp, &k, &active)));
+        g.bench_function(BenchmarkId::new("heat_gpu", n), |b| {
+            b.iter(|| {
+                inputs.heat(
+                    &ctx,
+                    HeatScheme::ClearyMonaghan,
+                    &temperature,
+                    &cp,
+                    &k,
+                    &active,
+                )
+            })
+        });
     }
     g.finish();
 }

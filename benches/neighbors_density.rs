@@ -40,7 +40,11 @@ fn cloud(n_side: usize) -> Cloud {
         }
     }
     let l = n_side as f64 * dx;
-    Cloud { pos, dom: Domain::periodic(Vector::zeros(), Vector::repeat(l)), kernel: Kernel::new(KernelKind::CubicSpline, 1.06 * dx) }
+    Cloud {
+        pos,
+        dom: Domain::periodic(Vector::zeros(), Vector::repeat(l)),
+        kernel: Kernel::new(KernelKind::CubicSpline, 1.06 * dx),
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -61,8 +65,16 @@ fn bench(c: &mut Criterion) {
         });
         grid.bin(&pos);
         let nbrs = grid.neighbors(&pos);
-        eprintln!("{n} particles: {:.1} neighbours per particle", nbrs.pairs() as f64 / n as f64);
-        let nb = Neighborhood { position: &pos, neighbors: &nbrs, kernel: &cl.kernel, domain: &cl.dom };
+        eprintln!(
+            "{n} particles: {:.1} neighbours per particle",
+            nbrs.pairs() as f64 / n as f64
+        );
+        let nb = Neighborhood {
+            position: &pos,
+            neighbors: &nbrs,
+            kernel: &cl.kernel,
+            domain: &cl.dom,
+        };
         let kind = vec![Kind::Air; n];
         let mass = vec![1.2e-6; n];
         let current = vec![1.2; n];
@@ -70,8 +82,16 @@ fn bench(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("density", n), |b| {
             b.iter(|| fluid::summation_density(&nb, &kind, &mass, 1.2, &current, &mut density))
         });
-        let conv = ConvectionModel { rest_density: 1.2, density_coefficient: 0.005, buoyancy_coefficient: 1.0, max_temperature: 100.0 };
-        let eos = TaitEos { sound_speed: 2.0, exponent: 7.0 };
+        let conv = ConvectionModel {
+            rest_density: 1.2,
+            density_coefficient: 0.005,
+            buoyancy_coefficient: 1.0,
+            max_temperature: 100.0,
+        };
+        let eos = TaitEos {
+            sound_speed: 2.0,
+            exponent: 7.0,
+        };
         let temperature = vec![20.0; n];
         let mut pressure = vec![0.0; n];
         fluid::equation_of_state(&kind, &density, &temperature, &eos, &conv, &mut pressure);
@@ -87,7 +107,19 @@ fn bench(c: &mut Criterion) {
         };
         let mut acc = vec![Vector::<3>::zeros(); n];
         g.bench_function(BenchmarkId::new("forces", n), |b| {
-            b.iter(|| fluid::momentum(&nb, &kind, &mass, &density, &pressure, &velocity, &temperature, &params, &mut acc))
+            b.iter(|| {
+                fluid::momentum(
+                    &nb,
+                    &kind,
+                    &mass,
+                    &density,
+                    &pressure,
+                    &velocity,
+                    &temperature,
+                    &params,
+                    &mut acc,
+                )
+            })
         });
     }
     g.finish();

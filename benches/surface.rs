@@ -12,7 +12,13 @@ use nalgebra::Vector3;
 fn params(n: usize) -> SurfaceParams {
     SurfaceParams {
         motion: MotionModel::Resistance,
-        surface: Surface::Plane { origin: Vector3::zeros(), t_u: Vector3::x(), t_v: Vector3::z(), width: 0.2, height: 0.2 },
+        surface: Surface::Plane {
+            origin: Vector3::zeros(),
+            t_u: Vector3::x(),
+            t_v: Vector3::z(),
+            width: 0.2,
+            height: 0.2,
+        },
         resolution: (n, n),
         film_threshold: 5e-6,
         spread_radius: 1.5e-3,
@@ -32,16 +38,19 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     // Part C: a film of 2000 events per step, no drops yet.
     for n in [256usize, 512] {
-        g.bench_function(BenchmarkId::new("part_c_height_map_step", format!("{n}x{n}")), |b| {
-            let mut sim = SurfaceSim::new(params(n));
-            let mut rng = SplitMix(3);
-            b.iter(|| {
-                for _ in 0..2000 {
-                    sim.deposit(rng.uniform() * 0.2, rng.uniform() * 0.2, 1e-11);
-                }
-                sim.step(0.01);
-            })
-        });
+        g.bench_function(
+            BenchmarkId::new("part_c_height_map_step", format!("{n}x{n}")),
+            |b| {
+                let mut sim = SurfaceSim::new(params(n));
+                let mut rng = SplitMix(3);
+                b.iter(|| {
+                    for _ in 0..2000 {
+                        sim.deposit(rng.uniform() * 0.2, rng.uniform() * 0.2, 1e-11);
+                    }
+                    sim.step(0.01);
+                })
+            },
+        );
     }
     // Part B: many small drops (pinned, merging where they touch) on a 512² map.
     for drops in [10_000usize, 100_000] {
@@ -49,7 +58,16 @@ fn bench(c: &mut Criterion) {
             let mut sim = SurfaceSim::new(params(512));
             let mut rng = SplitMix(5);
             for id in 0..drops as u32 {
-                sim.drops.push(SurfaceDrop { id, u: rng.uniform() * 0.2, v: rng.uniform() * 0.2, vel_u: 0.0, vel_v: 0.0, mass: 1e-10 + 1e-9 * rng.uniform(), residual: false, since_residual_s: 0.0 });
+                sim.drops.push(SurfaceDrop {
+                    id,
+                    u: rng.uniform() * 0.2,
+                    v: rng.uniform() * 0.2,
+                    vel_u: 0.0,
+                    vel_v: 0.0,
+                    mass: 1e-10 + 1e-9 * rng.uniform(),
+                    residual: false,
+                    since_residual_s: 0.0,
+                });
             }
             b.iter(|| sim.step(0.01))
         });

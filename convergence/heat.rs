@@ -39,7 +39,14 @@ pub struct Case<const D: usize> {
 }
 
 fn unit(kind: Kind, t: f64, fixed: bool) -> Site {
-    Site { kind, density: 1.0, heat_capacity: 1.0, conductivity: 1.0, temperature: t, fixed }
+    Site {
+        kind,
+        density: 1.0,
+        heat_capacity: 1.0,
+        conductivity: 1.0,
+        temperature: t,
+        fixed,
+    }
 }
 
 /// Unit diffusivity everywhere (k = ρ = c = 1) unless the case says otherwise.
@@ -56,7 +63,13 @@ pub fn sine<const D: usize>() -> Case<D> {
         t_end,
         scale: 1.0,
         smooth: true,
-        site: Box::new(move |x| Some(unit(Kind::Air, analytic::sine_mode(0.0, 1.0, &modes, 1.0, 1.0, 0.0, x.as_slice()), false))),
+        site: Box::new(move |x| {
+            Some(unit(
+                Kind::Air,
+                analytic::sine_mode(0.0, 1.0, &modes, 1.0, 1.0, 0.0, x.as_slice()),
+                false,
+            ))
+        }),
         exact: Box::new(move |x, t| analytic::sine_mode(0.0, 1.0, &m2, 1.0, 1.0, t, x.as_slice())),
         measure: Box::new(|_| true),
     }
@@ -104,7 +117,8 @@ pub fn erf_step<const D: usize>() -> Case<D> {
         (-2..=2)
             .map(|m| {
                 let y = x + m as f64;
-                analytic::erf_step(0.0, 1.0, 1.0, t, y + 0.25) - analytic::erf_step(0.0, 1.0, 1.0, t, y - 0.25)
+                analytic::erf_step(0.0, 1.0, 1.0, t, y + 0.25)
+                    - analytic::erf_step(0.0, 1.0, 1.0, t, y - 0.25)
             })
             .sum::<f64>()
     };
@@ -116,7 +130,13 @@ pub fn erf_step<const D: usize>() -> Case<D> {
         t_end,
         scale: 1.0,
         smooth: false,
-        site: Box::new(|x| Some(unit(Kind::Air, if x[0].abs() < 0.25 { 1.0 } else { 0.0 }, false))),
+        site: Box::new(|x| {
+            Some(unit(
+                Kind::Air,
+                if x[0].abs() < 0.25 { 1.0 } else { 0.0 },
+                false,
+            ))
+        }),
         exact: Box::new(move |x, t| exact(x[0], t)),
         measure: Box::new(|_| true),
     }
@@ -124,8 +144,18 @@ pub fn erf_step<const D: usize>() -> Case<D> {
 
 /// Two materials in contact at x = 0 (both mobile "air" so each scheme treats the pair itself).
 pub fn two_materials() -> Case<1> {
-    let left = Material { conductivity: 1.0, density: 1.0, heat_capacity: 1.0, initial: 1.0 };
-    let right = Material { conductivity: 0.25, density: 2.0, heat_capacity: 1.0, initial: 0.0 };
+    let left = Material {
+        conductivity: 1.0,
+        density: 1.0,
+        heat_capacity: 1.0,
+        initial: 1.0,
+    };
+    let right = Material {
+        conductivity: 0.25,
+        density: 2.0,
+        heat_capacity: 1.0,
+        initial: 0.0,
+    };
     let t_end = (0.08f64 / 2.0).powi(2); // 2√(α_left t) = 0.08
     Case {
         name: "two_materials",
@@ -137,7 +167,14 @@ pub fn two_materials() -> Case<1> {
         smooth: false,
         site: Box::new(move |x| {
             let m = if x[0] < 0.0 { left } else { right };
-            Some(Site { kind: Kind::Air, density: m.density, heat_capacity: m.heat_capacity, conductivity: m.conductivity, temperature: m.initial, fixed: false })
+            Some(Site {
+                kind: Kind::Air,
+                density: m.density,
+                heat_capacity: m.heat_capacity,
+                conductivity: m.conductivity,
+                temperature: m.initial,
+                fixed: false,
+            })
         }),
         exact: Box::new(move |x, t| analytic::two_materials(&left, &right, t, x[0])),
         measure: Box::new(|x| x[0].abs() < 0.3),
@@ -155,14 +192,26 @@ pub fn fixed_surface() -> Case<1> {
         t_end,
         scale: 1.0,
         smooth: false,
-        site: Box::new(|x| Some(if x[0] < 0.0 { unit(Kind::Solid, 0.0, true) } else { unit(Kind::Air, 1.0, false) })),
+        site: Box::new(|x| {
+            Some(if x[0] < 0.0 {
+                unit(Kind::Solid, 0.0, true)
+            } else {
+                unit(Kind::Air, 1.0, false)
+            })
+        }),
         exact: Box::new(|x, t| analytic::fixed_surface(0.0, 1.0, 1.0, t, x[0])),
         measure: Box::new(|x| x[0] > 0.0 && x[0] < 0.3),
     }
 }
 
 /// The lattice of a case at `n` particles per unit length.
-pub fn problem<const D: usize>(case: &Case<D>, layout: Layout, n: usize, h_over_dx: f64, kernel: KernelKind) -> DiffusionProblem<D> {
+pub fn problem<const D: usize>(
+    case: &Case<D>,
+    layout: Layout,
+    n: usize,
+    h_over_dx: f64,
+    kernel: KernelKind,
+) -> DiffusionProblem<D> {
     let dx = 1.0 / n as f64;
     DiffusionProblem::<D>::lattice(
         Vector::<D>::repeat(case.lo),
@@ -179,20 +228,48 @@ pub fn problem<const D: usize>(case: &Case<D>, layout: Layout, n: usize, h_over_
 
 /// Runs one case with forward Euler at half the Gershgorin limit; returns the row, whether it blew
 /// up, and (regular periodic lattices) the row measured against `α_eff`.
-pub fn run<const D: usize>(suite: &str, case: &Case<D>, scheme: &Scheme, layout: Layout, n: usize, h_over_dx: f64) -> (Row, bool, Option<(Row, f64)>) {
+pub fn run<const D: usize>(
+    suite: &str,
+    case: &Case<D>,
+    scheme: &Scheme,
+    layout: Layout,
+    n: usize,
+    h_over_dx: f64,
+) -> (Row, bool, Option<(Row, f64)>) {
     let mut p = problem(case, layout, n, h_over_dx, KernelKind::CubicSpline);
-    let moment = (layout == Layout::Regular && case.periodic).then(|| lattice_moment(&p, scheme.op));
+    let moment =
+        (layout == Layout::Regular && case.periodic).then(|| lattice_moment(&p, scheme.op));
     let (lo, hi) = p.temperature_range();
     let mass0 = p.field_mass();
     let out = p.run_explicit(scheme.op, 0.5, case.t_end);
     let blew = matches!(out.status, Status::BlewUp { .. });
-    let (l2, linf) = if blew { (f64::INFINITY, f64::INFINITY) } else { p.errors(|x| (case.exact)(x, case.t_end), |x| (case.measure)(x), case.scale) };
+    let (l2, linf) = if blew {
+        (f64::INFINITY, f64::INFINITY)
+    } else {
+        p.errors(
+            |x| (case.exact)(x, case.t_end),
+            |x| (case.measure)(x),
+            case.scale,
+        )
+    };
     let (tlo, thi) = p.temperature_range();
     let overshoot = ((lo - tlo).max(thi - hi)).max(0.0) / (hi - lo);
     if !blew && matches!(scheme.op, Operator::Vapour(_)) {
         // Every humidity form conserves the vapour mass Σ m q to round-off, whatever the layout.
-        let drift = (p.field_mass() - mass0).abs() / p.particles.mass.iter().zip(&p.particles.temperature).map(|(m, u)| m * u.abs()).sum::<f64>();
-        assert!(drift < 1e-12, "{} {} {} n = {n}: vapour mass drifted by {drift}", case.name, scheme.name, layout.name());
+        let drift = (p.field_mass() - mass0).abs()
+            / p.particles
+                .mass
+                .iter()
+                .zip(&p.particles.temperature)
+                .map(|(m, u)| m * u.abs())
+                .sum::<f64>();
+        assert!(
+            drift < 1e-12,
+            "{} {} {} n = {n}: vapour mass drifted by {drift}",
+            case.name,
+            scheme.name,
+            layout.name()
+        );
     }
     let row = Row {
         suite: suite.into(),
@@ -212,8 +289,20 @@ pub fn run<const D: usize>(suite: &str, case: &Case<D>, scheme: &Scheme, layout:
         overshoot: if blew { f64::INFINITY } else { overshoot },
     };
     let effective = moment.filter(|_| !blew).map(|m| {
-        let (l2, linf) = p.errors(|x| (case.exact)(x, m * case.t_end), |x| (case.measure)(x), case.scale);
-        (Row { case: format!("{}_alpha_eff", row.case), error_l2: l2, error_linf: linf, ..row.clone() }, m)
+        let (l2, linf) = p.errors(
+            |x| (case.exact)(x, m * case.t_end),
+            |x| (case.measure)(x),
+            case.scale,
+        );
+        (
+            Row {
+                case: format!("{}_alpha_eff", row.case),
+                error_l2: l2,
+                error_linf: linf,
+                ..row.clone()
+            },
+            m,
+        )
     });
     (row, blew, effective)
 }
@@ -222,7 +311,14 @@ pub fn run<const D: usize>(suite: &str, case: &Case<D>, scheme: &Scheme, layout:
 /// neighbourhood): the operator applied to `f = x₁²/2` about particle 0, so that the operator is
 /// `m α ∇² + O(h²)`. For the first-derivative form `m = Σ_j V_j (-F_ij) x_ij,1²`.
 pub fn lattice_moment<const D: usize>(p: &DiffusionProblem<D>, op: Operator) -> f64 {
-    let mut q = DiffusionProblem { particles: p.particles.clone(), fixed: p.fixed.clone(), domain: p.domain, kernel: p.kernel, neighbors: p.neighbors.clone(), spacing: p.spacing };
+    let mut q = DiffusionProblem {
+        particles: p.particles.clone(),
+        fixed: p.fixed.clone(),
+        domain: p.domain,
+        kernel: p.kernel,
+        neighbors: p.neighbors.clone(),
+        spacing: p.spacing,
+    };
     let x0 = q.particles.position[0];
     for j in 0..q.particles.len() {
         let d = q.domain.displacement(&q.particles.position[j], &x0);
@@ -252,7 +348,13 @@ pub fn heat_schemes() -> Vec<Scheme> {
         .iter()
         .map(|&h| {
             let fd = h != HeatScheme::SecondOrder;
-            Scheme { op: Operator::Heat(h), name: h.name(), non_negative: fd, second_order: fd, fails_on_disorder: !fd }
+            Scheme {
+                op: Operator::Heat(h),
+                name: h.name(),
+                non_negative: fd,
+                second_order: fd,
+                fails_on_disorder: !fd,
+            }
         })
         .collect()
 }
@@ -260,7 +362,13 @@ pub fn heat_schemes() -> Vec<Scheme> {
 const LAYOUTS: [Layout; 3] = [Layout::Regular, Layout::Jitter(0.1), Layout::Jitter(0.25)];
 
 /// Runs a case for every scheme and layout over `ns`; asserts and classifies; appends rows.
-pub fn sweep<const D: usize>(suite: &str, schemes: &[Scheme], case: &Case<D>, ns: &[usize], rows: &mut Vec<Row>) {
+pub fn sweep<const D: usize>(
+    suite: &str,
+    schemes: &[Scheme],
+    case: &Case<D>,
+    ns: &[usize],
+    rows: &mut Vec<Row>,
+) {
     for scheme in schemes {
         for layout in LAYOUTS {
             let mut seq = Vec::new();
@@ -283,14 +391,20 @@ pub fn sweep<const D: usize>(suite: &str, schemes: &[Scheme], case: &Case<D>, ns
                 seq[0].case,
                 scheme.name,
                 layout.name(),
-                seq.iter().map(|r| format!("{:.2e}", r.error_l2)).collect::<Vec<_>>(),
-                orders.iter().map(|p| (p * 100.0).round() / 100.0).collect::<Vec<_>>()
+                seq.iter()
+                    .map(|r| format!("{:.2e}", r.error_l2))
+                    .collect::<Vec<_>>(),
+                orders
+                    .iter()
+                    .map(|p| (p * 100.0).round() / 100.0)
+                    .collect::<Vec<_>>()
             );
             let consistent = scheme.second_order;
             if !eff.is_empty() {
                 let moment = eff[0].1;
                 let mut eff_rows = with_orders(eff.into_iter().map(|(r, _)| r).collect());
-                let eff_orders: Vec<f64> = eff_rows.iter().filter_map(|r| r.observed_order).collect();
+                let eff_orders: Vec<f64> =
+                    eff_rows.iter().filter_map(|r| r.observed_order).collect();
                 let eff_outcome = classify(&eff_rows, false);
                 for r in eff_rows.iter_mut() {
                     r.outcome = eff_outcome.into();
@@ -300,33 +414,69 @@ pub fn sweep<const D: usize>(suite: &str, schemes: &[Scheme], case: &Case<D>, ns
                     seq[0].case,
                     scheme.name,
                     layout.name(),
-                    eff_rows.iter().map(|r| format!("{:.2e}", r.error_l2)).collect::<Vec<_>>(),
-                    eff_orders.iter().map(|p| (p * 100.0).round() / 100.0).collect::<Vec<_>>()
+                    eff_rows
+                        .iter()
+                        .map(|r| format!("{:.2e}", r.error_l2))
+                        .collect::<Vec<_>>(),
+                    eff_orders
+                        .iter()
+                        .map(|p| (p * 100.0).round() / 100.0)
+                        .collect::<Vec<_>>()
                 );
                 if consistent && case.smooth {
                     for p in &eff_orders {
-                        assert!(*p >= 1.8, "{} {} regular: order {p:.2} < 1.8 against α_eff ({eff_orders:?})", seq[0].case, scheme.name);
+                        assert!(
+                            *p >= 1.8,
+                            "{} {} regular: order {p:.2} < 1.8 against α_eff ({eff_orders:?})",
+                            seq[0].case,
+                            scheme.name
+                        );
                     }
                 }
                 let eff_last = eff_rows.last().unwrap().error_l2;
-                if consistent && case.name == "sine" && eff_last < 0.1 * seq.last().unwrap().error_l2 {
+                if consistent
+                    && case.name == "sine"
+                    && eff_last < 0.1 * seq.last().unwrap().error_l2
+                {
                     // Where the stall dominates, it is the moment's: |m - 1| α k² t e^{-α k² t} (to first
                     // order), times the mode's rms 2^{-D/2}.
                     let kk = D as f64 * std::f64::consts::TAU.powi(2);
                     let kt = kk * case.t_end;
-                    let predicted = (moment - 1.0).abs() * kt * (-kt).exp() / 2f64.powf(D as f64 / 2.0);
+                    let predicted =
+                        (moment - 1.0).abs() * kt * (-kt).exp() / 2f64.powf(D as f64 / 2.0);
                     let last = seq.last().unwrap().error_l2;
-                    assert!((last - predicted).abs() < 0.2 * predicted, "{} {}: stall {last:e} against the predicted {predicted:e}", seq[0].case, scheme.name);
+                    assert!(
+                        (last - predicted).abs() < 0.2 * predicted,
+                        "{} {}: stall {last:e} against the predicted {predicted:e}",
+                        seq[0].case,
+                        scheme.name
+                    );
                 }
                 rows.extend(eff_rows);
             }
             if scheme.non_negative {
                 // Non-negative weights: never blow up, and keep the maximum principle.
-                assert!(!blew, "{} {} {}: blew up", seq[0].case, scheme.name, layout.name());
-                assert!(seq.iter().all(|r| r.overshoot <= 1e-9), "{} {} {}: maximum principle violated", seq[0].case, scheme.name, layout.name());
+                assert!(
+                    !blew,
+                    "{} {} {}: blew up",
+                    seq[0].case,
+                    scheme.name,
+                    layout.name()
+                );
+                assert!(
+                    seq.iter().all(|r| r.overshoot <= 1e-9),
+                    "{} {} {}: maximum principle violated",
+                    seq[0].case,
+                    scheme.name,
+                    layout.name()
+                );
             }
             if scheme.fails_on_disorder && layout == Layout::Jitter(0.25) {
-                assert_ne!(outcome, "converges", "{} {}: expected to fail on ±0.25Δx jitter, and did not", seq[0].case, scheme.name);
+                assert_ne!(
+                    outcome, "converges",
+                    "{} {}: expected to fail on ±0.25Δx jitter, and did not",
+                    seq[0].case, scheme.name
+                );
             }
             rows.extend(seq);
         }
@@ -362,20 +512,68 @@ pub fn convergence_rows() -> Vec<Row> {
     sweep("heat", &s, &sine::<1>(), resolutions(1, "sine"), &mut rows);
     sweep("heat", &s, &sine::<2>(), resolutions(2, "sine"), &mut rows);
     sweep("heat", &s, &sine::<3>(), resolutions(3, "sine"), &mut rows);
-    sweep("heat", &s, &gaussian::<2>(), resolutions(2, "gaussian"), &mut rows);
-    sweep("heat", &s, &gaussian::<3>(), resolutions(3, "gaussian"), &mut rows);
-    sweep("heat", &s, &erf_step::<1>(), resolutions(1, "erf_step"), &mut rows);
-    sweep("heat", &s, &two_materials(), if f { &[100, 200, 400, 800] } else { &[100, 200, 400] }, &mut rows);
-    sweep("heat", &s, &fixed_surface(), if f { &[100, 200, 400, 800] } else { &[100, 200, 400] }, &mut rows);
+    sweep(
+        "heat",
+        &s,
+        &gaussian::<2>(),
+        resolutions(2, "gaussian"),
+        &mut rows,
+    );
+    sweep(
+        "heat",
+        &s,
+        &gaussian::<3>(),
+        resolutions(3, "gaussian"),
+        &mut rows,
+    );
+    sweep(
+        "heat",
+        &s,
+        &erf_step::<1>(),
+        resolutions(1, "erf_step"),
+        &mut rows,
+    );
+    sweep(
+        "heat",
+        &s,
+        &two_materials(),
+        if f {
+            &[100, 200, 400, 800]
+        } else {
+            &[100, 200, 400]
+        },
+        &mut rows,
+    );
+    sweep(
+        "heat",
+        &s,
+        &fixed_surface(),
+        if f {
+            &[100, 200, 400, 800]
+        } else {
+            &[100, 200, 400]
+        },
+        &mut rows,
+    );
     rows
 }
 
 #[test]
 fn heat_operators_converge_where_theory_says_and_failures_are_detected() {
-    crate::report::in_pool(heat_operators_converge_where_theory_says_and_failures_are_detected_body);
+    crate::report::in_pool(
+        heat_operators_converge_where_theory_says_and_failures_are_detected_body,
+    );
 }
 
 fn heat_operators_converge_where_theory_says_and_failures_are_detected_body() {
     let rows = convergence_rows();
-    write("heat", if full() { "convergence_full.csv" } else { "convergence.csv" }, &rows);
+    write(
+        "heat",
+        if full() {
+            "convergence_full.csv"
+        } else {
+            "convergence.csv"
+        },
+        &rows,
+    );
 }

@@ -44,11 +44,23 @@ struct StabilityRow {
 }
 
 fn site(t: f64) -> Site {
-    Site { kind: Kind::Air, density: 1.0, heat_capacity: 1.0, conductivity: 1.0, temperature: t, fixed: false }
+    Site {
+        kind: Kind::Air,
+        density: 1.0,
+        heat_capacity: 1.0,
+        conductivity: 1.0,
+        temperature: t,
+        fixed: false,
+    }
 }
 
 /// ‖T(N)‖₂ / ‖T(0)‖₂ after `steps` forward-Euler steps of `dT/dt = A T`.
-fn euler_growth(a: &faer::sparse::SparseColMat<usize, f64>, t0: &[f64], dt: f64, steps: usize) -> f64 {
+fn euler_growth(
+    a: &faer::sparse::SparseColMat<usize, f64>,
+    t0: &[f64],
+    dt: f64,
+    steps: usize,
+) -> f64 {
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
     let mut t = t0.to_vec();
     for _ in 0..steps {
@@ -63,7 +75,17 @@ fn euler_growth(a: &faer::sparse::SparseColMat<usize, f64>, t0: &[f64], dt: f64,
 fn stability<const D: usize>(n: usize, rows: &mut Vec<StabilityRow>) {
     for layout in [Layout::Regular, Layout::Jitter(0.1), Layout::Jitter(0.25)] {
         let dx = 1.0 / n as f64;
-        let p = DiffusionProblem::<D>::lattice(Vector::zeros(), Vector::repeat(1.0), [true; D], dx, layout, 77, KernelKind::CubicSpline, 1.3, |_| Some(site(0.0)));
+        let p = DiffusionProblem::<D>::lattice(
+            Vector::zeros(),
+            Vector::repeat(1.0),
+            [true; D],
+            dx,
+            layout,
+            77,
+            KernelKind::CubicSpline,
+            1.3,
+            |_| Some(site(0.0)),
+        );
         let mut rng = SplitMix(5);
         let t0: Vec<f64> = (0..p.particles.len()).map(|_| rng.symmetric()).collect();
         for scheme in HeatScheme::ALL {
@@ -95,17 +117,40 @@ fn stability<const D: usize>(n: usize, rows: &mut Vec<StabilityRow>) {
             };
             eprintln!(
                 "stability {D}D {:>10} {:>15}: λ = {:.4e}, max Re λ = {:.2e}, S = {:.4e}, 2/λ = {:.3e} (C = {:.3}), limiter uses {:.2} of it; growth below {below:.3e}, above {above:.3e}",
-                row.layout, row.scheme, spec.radius, spec.max_real, s, dt_max, row.c_stability, row.limiter_fraction
+                row.layout,
+                row.scheme,
+                spec.radius,
+                spec.max_real,
+                s,
+                dt_max,
+                row.c_stability,
+                row.limiter_fraction
             );
             // Gershgorin: λ ≤ 2S, so the limiter's 0.9/S is always below 2/λ.
-            assert!(spec.radius <= 2.0 * s * (1.0 + 1e-12), "{D}D {scheme:?}: λ above the Gershgorin bound");
+            assert!(
+                spec.radius <= 2.0 * s * (1.0 + 1e-12),
+                "{D}D {scheme:?}: λ above the Gershgorin bound"
+            );
             assert!(row.limiter_fraction < 1.0);
             if !unstable_anyway {
-                assert!(below <= 1.0 + 1e-9, "{D}D {} {scheme:?}: forward Euler grew ({below}) just below 2/λ", layout.name());
-                assert!(above > 10.0, "{D}D {} {scheme:?}: forward Euler did not blow up ({above}) just above 2/λ", layout.name());
+                assert!(
+                    below <= 1.0 + 1e-9,
+                    "{D}D {} {scheme:?}: forward Euler grew ({below}) just below 2/λ",
+                    layout.name()
+                );
+                assert!(
+                    above > 10.0,
+                    "{D}D {} {scheme:?}: forward Euler did not blow up ({above}) just above 2/λ",
+                    layout.name()
+                );
             }
             if matches!(scheme, HeatScheme::Eq10 | HeatScheme::ClearyMonaghan) {
-                assert!(!unstable_anyway, "{D}D {} {scheme:?}: a first-derivative operator has a growing mode (max Re λ = {})", layout.name(), spec.max_real);
+                assert!(
+                    !unstable_anyway,
+                    "{D}D {} {scheme:?}: a first-derivative operator has a growing mode (max Re λ = {})",
+                    layout.name(),
+                    spec.max_real
+                );
             }
             rows.push(row);
         }
@@ -126,25 +171,58 @@ struct RobustnessRow {
 
 /// Two particles at distance `d`: the pair coefficient `c_ij` (1/s for unit properties).
 fn coincident(rows: &mut Vec<RobustnessRow>) {
-    for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2, KernelKind::MullerSpiky] {
+    for kind in [
+        KernelKind::CubicSpline,
+        KernelKind::WendlandC2,
+        KernelKind::MullerSpiky,
+    ] {
         let h = 1.0;
         let k = Kernel::<2>::new(kind, h);
-        for (label, d) in [("distance_0", 0.0), ("distance_1e-12h", 1e-12 * h), ("distance_0.5h", 0.5 * h)] {
+        for (label, d) in [
+            ("distance_0", 0.0),
+            ("distance_1e-12h", 1e-12 * h),
+            ("distance_0.5h", 0.5 * h),
+        ] {
             let pos = vec![Vector::<2>::zeros(), Vector::<2>::new(d, 0.0)];
             let dom = Domain::open(Vector::<2>::repeat(-5.0), Vector::<2>::repeat(5.0));
             let nbrs = brute_force(&pos, &dom, k.support_radius());
-            let nb = Neighborhood { position: &pos, neighbors: &nbrs, kernel: &k, domain: &dom };
-            let f = ThermalFields { kind: &[Kind::Air; 2], mass: &[1.0; 2], density: &[1.0; 2], heat_capacity: &[1.0; 2], conductivity: &[1.0; 2], temperature: &[1.0, 0.0] };
+            let nb = Neighborhood {
+                position: &pos,
+                neighbors: &nbrs,
+                kernel: &k,
+                domain: &dom,
+            };
+            let f = ThermalFields {
+                kind: &[Kind::Air; 2],
+                mass: &[1.0; 2],
+                density: &[1.0; 2],
+                heat_capacity: &[1.0; 2],
+                conductivity: &[1.0; 2],
+                temperature: &[1.0, 0.0],
+            };
             for scheme in HeatScheme::ALL {
                 let c = pair_coefficient(scheme, &nb, &f, 0, 1, d);
                 let note = match (scheme, c.is_finite()) {
                     (_, false) => "non-finite".to_string(),
-                    (HeatScheme::SecondOrder, true) if c < 0.0 => "finite, anti-diffusive (negative weight)".into(),
+                    (HeatScheme::SecondOrder, true) if c < 0.0 => {
+                        "finite, anti-diffusive (negative weight)".into()
+                    }
                     (_, true) => "finite".into(),
                 };
-                rows.push(RobustnessRow { case: format!("coincident_{label}"), scheme: scheme.name().into(), kernel: kind.name().into(), dim: 2, value: c, finite: c.is_finite(), note });
+                rows.push(RobustnessRow {
+                    case: format!("coincident_{label}"),
+                    scheme: scheme.name().into(),
+                    kernel: kind.name().into(),
+                    dim: 2,
+                    value: c,
+                    finite: c.is_finite(),
+                    note,
+                });
                 if matches!(scheme, HeatScheme::Eq10 | HeatScheme::ClearyMonaghan) {
-                    assert!(c.is_finite() && c >= 0.0, "{scheme:?} {kind:?} at {label}: c = {c}");
+                    assert!(
+                        c.is_finite() && c >= 0.0,
+                        "{scheme:?} {kind:?} at {label}: c = {c}"
+                    );
                 }
             }
         }
@@ -155,44 +233,126 @@ fn coincident(rows: &mut Vec<RobustnessRow>) {
 fn disordered(rows: &mut Vec<RobustnessRow>) {
     let case = crate::heat::sine::<2>();
     for scheme in HeatScheme::ALL {
-        let mut p = crate::heat::problem(&case, Layout::Jitter(0.5), 32, 1.3, KernelKind::CubicSpline);
+        let mut p =
+            crate::heat::problem(&case, Layout::Jitter(0.5), 32, 1.3, KernelKind::CubicSpline);
         let (lo, hi) = p.temperature_range();
         let out = p.run_explicit(scheme, 0.5, case.t_end);
         let blew = matches!(out.status, Status::BlewUp { .. });
-        let (l2, _) = if blew { (f64::INFINITY, 0.0) } else { p.errors(|x| (case.exact)(x, case.t_end), |_| true, 1.0) };
+        let (l2, _) = if blew {
+            (f64::INFINITY, 0.0)
+        } else {
+            p.errors(|x| (case.exact)(x, case.t_end), |_| true, 1.0)
+        };
         let (tlo, thi) = p.temperature_range();
         let overshoot = ((lo - tlo).max(thi - hi)).max(0.0) / (hi - lo);
-        let note = if blew { format!("blew up at step {}", out.steps) } else if overshoot > 1e-9 { format!("maximum principle violated by {overshoot:.2e} of the range") } else { "bounded, maximum principle kept".into() };
-        eprintln!("robustness disorder ±0.5Δx {:>15}: error {l2:.3e}; {note}", scheme.name());
+        let note = if blew {
+            format!("blew up at step {}", out.steps)
+        } else if overshoot > 1e-9 {
+            format!("maximum principle violated by {overshoot:.2e} of the range")
+        } else {
+            "bounded, maximum principle kept".into()
+        };
+        eprintln!(
+            "robustness disorder ±0.5Δx {:>15}: error {l2:.3e}; {note}",
+            scheme.name()
+        );
         if matches!(scheme, HeatScheme::Eq10 | HeatScheme::ClearyMonaghan) {
-            assert!(!blew && overshoot <= 1e-9, "{scheme:?} on strong disorder: {note}");
+            assert!(
+                !blew && overshoot <= 1e-9,
+                "{scheme:?} on strong disorder: {note}"
+            );
         }
-        rows.push(RobustnessRow { case: "disorder_0.5dx_sine_2d_error_l2".into(), scheme: scheme.name().into(), kernel: "cubic_spline".into(), dim: 2, value: l2, finite: !blew, note });
+        rows.push(RobustnessRow {
+            case: "disorder_0.5dx_sine_2d_error_l2".into(),
+            scheme: scheme.name().into(),
+            kernel: "cubic_spline".into(),
+            dim: 2,
+            value: l2,
+            finite: !blew,
+            note,
+        });
     }
 }
 
 /// A density jump of 10 at x = 0 (same diffusivity on both sides, so k jumps too): error against
 /// the two-material solution and the drift of Σ m c T.
 fn density_jump(rows: &mut Vec<RobustnessRow>) {
-    let left = Material { conductivity: 1.0, density: 1.0, heat_capacity: 1.0, initial: 1.0 };
-    let right = Material { conductivity: 10.0, density: 10.0, heat_capacity: 1.0, initial: 0.0 };
+    let left = Material {
+        conductivity: 1.0,
+        density: 1.0,
+        heat_capacity: 1.0,
+        initial: 1.0,
+    };
+    let right = Material {
+        conductivity: 10.0,
+        density: 10.0,
+        heat_capacity: 1.0,
+        initial: 0.0,
+    };
     let t_end = (0.08f64 / 2.0).powi(2);
     for scheme in HeatScheme::ALL {
-        let mut p = DiffusionProblem::<1>::lattice(Vector::<1>::new(-0.5), Vector::<1>::new(0.5), [false], 1.0 / 400.0, Layout::Regular, 1, KernelKind::CubicSpline, 1.3, |x| {
-            let m = if x[0] < 0.0 { left } else { right };
-            Some(Site { kind: Kind::Air, density: m.density, heat_capacity: m.heat_capacity, conductivity: m.conductivity, temperature: m.initial, fixed: false })
-        });
+        let mut p = DiffusionProblem::<1>::lattice(
+            Vector::<1>::new(-0.5),
+            Vector::<1>::new(0.5),
+            [false],
+            1.0 / 400.0,
+            Layout::Regular,
+            1,
+            KernelKind::CubicSpline,
+            1.3,
+            |x| {
+                let m = if x[0] < 0.0 { left } else { right };
+                Some(Site {
+                    kind: Kind::Air,
+                    density: m.density,
+                    heat_capacity: m.heat_capacity,
+                    conductivity: m.conductivity,
+                    temperature: m.initial,
+                    fixed: false,
+                })
+            },
+        );
         let e0 = p.thermal_energy();
         let out = p.run_explicit(scheme, 0.5, t_end);
         let blew = matches!(out.status, Status::BlewUp { .. });
-        let (l2, _) = if blew { (f64::INFINITY, 0.0) } else { p.errors(|x| analytic::two_materials(&left, &right, t_end, x[0]), |x| x[0].abs() < 0.3, 1.0) };
+        let (l2, _) = if blew {
+            (f64::INFINITY, 0.0)
+        } else {
+            p.errors(
+                |x| analytic::two_materials(&left, &right, t_end, x[0]),
+                |x| x[0].abs() < 0.3,
+                1.0,
+            )
+        };
         let drift = (p.thermal_energy() - e0) / e0;
-        eprintln!("robustness density jump ×10 {:>15}: error {l2:.3e}, energy drift {drift:.3e}", scheme.name());
+        eprintln!(
+            "robustness density jump ×10 {:>15}: error {l2:.3e}, energy drift {drift:.3e}",
+            scheme.name()
+        );
         if scheme == HeatScheme::ClearyMonaghan {
-            assert!(drift.abs() < 1e-12 && l2 < 0.01, "Cleary–Monaghan at a density jump: error {l2}, drift {drift}");
+            assert!(
+                drift.abs() < 1e-12 && l2 < 0.01,
+                "Cleary–Monaghan at a density jump: error {l2}, drift {drift}"
+            );
         }
-        rows.push(RobustnessRow { case: "density_jump_x10_error_l2".into(), scheme: scheme.name().into(), kernel: "cubic_spline".into(), dim: 1, value: l2, finite: !blew, note: format!("energy drift {drift:.3e}") });
-        rows.push(RobustnessRow { case: "density_jump_x10_energy_drift".into(), scheme: scheme.name().into(), kernel: "cubic_spline".into(), dim: 1, value: drift, finite: drift.is_finite(), note: String::new() });
+        rows.push(RobustnessRow {
+            case: "density_jump_x10_error_l2".into(),
+            scheme: scheme.name().into(),
+            kernel: "cubic_spline".into(),
+            dim: 1,
+            value: l2,
+            finite: !blew,
+            note: format!("energy drift {drift:.3e}"),
+        });
+        rows.push(RobustnessRow {
+            case: "density_jump_x10_energy_drift".into(),
+            scheme: scheme.name().into(),
+            kernel: "cubic_spline".into(),
+            dim: 1,
+            value: drift,
+            finite: drift.is_finite(),
+            note: String::new(),
+        });
     }
 }
 

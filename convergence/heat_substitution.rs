@@ -87,7 +87,11 @@ relative_humidity_percent = 0.0
     let mut sim = simulation::<1>(&sc);
     let kernel = dewsph::kernel::Kernel::<1>::new(sc.kernel, sc.smoothing_length);
     let p0 = sim.backend.particles().clone();
-    let h_c: f64 = p0.position.iter().map(|x| ratio * layer.coupling(x, &kernel) * dx).sum();
+    let h_c: f64 = p0
+        .position
+        .iter()
+        .map(|x| ratio * layer.coupling(x, &kernel) * dx)
+        .sum();
     let big_h = h_c / 1.0;
     let t_end = (0.1f64 / 2.0).powi(2);
     while sim.time_s < t_end {
@@ -104,7 +108,16 @@ relative_humidity_percent = 0.0
             count += 1;
         }
     }
-    RobinRow { n, conductivity_ratio: ratio, big_h_per_m: big_h, biot_layer: 2.0 * sc.smoothing_length * big_h, t_s: t, error_vs_robin: (e_r / count as f64).sqrt(), error_vs_dirichlet: (e_d / count as f64).sqrt(), observed_order: None }
+    RobinRow {
+        n,
+        conductivity_ratio: ratio,
+        big_h_per_m: big_h,
+        biot_layer: 2.0 * sc.smoothing_length * big_h,
+        t_s: t,
+        error_vs_robin: (e_r / count as f64).sqrt(),
+        error_vs_dirichlet: (e_d / count as f64).sqrt(),
+        observed_order: None,
+    }
 }
 
 #[derive(Serialize)]
@@ -174,7 +187,15 @@ fn by_position(sim: &mut Simulation<2, CpuBackend<2>>) -> HashMap<(i64, i64), f6
     let p = sim.backend.particles();
     (0..p.len())
         .filter(|&i| p.kind[i] == Kind::Air)
-        .map(|i| (((p.position[i][0] * 1e6).round() as i64, (p.position[i][1] * 1e6).round() as i64), p.temperature[i]))
+        .map(|i| {
+            (
+                (
+                    (p.position[i][0] * 1e6).round() as i64,
+                    (p.position[i][1] * 1e6).round() as i64,
+                ),
+                p.temperature[i],
+            )
+        })
         .collect()
 }
 
@@ -183,23 +204,37 @@ fn full_against_substituted(rows: &mut Vec<SubstitutionRow>) {
     let alpha = 2.62 / (1.2 * 1005.0);
     let tau = 0.1f64 * 0.1 / alpha;
     let (mut full, mut sub) = (simulation::<2>(&full_sc), simulation::<2>(&sub_sc));
-    let (n_full, n_sub) = (full.backend.particles().len(), sub.backend.particles().len());
+    let (n_full, n_sub) = (
+        full.backend.particles().len(),
+        sub.backend.particles().len(),
+    );
     let (mut wall_full, mut wall_sub) = (0.0, 0.0);
     for frac in [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0] {
         let t = frac * tau;
         let start = Instant::now();
         while full.time_s < t {
-            assert_eq!(full.advance().unwrap().limit, dewsph::pipeline::timestep::DtLimit::MaxStep);
+            assert_eq!(
+                full.advance().unwrap().limit,
+                dewsph::pipeline::timestep::DtLimit::MaxStep
+            );
         }
         wall_full += start.elapsed().as_secs_f64();
         let start = Instant::now();
         while sub.time_s < t {
-            assert_eq!(sub.advance().unwrap().limit, dewsph::pipeline::timestep::DtLimit::MaxStep);
+            assert_eq!(
+                sub.advance().unwrap().limit,
+                dewsph::pipeline::timestep::DtLimit::MaxStep
+            );
         }
         wall_sub += start.elapsed().as_secs_f64();
         // Both take the same conduction-limited steps (same lattice spacing), so they sit at the
         // same times; compare particle by particle over the high region.
-        assert!((full.time_s - sub.time_s).abs() < 1e-9 * t.max(1.0), "full {} vs substituted {}", full.time_s, sub.time_s);
+        assert!(
+            (full.time_s - sub.time_s).abs() < 1e-9 * t.max(1.0),
+            "full {} vs substituted {}",
+            full.time_s,
+            sub.time_s
+        );
         let (tf, ts) = (by_position(&mut full), by_position(&mut sub));
         let (mut max, mut sq) = (0.0f64, 0.0);
         for (key, t_sub) in &ts {
@@ -208,7 +243,9 @@ fn full_against_substituted(rows: &mut Vec<SubstitutionRow>) {
             sq += e * e;
         }
         let rms = (sq / ts.len() as f64).sqrt();
-        eprintln!("substitution t/τ = {frac}: max error {max:.3e} °C, rms {rms:.3e} °C; particles {n_full} full / {n_sub} substituted; wall {wall_full:.3} s / {wall_sub:.3} s");
+        eprintln!(
+            "substitution t/τ = {frac}: max error {max:.3e} °C, rms {rms:.3e} °C; particles {n_full} full / {n_sub} substituted; wall {wall_full:.3} s / {wall_sub:.3} s"
+        );
         rows.push(SubstitutionRow {
             case: "mirror_2d_static".into(),
             t_s: full.time_s,
@@ -223,34 +260,65 @@ fn full_against_substituted(rows: &mut Vec<SubstitutionRow>) {
     }
     // While the cold front is well inside the high region, the substitution is exact to round-off:
     // the frozen ambient is what the full domain still holds.
-    assert!(rows[0].max_error_c < 1e-9, "early error {}", rows[0].max_error_c);
+    assert!(
+        rows[0].max_error_c < 1e-9,
+        "early error {}",
+        rows[0].max_error_c
+    );
     // Once the front reaches the region's edge it fails: the frozen ambient feeds heat the real far
     // air no longer has.
-    assert!(rows.last().unwrap().max_error_c > 0.1, "late error {}", rows.last().unwrap().max_error_c);
+    assert!(
+        rows.last().unwrap().max_error_c > 0.1,
+        "late error {}",
+        rows.last().unwrap().max_error_c
+    );
 }
 
 #[test]
 fn ambient_substitution_matches_robin_and_full_domain_runs_until_the_front_arrives() {
-    crate::report::in_pool(ambient_substitution_matches_robin_and_full_domain_runs_until_the_front_arrives_body);
+    crate::report::in_pool(
+        ambient_substitution_matches_robin_and_full_domain_runs_until_the_front_arrives_body,
+    );
 }
 
 fn ambient_substitution_matches_robin_and_full_domain_runs_until_the_front_arrives_body() {
     let mut robin = Vec::new();
     for ratio in [1.0, 0.1] {
-        let mut seq: Vec<RobinRow> = [100usize, 200, 400].iter().map(|&n| half_space(n, ratio)).collect();
+        let mut seq: Vec<RobinRow> = [100usize, 200, 400]
+            .iter()
+            .map(|&n| half_space(n, ratio))
+            .collect();
         let n: Vec<usize> = seq.iter().map(|r| r.n).collect();
-        let e: Vec<f64> = seq.iter().map(|r| if ratio == 1.0 { r.error_vs_dirichlet } else { r.error_vs_robin }).collect();
+        let e: Vec<f64> = seq
+            .iter()
+            .map(|r| {
+                if ratio == 1.0 {
+                    r.error_vs_dirichlet
+                } else {
+                    r.error_vs_robin
+                }
+            })
+            .collect();
         for (k, p) in observed_orders(&n, &e).into_iter().enumerate() {
             seq[k + 1].observed_order = Some(p);
         }
         for r in &seq {
-            eprintln!("substitution Robin k̄/k = {ratio}: n = {}, H = {:.1} 1/m, Bi = {:.3}, error vs Robin {:.3e}, vs Dirichlet {:.3e}", r.n, r.big_h_per_m, r.biot_layer, r.error_vs_robin, r.error_vs_dirichlet);
+            eprintln!(
+                "substitution Robin k̄/k = {ratio}: n = {}, H = {:.1} 1/m, Bi = {:.3}, error vs Robin {:.3e}, vs Dirichlet {:.3e}",
+                r.n, r.big_h_per_m, r.biot_layer, r.error_vs_robin, r.error_vs_dirichlet
+            );
         }
         if ratio == 1.0 {
-            assert!(e.windows(2).all(|w| w[1] < 0.6 * w[0]), "frozen ambient does not converge to Dirichlet: {e:?}");
+            assert!(
+                e.windows(2).all(|w| w[1] < 0.6 * w[0]),
+                "frozen ambient does not converge to Dirichlet: {e:?}"
+            );
             assert!(*e.last().unwrap() < 2e-3, "error against Dirichlet {e:?}");
         } else {
-            assert!(e.iter().all(|&x| x < 0.05), "error against Robin of the implied H above 5 %: {e:?}");
+            assert!(
+                e.iter().all(|&x| x < 0.05),
+                "error against Robin of the implied H above 5 %: {e:?}"
+            );
         }
         robin.extend(seq);
     }

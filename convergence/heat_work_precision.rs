@@ -39,28 +39,95 @@ fn sweep<const D: usize>(case: &Case<D>, ns: &[usize], rows: &mut Vec<WorkRow>) 
     // are added at h/Δx = 1.3 with explicit steps, for comparison.
     for scheme in [HeatScheme::Eq10, HeatScheme::SecondOrder] {
         for &n in ns {
-            let mut p = problem(case, dewsph::verify::diffusion::Layout::Regular, n, 1.3, KernelKind::CubicSpline);
+            let mut p = problem(
+                case,
+                dewsph::verify::diffusion::Layout::Regular,
+                n,
+                1.3,
+                KernelKind::CubicSpline,
+            );
             let out = p.run_explicit(scheme, 0.9, case.t_end);
-            let (l2, _) = if out.status == Status::Finished { p.errors(|x| (case.exact)(x, case.t_end), |x| (case.measure)(x), case.scale) } else { (f64::INFINITY, 0.0) };
-            rows.push(WorkRow { case: name.clone(), scheme: scheme.name().into(), integrator: "explicit".into(), config: format!("{} explicit 0.9/S", scheme.name()), n, h_over_dx: 1.3, dt_s: out.dt, steps: out.steps, error_l2: l2, wall_s: out.wall_s });
+            let (l2, _) = if out.status == Status::Finished {
+                p.errors(
+                    |x| (case.exact)(x, case.t_end),
+                    |x| (case.measure)(x),
+                    case.scale,
+                )
+            } else {
+                (f64::INFINITY, 0.0)
+            };
+            rows.push(WorkRow {
+                case: name.clone(),
+                scheme: scheme.name().into(),
+                integrator: "explicit".into(),
+                config: format!("{} explicit 0.9/S", scheme.name()),
+                n,
+                h_over_dx: 1.3,
+                dt_s: out.dt,
+                steps: out.steps,
+                error_l2: l2,
+                wall_s: out.wall_s,
+            });
         }
     }
     for scheme in [HeatScheme::ClearyMonaghan] {
         for &n in ns {
             for h_over_dx in [1.3, 1.6, 2.0] {
                 for fraction in [0.9, 0.2] {
-                    let mut p = problem(case, dewsph::verify::diffusion::Layout::Regular, n, h_over_dx, KernelKind::CubicSpline);
+                    let mut p = problem(
+                        case,
+                        dewsph::verify::diffusion::Layout::Regular,
+                        n,
+                        h_over_dx,
+                        KernelKind::CubicSpline,
+                    );
                     let out = p.run_explicit(scheme, fraction, case.t_end);
                     assert_eq!(out.status, Status::Finished);
-                    let (l2, _) = p.errors(|x| (case.exact)(x, case.t_end), |x| (case.measure)(x), case.scale);
-                    rows.push(WorkRow { case: name.clone(), scheme: scheme.name().into(), integrator: "explicit".into(), config: format!("explicit {fraction}/S"), n, h_over_dx, dt_s: out.dt, steps: out.steps, error_l2: l2, wall_s: out.wall_s });
+                    let (l2, _) = p.errors(
+                        |x| (case.exact)(x, case.t_end),
+                        |x| (case.measure)(x),
+                        case.scale,
+                    );
+                    rows.push(WorkRow {
+                        case: name.clone(),
+                        scheme: scheme.name().into(),
+                        integrator: "explicit".into(),
+                        config: format!("explicit {fraction}/S"),
+                        n,
+                        h_over_dx,
+                        dt_s: out.dt,
+                        steps: out.steps,
+                        error_l2: l2,
+                        wall_s: out.wall_s,
+                    });
                 }
                 for theta in [Theta::BackwardEuler, Theta::CrankNicolson] {
                     for steps in [8usize, 32] {
-                        let mut p = problem(case, dewsph::verify::diffusion::Layout::Regular, n, h_over_dx, KernelKind::CubicSpline);
+                        let mut p = problem(
+                            case,
+                            dewsph::verify::diffusion::Layout::Regular,
+                            n,
+                            h_over_dx,
+                            KernelKind::CubicSpline,
+                        );
                         let out = p.run_implicit(scheme, theta, steps, case.t_end);
-                        let (l2, _) = p.errors(|x| (case.exact)(x, case.t_end), |x| (case.measure)(x), case.scale);
-                        rows.push(WorkRow { case: name.clone(), scheme: scheme.name().into(), integrator: theta.name().into(), config: format!("{} {steps} steps", theta.name()), n, h_over_dx, dt_s: out.dt, steps, error_l2: l2, wall_s: out.wall_s });
+                        let (l2, _) = p.errors(
+                            |x| (case.exact)(x, case.t_end),
+                            |x| (case.measure)(x),
+                            case.scale,
+                        );
+                        rows.push(WorkRow {
+                            case: name.clone(),
+                            scheme: scheme.name().into(),
+                            integrator: theta.name().into(),
+                            config: format!("{} {steps} steps", theta.name()),
+                            n,
+                            h_over_dx,
+                            dt_s: out.dt,
+                            steps,
+                            error_l2: l2,
+                            wall_s: out.wall_s,
+                        });
                     }
                 }
             }
@@ -73,37 +140,81 @@ fn sweep<const D: usize>(case: &Case<D>, ns: &[usize], rows: &mut Vec<WorkRow>) 
 /// time evolution is `T0 exp(-λ t)`, with `λ` read off `A T0`.
 fn temporal_order() {
     let case = sine::<2>();
-    let p0 = problem(&case, dewsph::verify::diffusion::Layout::Regular, 24, 1.3, KernelKind::CubicSpline);
+    let p0 = problem(
+        &case,
+        dewsph::verify::diffusion::Layout::Regular,
+        24,
+        1.3,
+        KernelKind::CubicSpline,
+    );
     let t0 = p0.particles.temperature.clone();
     let (rate, _) = p0.rate(HeatScheme::ClearyMonaghan);
-    let i = (0..t0.len()).max_by(|&a, &b| t0[a].abs().total_cmp(&t0[b].abs())).unwrap();
+    let i = (0..t0.len())
+        .max_by(|&a, &b| t0[a].abs().total_cmp(&t0[b].abs()))
+        .unwrap();
     let lambda = -rate[i] / t0[i];
-    let max_dev = t0.iter().zip(&rate).filter(|(t, _)| t.abs() > 1e-3).map(|(t, r)| (-r / t - lambda).abs()).fold(0.0, f64::max);
-    assert!(max_dev < 1e-9 * lambda, "the sine mode is not an eigenvector ({max_dev})");
-    let reference: Vec<f64> = t0.iter().map(|t| t * (-lambda * case.t_end).exp()).collect();
+    let max_dev = t0
+        .iter()
+        .zip(&rate)
+        .filter(|(t, _)| t.abs() > 1e-3)
+        .map(|(t, r)| (-r / t - lambda).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        max_dev < 1e-9 * lambda,
+        "the sine mode is not an eigenvector ({max_dev})"
+    );
+    let reference: Vec<f64> = t0
+        .iter()
+        .map(|t| t * (-lambda * case.t_end).exp())
+        .collect();
     for theta in [Theta::BackwardEuler, Theta::CrankNicolson] {
         let counts = [4usize, 8, 16];
         let errs: Vec<f64> = counts
             .iter()
             .map(|&steps| {
-                let mut p = problem(&case, dewsph::verify::diffusion::Layout::Regular, 24, 1.3, KernelKind::CubicSpline);
+                let mut p = problem(
+                    &case,
+                    dewsph::verify::diffusion::Layout::Regular,
+                    24,
+                    1.3,
+                    KernelKind::CubicSpline,
+                );
                 p.run_implicit(HeatScheme::ClearyMonaghan, theta, steps, case.t_end);
-                let sq: f64 = p.particles.temperature.iter().zip(&reference).map(|(a, b)| (a - b) * (a - b)).sum();
+                let sq: f64 = p
+                    .particles
+                    .temperature
+                    .iter()
+                    .zip(&reference)
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum();
                 (sq / reference.len() as f64).sqrt()
             })
             .collect();
         let orders = observed_orders(&counts, &errs);
-        eprintln!("implicit {}: time errors {errs:?} orders {orders:?}", theta.name());
-        let want = if theta == Theta::BackwardEuler { 0.9 } else { 1.8 };
+        eprintln!(
+            "implicit {}: time errors {errs:?} orders {orders:?}",
+            theta.name()
+        );
+        let want = if theta == Theta::BackwardEuler {
+            0.9
+        } else {
+            1.8
+        };
         for p in orders {
-            assert!(p >= want, "{}: temporal order {p:.2} < {want}", theta.name());
+            assert!(
+                p >= want,
+                "{}: temporal order {p:.2} < {want}",
+                theta.name()
+            );
         }
     }
 }
 
 #[test]
 fn work_precision_is_recorded_and_implicit_integrators_have_their_order() {
-    crate::report::in_pool(work_precision_is_recorded_and_implicit_integrators_have_their_order_body);
+    crate::report::in_pool(
+        work_precision_is_recorded_and_implicit_integrators_have_their_order_body,
+    );
 }
 
 fn work_precision_is_recorded_and_implicit_integrators_have_their_order_body() {

@@ -19,10 +19,34 @@ use crate::report::{full, write};
 
 fn schemes() -> Vec<Scheme> {
     vec![
-        Scheme { op: Operator::Vapour(HumidityScheme::Eq12(KernelKind::CubicSpline)), name: "eq12_cubic", non_negative: false, second_order: false, fails_on_disorder: true },
-        Scheme { op: Operator::Vapour(HumidityScheme::Eq12(KernelKind::WendlandC2)), name: "eq12_wendland_c2", non_negative: false, second_order: false, fails_on_disorder: false },
-        Scheme { op: Operator::Vapour(HumidityScheme::Eq12(KernelKind::MullerViscosity)), name: "eq12_muller_viscosity", non_negative: true, second_order: false, fails_on_disorder: false },
-        Scheme { op: Operator::Vapour(HumidityScheme::Brookshaw), name: "brookshaw", non_negative: true, second_order: true, fails_on_disorder: false },
+        Scheme {
+            op: Operator::Vapour(HumidityScheme::Eq12(KernelKind::CubicSpline)),
+            name: "eq12_cubic",
+            non_negative: false,
+            second_order: false,
+            fails_on_disorder: true,
+        },
+        Scheme {
+            op: Operator::Vapour(HumidityScheme::Eq12(KernelKind::WendlandC2)),
+            name: "eq12_wendland_c2",
+            non_negative: false,
+            second_order: false,
+            fails_on_disorder: false,
+        },
+        Scheme {
+            op: Operator::Vapour(HumidityScheme::Eq12(KernelKind::MullerViscosity)),
+            name: "eq12_muller_viscosity",
+            non_negative: true,
+            second_order: false,
+            fails_on_disorder: false,
+        },
+        Scheme {
+            op: Operator::Vapour(HumidityScheme::Brookshaw),
+            name: "brookshaw",
+            non_negative: true,
+            second_order: true,
+            fails_on_disorder: false,
+        },
     ]
 }
 
@@ -34,14 +58,76 @@ fn humidity_forms_against_fick_solutions() {
 fn body() {
     let s = schemes();
     let mut rows = Vec::new();
-    sweep("humidity", &s, &sine::<1>(), resolutions(1, "sine"), &mut rows);
-    sweep("humidity", &s, &sine::<2>(), resolutions(2, "sine"), &mut rows);
-    sweep("humidity", &s, &sine::<3>(), resolutions(3, "sine"), &mut rows);
-    sweep("humidity", &s, &gaussian::<1>(), resolutions(1, "gaussian"), &mut rows);
-    sweep("humidity", &s, &gaussian::<2>(), resolutions(2, "gaussian"), &mut rows);
-    sweep("humidity", &s, &gaussian::<3>(), resolutions(3, "gaussian"), &mut rows);
-    sweep("humidity", &s, &erf_step::<1>(), resolutions(1, "erf_step"), &mut rows);
-    sweep("humidity", &s, &erf_step::<2>(), resolutions(2, "sine"), &mut rows);
-    sweep("humidity", &s, &erf_step::<3>(), resolutions(3, "sine"), &mut rows);
-    write("humidity", if full() { "convergence_full.csv" } else { "convergence.csv" }, &rows);
+    sweep(
+        "humidity",
+        &s,
+        &sine::<1>(),
+        resolutions(1, "sine"),
+        &mut rows,
+    );
+    sweep(
+        "humidity",
+        &s,
+        &sine::<2>(),
+        resolutions(2, "sine"),
+        &mut rows,
+    );
+    sweep(
+        "humidity",
+        &s,
+        &sine::<3>(),
+        resolutions(3, "sine"),
+        &mut rows,
+    );
+    sweep(
+        "humidity",
+        &s,
+        &gaussian::<1>(),
+        resolutions(1, "gaussian"),
+        &mut rows,
+    );
+    sweep(
+        "humidity",
+        &s,
+        &gaussian::<2>(),
+        resolutions(2, "gaussian"),
+        &mut rows,
+    );
+    sweep(
+        "humidity",
+        &s,
+        &gaussian::<3>(),
+        resolutions(3, "gaussian"),
+        &mut rows,
+    );
+    sweep(
+        "humidity",
+        &s,
+        &erf_step::<1>(),
+        resolutions(1, "erf_step"),
+        &mut rows,
+    );
+    sweep(
+        "humidity",
+        &s,
+        &erf_step::<2>(),
+        resolutions(2, "sine"),
+        &mut rows,
+    );
+    sweep(
+        "humidity",
+        &s,
+        &erf_step::<3>(),
+        resolutions(3, "sine"),
+        &mut rows,
+    );
+    write(
+        "humidity",
+        if full() {
+            "convergence_full.csv"
+        } else {
+            "convergence.csv"
+        },
+        &rows,
+    );
 }

@@ -55,7 +55,10 @@ fn moment_errors<const D: usize>(kind: KernelKind, h: f64, n: usize) -> (f64, f6
         m0 += vol * k.w(r);
         m2 += -rij * k.gradient(&rij, r).transpose() * vol;
     }
-    ((m0 - 1.0).abs(), (m2 - SMatrix::<f64, D, D>::identity()).abs().max())
+    (
+        (m0 - 1.0).abs(),
+        (m2 - SMatrix::<f64, D, D>::identity()).abs().max(),
+    )
 }
 
 fn moments_suite<const D: usize>(rows: &mut Vec<Row>) {
@@ -95,7 +98,12 @@ fn moments_suite<const D: usize>(rows: &mut Vec<Row>) {
             if D == 1 && kind == KernelKind::CubicSpline && pick == 0 {
                 for r in &seq {
                     let bound = (1.0 / (r.n as f64 * h)).powi(4) / 45.0;
-                    assert!(r.error_l2 <= bound * (1.0 + 1e-9) + 1e-15, "cubic spline 1D at n = {}: |Σ V W - 1| = {:e} above the Poisson bound {bound:e}", r.n, r.error_l2);
+                    assert!(
+                        r.error_l2 <= bound * (1.0 + 1e-9) + 1e-15,
+                        "cubic spline 1D at n = {}: |Σ V W - 1| = {:e} above the Poisson bound {bound:e}",
+                        r.n,
+                        r.error_l2
+                    );
                 }
             }
             rows.extend(seq);
@@ -104,7 +112,11 @@ fn moments_suite<const D: usize>(rows: &mut Vec<Row>) {
 }
 
 /// Shepard interpolation and corrected gradient of `f = Π sin(2π x_k)` at fixed `h/Δx`.
-fn interpolation_errors<const D: usize>(kind: KernelKind, ratio: f64, n: usize) -> (f64, f64, f64, f64) {
+fn interpolation_errors<const D: usize>(
+    kind: KernelKind,
+    ratio: f64,
+    n: usize,
+) -> (f64, f64, f64, f64) {
     let dx = 1.0 / n as f64;
     let pts = lattice::<D>(n, dx);
     let dom = Domain::periodic(Vector::<D>::zeros(), Vector::<D>::repeat(1.0));
@@ -115,7 +127,17 @@ fn interpolation_errors<const D: usize>(kind: KernelKind, ratio: f64, n: usize) 
     let tau = std::f64::consts::TAU;
     let f = |x: &Vector<D>| (0..D).map(|d| (tau * x[d]).sin()).product::<f64>();
     let grad = |x: &Vector<D>| {
-        Vector::<D>::from_fn(|d, _| (0..D).map(|e| if e == d { tau * (tau * x[e]).cos() } else { (tau * x[e]).sin() }).product::<f64>())
+        Vector::<D>::from_fn(|d, _| {
+            (0..D)
+                .map(|e| {
+                    if e == d {
+                        tau * (tau * x[e]).cos()
+                    } else {
+                        (tau * x[e]).sin()
+                    }
+                })
+                .product::<f64>()
+        })
     };
     let vol = dx.powi(D as i32);
     let (mut l2f, mut lif, mut l2g, mut lig) = (0.0, 0.0f64, 0.0, 0.0f64);
@@ -148,7 +170,13 @@ fn interpolation_suite<const D: usize>(rows: &mut Vec<Row>) {
     let ns: &[usize] = match D {
         1 => &[16, 32, 64, 128],
         2 => &[16, 32, 64],
-        _ => if crate::report::full() { &[12, 16, 24, 32] } else { &[12, 16, 24] },
+        _ => {
+            if crate::report::full() {
+                &[12, 16, 24, 32]
+            } else {
+                &[12, 16, 24]
+            }
+        }
     };
     for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
         let mut seqs = [Vec::new(), Vec::new()];
@@ -156,7 +184,13 @@ fn interpolation_suite<const D: usize>(rows: &mut Vec<Row>) {
             let start = Instant::now();
             let (l2f, lif, l2g, lig) = interpolation_errors::<D>(kind, 1.3, n);
             let wall = start.elapsed().as_secs_f64();
-            for (s, (case, l2, li)) in [("shepard_interpolation", l2f, lif), ("corrected_gradient", l2g, lig)].into_iter().enumerate() {
+            for (s, (case, l2, li)) in [
+                ("shepard_interpolation", l2f, lif),
+                ("corrected_gradient", l2g, lig),
+            ]
+            .into_iter()
+            .enumerate()
+            {
                 seqs[s].push(Row {
                     suite: "kernel".into(),
                     case: case.into(),
@@ -180,7 +214,13 @@ fn interpolation_suite<const D: usize>(rows: &mut Vec<Row>) {
             let seq = with_orders(seq);
             for r in &seq[1..] {
                 let p = r.observed_order.unwrap();
-                assert!(p >= 1.8, "{} {} {D}D: observed order {p:.2} < 1.8 at n = {}", kind.name(), r.case, r.n);
+                assert!(
+                    p >= 1.8,
+                    "{} {} {D}D: observed order {p:.2} < 1.8 at n = {}",
+                    kind.name(),
+                    r.case,
+                    r.n
+                );
             }
             rows.extend(seq);
         }
@@ -201,7 +241,15 @@ fn kernel_moments_and_interpolation_converge_body() {
     interpolation_suite::<2>(&mut rows);
     interpolation_suite::<3>(&mut rows);
     for r in &rows {
-        eprintln!("{} {} {}D n={} e={:.3e} p={:?}", r.case, r.scheme, r.dim, r.n, r.error_l2, r.observed_order.map(|p| (p * 100.0).round() / 100.0));
+        eprintln!(
+            "{} {} {}D n={} e={:.3e} p={:?}",
+            r.case,
+            r.scheme,
+            r.dim,
+            r.n,
+            r.error_l2,
+            r.observed_order.map(|p| (p * 100.0).round() / 100.0)
+        );
     }
     write("kernel", "convergence.csv", &rows);
 }

@@ -13,5 +13,5 @@ mod heat_stability;
 mod heat_substitution;
 mod heat_work_precision;
 mod humidity;
-mod phase;
 mod kernel_moments;
+mod phase;

@@ -37,7 +37,10 @@ fn saturation_table() -> Vec<SaturationRow> {
         .map(|t| {
             let t = t as f64;
             let reference = saturation_pressure_reference(t);
-            let (m, cc) = (saturation_pressure_magnus(t), saturation_pressure_clausius_clapeyron(t));
+            let (m, cc) = (
+                saturation_pressure_magnus(t),
+                saturation_pressure_clausius_clapeyron(t),
+            );
             let e = 0.5 * reference;
             let dp_ref = invert_saturation(saturation_pressure_reference, e);
             let dp_m = dew_point_magnus(t, 50.0).unwrap();
@@ -45,7 +48,11 @@ fn saturation_table() -> Vec<SaturationRow> {
             SaturationRow {
                 temperature_c: t,
                 reference_pa: reference,
-                reference: if t + KELVIN >= TRIPLE_POINT_K { "wagner_pruss" } else { "murphy_koop" },
+                reference: if t + KELVIN >= TRIPLE_POINT_K {
+                    "wagner_pruss"
+                } else {
+                    "murphy_koop"
+                },
                 magnus_pa: m,
                 clausius_clapeyron_pa: cc,
                 magnus_rel_error: (m - reference) / reference,
@@ -63,10 +70,21 @@ fn saturation_table() -> Vec<SaturationRow> {
 #[test]
 fn saturation_pressure_and_dew_point_against_the_reference() {
     let rows = saturation_table();
-    let worst = |f: &dyn Fn(&SaturationRow) -> f64| rows.iter().map(f).fold(0.0f64, |a, x| a.max(x.abs()));
-    let (wm, wcc) = (worst(&|r| r.magnus_rel_error), worst(&|r| r.clausius_clapeyron_rel_error));
-    let (dm, dcc) = (worst(&|r| r.dew_point_magnus_error_k), worst(&|r| r.dew_point_clausius_clapeyron_error_k));
-    eprintln!("over -40..50 °C: Magnus within {:.3} %, Clausius–Clapeyron within {:.3} %; dew point at 50 % RH: Magnus within {dm:.3} K, C–C within {dcc:.3} K", 100.0 * wm, 100.0 * wcc);
+    let worst =
+        |f: &dyn Fn(&SaturationRow) -> f64| rows.iter().map(f).fold(0.0f64, |a, x| a.max(x.abs()));
+    let (wm, wcc) = (
+        worst(&|r| r.magnus_rel_error),
+        worst(&|r| r.clausius_clapeyron_rel_error),
+    );
+    let (dm, dcc) = (
+        worst(&|r| r.dew_point_magnus_error_k),
+        worst(&|r| r.dew_point_clausius_clapeyron_error_k),
+    );
+    eprintln!(
+        "over -40..50 °C: Magnus within {:.3} %, Clausius–Clapeyron within {:.3} %; dew point at 50 % RH: Magnus within {dm:.3} K, C–C within {dcc:.3} K",
+        100.0 * wm,
+        100.0 * wcc
+    );
     // Stated accuracies (measured: see reports/README.md).
     assert!(wm < 0.005, "Magnus off by {wm}");
     assert!(wcc < 0.01, "Clausius–Clapeyron off by {wcc}");
@@ -77,7 +95,10 @@ fn saturation_pressure_and_dew_point_against_the_reference() {
 fn window(rh: f64, condense: bool) -> Scene {
     let mut text = window_scene(rh);
     if !condense {
-        text = text.replace("diffusivity_m2_per_s = 5.0e-4", "diffusivity_m2_per_s = 5.0e-4\ncondensation = false");
+        text = text.replace(
+            "diffusivity_m2_per_s = 5.0e-4",
+            "diffusivity_m2_per_s = 5.0e-4\ncondensation = false",
+        );
     }
     Scene::from_str(&text, "window scene").unwrap_or_else(|e| panic!("{e}"))
 }
@@ -85,7 +106,10 @@ fn window(rh: f64, condense: bool) -> Scene {
 /// The scene of `tests/phase.rs`: air at `rh` % and 25 °C against a 1.2 cm glass pane at 25 °C whose
 /// outer side is held at -5 °C.
 fn window_scene(rh: f64) -> String {
-    include_str!("../scenes/window.toml").replace("relative_humidity_percent = 70.0", &format!("relative_humidity_percent = {rh}"))
+    include_str!("../scenes/window.toml").replace(
+        "relative_humidity_percent = 70.0",
+        &format!("relative_humidity_percent = {rh}"),
+    )
 }
 
 #[derive(Serialize)]
@@ -104,7 +128,11 @@ struct OnsetRow {
 fn surface(sim: &mut Simulation<2, CpuBackend<2>>) -> Vec<usize> {
     let nbrs = sim.backend.neighbor_list().clone();
     let p = sim.backend.particles();
-    (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid && nbrs.of(i).iter().any(|&j| p.kind[j as usize] == Kind::Air)).collect()
+    (0..p.len())
+        .filter(|&i| {
+            p.kind[i] == Kind::Solid && nbrs.of(i).iter().any(|&j| p.kind[j as usize] == Kind::Air)
+        })
+        .collect()
 }
 
 #[test]
@@ -144,7 +172,9 @@ fn fig4() {
             }
         }
         let mass: f64 = wet.backend.drops().iter().map(|d| d.mass).sum();
-        eprintln!("Fig. 4: RH {rh} % (dew point {dp:.2} °C): onset {onset:.2} s, predicted {predicted:.2} s, {mass:.3e} kg condensed by {t_end} s");
+        eprintln!(
+            "Fig. 4: RH {rh} % (dew point {dp:.2} °C): onset {onset:.2} s, predicted {predicted:.2} s, {mass:.3e} kg condensed by {t_end} s"
+        );
         rows.push(OnsetRow {
             rh_percent: rh,
             dew_point_c: dp,
@@ -157,15 +187,31 @@ fn fig4() {
         });
     }
     for w in rows.windows(2) {
-        assert!(w[1].onset_time_s < w[0].onset_time_s, "onset must come earlier at higher RH: {} % at {} s, {} % at {} s", w[0].rh_percent, w[0].onset_time_s, w[1].rh_percent, w[1].onset_time_s);
-        assert!(w[1].condensed_mass_kg > w[0].condensed_mass_kg, "more water must condense at higher RH");
+        assert!(
+            w[1].onset_time_s < w[0].onset_time_s,
+            "onset must come earlier at higher RH: {} % at {} s, {} % at {} s",
+            w[0].rh_percent,
+            w[0].onset_time_s,
+            w[1].rh_percent,
+            w[1].onset_time_s
+        );
+        assert!(
+            w[1].condensed_mass_kg > w[0].condensed_mass_kg,
+            "more water must condense at higher RH"
+        );
     }
     for r in &rows {
         // Tolerance: 2 % of the predicted time plus two steps. Before any condensation the vapour is
         // uniform and the dew point depends on moisture alone (isobaric cooling), so the run should
         // start condensing in the step the surface crosses the Magnus dew point of the initial air.
         let tol = 0.02 * r.predicted_onset_time_s + 2.0 * r.time_step_s;
-        assert!(r.onset_error_s.abs() <= tol, "RH {} %: onset {} s against predicted {} s (tolerance {tol} s)", r.rh_percent, r.onset_time_s, r.predicted_onset_time_s);
+        assert!(
+            r.onset_error_s.abs() <= tol,
+            "RH {} %: onset {} s against predicted {} s (tolerance {tol} s)",
+            r.rh_percent,
+            r.onset_time_s,
+            r.predicted_onset_time_s
+        );
     }
     write_rows("phase", "onset_vs_rh.csv", &rows);
 }

@@ -76,7 +76,9 @@ pub fn write(suite_dir: &str, file: &str, rows: &[Row]) {
 
 /// Writes any serialisable rows to `reports/<suite>/<file>`.
 pub fn write_rows<R: Serialize>(suite_dir: &str, file: &str, rows: &[R]) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("reports").join(suite_dir);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("reports")
+        .join(suite_dir);
     std::fs::create_dir_all(&dir).unwrap();
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
@@ -90,5 +92,8 @@ pub fn write_rows<R: Serialize>(suite_dir: &str, file: &str, rows: &[R]) {
 /// instead of being injected into the global pool from the test thread, which costs a wake-up per
 /// loop (it dominated small scenes: 3× slower).
 pub fn in_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
-    rayon::ThreadPoolBuilder::new().build().expect("a rayon pool").install(f)
+    rayon::ThreadPoolBuilder::new()
+        .build()
+        .expect("a rayon pool")
+        .install(f)
 }

@@ -17,12 +17,20 @@ impl<const D: usize> Domain<D> {
 
     /// A fully open box (no periodic axis).
     pub fn open(min: Vector<D>, max: Vector<D>) -> Self {
-        Domain { min, max, periodic: [false; D] }
+        Domain {
+            min,
+            max,
+            periodic: [false; D],
+        }
     }
 
     /// A fully periodic box.
     pub fn periodic(min: Vector<D>, max: Vector<D>) -> Self {
-        Domain { min, max, periodic: [true; D] }
+        Domain {
+            min,
+            max,
+            periodic: [true; D],
+        }
     }
 
     pub fn extent(&self) -> Vector<D> {

@@ -118,7 +118,11 @@ impl<const D: usize> Particles<D> {
 
     /// Reorders every array so that new index `k` holds old particle `order[k]`.
     pub fn permute(&mut self, order: &[usize]) {
-        assert_eq!(order.len(), self.len(), "permutation length must equal the particle count");
+        assert_eq!(
+            order.len(),
+            self.len(),
+            "permutation length must equal the particle count"
+        );
         fn apply<T: Clone>(v: &mut Vec<T>, order: &[usize]) {
             *v = order.iter().map(|&k| v[k].clone()).collect();
         }

@@ -33,6 +33,8 @@ pub struct RunOptions {
     /// Overrides the scene's `time.steps`.
     pub steps: Option<usize>,
     pub backend: BackendChoice,
+    /// With the GPU back end: f64 shaders instead of f32 (needs the adapter's `SHADER_F64`).
+    pub gpu_f64: bool,
 }
 
 /// What a finished run reports.
@@ -59,12 +61,27 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
             Vector::<D>::from_column_slice(&f.gravity),
             f.kinematic_viscosity,
             f.artificial_viscosity,
-            TaitEos { sound_speed: f.sound_speed, exponent: f.tait_exponent },
+            TaitEos {
+                sound_speed: f.sound_speed,
+                exponent: f.tait_exponent,
+            },
         ),
-        None => (Vector::zeros(), 0.0, 0.0, TaitEos { sound_speed: 1.0, exponent: 7.0 }),
+        None => (
+            Vector::zeros(),
+            0.0,
+            0.0,
+            TaitEos {
+                sound_speed: 1.0,
+                exponent: 7.0,
+            },
+        ),
     };
     // "Up" for Eq. 2 is against gravity, or the last axis without gravity.
-    let up = if gravity.norm() > 0.0 { -gravity / gravity.norm() } else { up };
+    let up = if gravity.norm() > 0.0 {
+        -gravity / gravity.norm()
+    } else {
+        up
+    };
     let mut fixed = scene.fixed_temperature_mask();
     if scene.heat.is_none() {
         fixed.iter_mut().for_each(|f| *f = true);
@@ -94,7 +111,13 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
 /// The diagnostics row of the current state of a simulation. With a surface, `drops` counts the
 /// surface's drops and `film/drop/residual_mass_kg` say where its water is (run-off is the rest of
 /// `liquid_mass_kg`); without one, `drops` counts the contact-point drops.
-pub fn diagnostics<const D: usize, B: Backend<D>>(sim: &mut Simulation<D, B>, step: u64, time_s: f64, dt_s: f64, limit: &str) -> Row {
+pub fn diagnostics<const D: usize, B: Backend<D>>(
+    sim: &mut Simulation<D, B>,
+    step: u64,
+    time_s: f64,
+    dt_s: f64,
+    limit: &str,
+) -> Row {
     let b = &mut sim.backend;
     let liquid = b.drops().iter().fold(0.0, |s, d| s + d.mass);
     let mut drops = b.drops().len();
@@ -104,7 +127,11 @@ pub fn diagnostics<const D: usize, B: Backend<D>>(sim: &mut Simulation<D, B>, st
         let a = s.accounting();
         (film, drop_mass, residual) = (a.film, a.drops, a.residuals);
         drops = s.drops.iter().filter(|d| !d.residual).count();
-        running = s.drops.iter().filter(|d| d.vel_u != 0.0 || d.vel_v != 0.0).count();
+        running = s
+            .drops
+            .iter()
+            .filter(|d| d.vel_u != 0.0 || d.vel_v != 0.0)
+            .count();
     }
     Row {
         liquid_mass_kg: liquid,
@@ -119,7 +146,13 @@ pub fn diagnostics<const D: usize, B: Backend<D>>(sim: &mut Simulation<D, B>, st
 }
 
 /// The diagnostics row of a particle state (no liquid).
-pub fn diagnostics_row<const D: usize>(p: &Particles<D>, step: u64, time_s: f64, dt_s: f64, limit: &str) -> Row {
+pub fn diagnostics_row<const D: usize>(
+    p: &Particles<D>,
+    step: u64,
+    time_s: f64,
+    dt_s: f64,
+    limit: &str,
+) -> Row {
     let (mut mass, mut ke, mut thermal, mut vapour) = (0.0, 0.0, 0.0, 0.0);
     let (mut tmin, mut tmax) = (f64::INFINITY, f64::NEG_INFINITY);
     for i in 0..p.len() {
@@ -155,7 +188,10 @@ pub fn diagnostics_row<const D: usize>(p: &Particles<D>, step: u64, time_s: f64,
 }
 
 fn io_err(path: &Path, e: impl std::fmt::Display) -> RunError {
-    RunError::Io { path: path.display().to_string(), message: e.to_string() }
+    RunError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
 }
 
 /// Writes frames, the collection and the diagnostics as a run goes.
@@ -170,10 +206,19 @@ impl Writer {
     fn new(out: &Path) -> Result<Self, RunError> {
         let frames = out.join("frames");
         std::fs::create_dir_all(&frames).map_err(|e| io_err(&frames, e))?;
-        Ok(Writer { out: out.to_path_buf(), rows: Vec::new(), frames: Vec::new(), events: Vec::new() })
+        Ok(Writer {
+            out: out.to_path_buf(),
+            rows: Vec::new(),
+            frames: Vec::new(),
+            events: Vec::new(),
+        })
     }
 
-    fn output<const D: usize, B: Backend<D>>(&mut self, sim: &mut Simulation<D, B>, row: Row) -> Result<(), RunError> {
+    fn output<const D: usize, B: Backend<D>>(
+        &mut self,
+        sim: &mut Simulation<D, B>,
+        row: Row,
+    ) -> Result<(), RunError> {
         let name = format!("{:05}.vtu", row.step);
         let path = self.out.join("frames").join(&name);
         let drops = sim.backend.drops().to_vec();
@@ -194,7 +239,15 @@ impl Writer {
                 for k in 0..D.min(3) {
                     x[k] = e.position[k];
                 }
-                io::diagnostics::EventRow { time_s: e.time_s, x_m: x[0], y_m: x[1], z_m: x[2], mass_kg: e.mass, air_id: e.air, solid_id: e.solid }
+                io::diagnostics::EventRow {
+                    time_s: e.time_s,
+                    x_m: x[0],
+                    y_m: x[1],
+                    z_m: x[2],
+                    mass_kg: e.mass,
+                    air_id: e.air,
+                    solid_id: e.solid,
+                }
             }));
             let csv = self.out.join("condensation.csv");
             let bytes = io::diagnostics::to_csv(&self.events).map_err(|e| io_err(&csv, e))?;
@@ -202,7 +255,8 @@ impl Writer {
         }
         self.frames.push((row.time_s, format!("frames/{name}")));
         let pvd = self.out.join("frames.pvd");
-        io::write_atomic(&pvd, vtk::collection(&self.frames).as_bytes()).map_err(|e| io_err(&pvd, e))?;
+        io::write_atomic(&pvd, vtk::collection(&self.frames).as_bytes())
+            .map_err(|e| io_err(&pvd, e))?;
         self.rows.push(row);
         let csv = self.out.join("diagnostics.csv");
         let bytes = io::diagnostics::to_csv(&self.rows).map_err(|e| io_err(&csv, e))?;
@@ -212,7 +266,11 @@ impl Writer {
 
 /// Runs `scene` on the CPU back end in the current rayon pool; `progress(step, total)` is called
 /// after every step.
-pub fn run_scene(scene: &Scene, opts: &RunOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<Summary, RunError> {
+pub fn run_scene(
+    scene: &Scene,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<Summary, RunError> {
     match scene.dimension {
         1 => run_dim::<1>(scene, opts, progress),
         2 => run_dim::<2>(scene, opts, progress),
@@ -220,7 +278,11 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions, progress: &mut dyn FnMut(u64,
     }
 }
 
-fn run_dim<const D: usize>(scene: &Scene, opts: &RunOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<Summary, RunError> {
+fn run_dim<const D: usize>(
+    scene: &Scene,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<Summary, RunError> {
     run_particles::<D>(scene, scene.build::<D>(), opts, progress)
 }
 
@@ -236,7 +298,9 @@ pub fn run_particles<const D: usize>(
         BackendChoice::Cpu => run_with(scene, CpuBackend::new(cpu_config::<D>(scene), particles), opts, progress),
         #[cfg(feature = "gpu")]
         BackendChoice::Gpu => {
-            let b = crate::backend::gpu::GpuBackend::new(cpu_config::<D>(scene), particles).map_err(|e| RunError::Backend { message: e.to_string() })?;
+            use crate::backend::gpu::{GpuBackend, Precision};
+            let precision = if opts.gpu_f64 { Precision::F64 } else { Precision::F32 };
+            let b = GpuBackend::with_precision(cpu_config::<D>(scene), particles, precision).map_err(|e| RunError::Backend { message: e.to_string() })?;
             run_with(scene, b, opts, progress)
         }
         #[cfg(not(feature = "gpu"))]
@@ -244,7 +308,12 @@ pub fn run_particles<const D: usize>(
     }
 }
 
-fn run_with<const D: usize, B: Backend<D>>(scene: &Scene, backend: B, opts: &RunOptions, progress: &mut dyn FnMut(u64, u64)) -> Result<Summary, RunError> {
+fn run_with<const D: usize, B: Backend<D>>(
+    scene: &Scene,
+    backend: B,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<Summary, RunError> {
     let start = Instant::now();
     let steps = opts.steps.unwrap_or(scene.steps) as u64;
     let mut sim = Simulation::new(scene, backend);
@@ -255,7 +324,13 @@ fn run_with<const D: usize, B: Backend<D>>(scene: &Scene, backend: B, opts: &Run
         let info = sim.advance()?;
         progress(info.step, steps);
         if info.step % scene.output_every as u64 == 0 || info.step == steps {
-            let row = diagnostics(&mut sim, info.step, info.time_s, info.dt_s, info.limit.name());
+            let row = diagnostics(
+                &mut sim,
+                info.step,
+                info.time_s,
+                info.dt_s,
+                info.limit.name(),
+            );
             writer.output(&mut sim, row)?;
         }
     }

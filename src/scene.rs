@@ -14,8 +14,8 @@ use crate::kernel::KernelKind;
 use crate::particles::{Kind, Particles, Vector};
 use crate::physics::convection::ConvectionModel;
 use crate::physics::heat::HeatScheme;
-use crate::physics::humidity::HumidityScheme;
 use crate::physics::heat::ambient::{AmbientLayer, AmbientModel};
+use crate::physics::humidity::HumidityScheme;
 
 /// The default scene: warm humid air in front of a cold vertical mirror, embedded in the binary.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/mirror.toml");
@@ -39,20 +39,45 @@ pub enum SceneError {
     /// The file could not be read.
     Io { file: String, message: String },
     /// TOML syntax, a wrong type, an unknown or a missing key.
-    Parse { file: String, line: usize, key: Option<String>, message: String },
+    Parse {
+        file: String,
+        line: usize,
+        key: Option<String>,
+        message: String,
+    },
     /// A value outside its allowed range.
-    Invalid { file: String, key: String, value: String, allowed: String },
+    Invalid {
+        file: String,
+        key: String,
+        value: String,
+        allowed: String,
+    },
 }
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             SceneError::Io { file, message } => write!(f, "{file}: cannot read scene: {message}"),
-            SceneError::Parse { file, line, key: Some(key), message } => {
+            SceneError::Parse {
+                file,
+                line,
+                key: Some(key),
+                message,
+            } => {
                 write!(f, "{file}:{line}: key `{key}`: {message}")
             }
-            SceneError::Parse { file, line, key: None, message } => write!(f, "{file}:{line}: {message}"),
-            SceneError::Invalid { file, key, value, allowed } => {
+            SceneError::Parse {
+                file,
+                line,
+                key: None,
+                message,
+            } => write!(f, "{file}:{line}: {message}"),
+            SceneError::Invalid {
+                file,
+                key,
+                value,
+                allowed,
+            } => {
                 write!(f, "{file}: key `{key}` = {value}: allowed {allowed}")
             }
         }
@@ -298,7 +323,9 @@ fn line_of(text: &str, offset: usize) -> usize {
 
 /// The key written on the line of `offset`, if the line reads `key = value`.
 fn key_on_line(text: &str, offset: usize) -> Option<String> {
-    let start = text[..offset.min(text.len())].rfind('\n').map_or(0, |p| p + 1);
+    let start = text[..offset.min(text.len())]
+        .rfind('\n')
+        .map_or(0, |p| p + 1);
     let line = text[start..].lines().next()?;
     let (key, _) = line.split_once('=')?;
     let key = key.trim();
@@ -310,7 +337,12 @@ struct Checker<'a> {
 }
 
 impl Checker<'_> {
-    fn invalid(&self, key: &str, value: impl fmt::Display, allowed: impl fmt::Display) -> SceneError {
+    fn invalid(
+        &self,
+        key: &str,
+        value: impl fmt::Display,
+        allowed: impl fmt::Display,
+    ) -> SceneError {
         SceneError::Invalid {
             file: self.file.to_string(),
             key: key.to_string(),
@@ -320,7 +352,15 @@ impl Checker<'_> {
     }
 
     /// `lo < v < hi` (open) or `lo <= v <= hi` per flags; always finite.
-    fn range(&self, key: &str, v: f64, lo: f64, lo_open: bool, hi: f64, hi_open: bool) -> Result<f64, SceneError> {
+    fn range(
+        &self,
+        key: &str,
+        v: f64,
+        lo: f64,
+        lo_open: bool,
+        hi: f64,
+        hi_open: bool,
+    ) -> Result<f64, SceneError> {
         let ok_lo = if lo_open { v > lo } else { v >= lo };
         let ok_hi = if hi_open { v < hi } else { v <= hi };
         if v.is_finite() && ok_lo && ok_hi {
@@ -328,7 +368,13 @@ impl Checker<'_> {
         } else {
             let l = if lo_open { "(" } else { "[" };
             let r = if hi_open { ")" } else { "]" };
-            let show = |x: f64| if x >= f64::MAX { "∞".to_string() } else { x.to_string() };
+            let show = |x: f64| {
+                if x >= f64::MAX {
+                    "∞".to_string()
+                } else {
+                    x.to_string()
+                }
+            };
             Err(self.invalid(key, v, format!("{l}{}, {}{r}", show(lo), show(hi))))
         }
     }
@@ -347,7 +393,11 @@ impl Checker<'_> {
 
     fn vector(&self, key: &str, v: &[f64], dim: usize) -> Result<Vec<f64>, SceneError> {
         if v.len() != dim {
-            return Err(self.invalid(key, format!("{v:?}"), format!("a list of {dim} numbers (the scene's dimension)")));
+            return Err(self.invalid(
+                key,
+                format!("{v:?}"),
+                format!("a list of {dim} numbers (the scene's dimension)"),
+            ));
         }
         if let Some(x) = v.iter().find(|x| !x.is_finite()) {
             return Err(self.invalid(key, x, "finite numbers"));
@@ -355,19 +405,36 @@ impl Checker<'_> {
         Ok(v.to_vec())
     }
 
-    fn boxed(&self, prefix: &str, min: &[f64], max: &[f64], dim: usize) -> Result<(Vec<f64>, Vec<f64>), SceneError> {
+    fn boxed(
+        &self,
+        prefix: &str,
+        min: &[f64],
+        max: &[f64],
+        dim: usize,
+    ) -> Result<(Vec<f64>, Vec<f64>), SceneError> {
         let lo = self.vector(&format!("{prefix}.min_m"), min, dim)?;
         let hi = self.vector(&format!("{prefix}.max_m"), max, dim)?;
         for k in 0..dim {
             if hi[k] <= lo[k] {
-                return Err(self.invalid(&format!("{prefix}.max_m"), format!("{hi:?}"), format!("every component greater than min_m = {lo:?}")));
+                return Err(self.invalid(
+                    &format!("{prefix}.max_m"),
+                    format!("{hi:?}"),
+                    format!("every component greater than min_m = {lo:?}"),
+                ));
             }
         }
         Ok((lo, hi))
     }
 
     fn temperature(&self, key: &str, t: f64, conv: &ConvectionModel) -> Result<f64, SceneError> {
-        self.range(key, t, ABSOLUTE_ZERO_C, true, MAX_SCENE_TEMPERATURE_C, false)?;
+        self.range(
+            key,
+            t,
+            ABSOLUTE_ZERO_C,
+            true,
+            MAX_SCENE_TEMPERATURE_C,
+            false,
+        )?;
         match conv.check(t) {
             Ok(()) => Ok(t),
             Err(crate::physics::convection::Singularity::RestDensity { limit }) => Err(self.invalid(
@@ -388,14 +455,17 @@ impl Scene {
     /// Reads and validates a scene file.
     pub fn from_path(path: &Path) -> Result<Scene, SceneError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| SceneError::Io { file: file.clone(), message: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
         Scene::from_str(&text, &file)
     }
 
     /// The embedded default scene.
     pub fn default_scene() -> Scene {
-        Scene::from_str(DEFAULT_SCENE, DEFAULT_SCENE_NAME).expect("the embedded default scene is valid")
+        Scene::from_str(DEFAULT_SCENE, DEFAULT_SCENE_NAME)
+            .expect("the embedded default scene is valid")
     }
 
     /// Parses and validates scene text; `file` names it in errors.
@@ -418,22 +488,32 @@ impl Scene {
             return Err(c.invalid("version", raw.version, "1 (the only scene format so far)"));
         }
         let dim = c.count("dimension", raw.dimension, 1, 3)?;
-        let (domain_min, domain_max) = c.boxed("domain", &raw.domain.min_m, &raw.domain.max_m, dim)?;
+        let (domain_min, domain_max) =
+            c.boxed("domain", &raw.domain.min_m, &raw.domain.max_m, dim)?;
         let periodic = match &raw.domain.periodic {
             Some(p) if p.len() != dim => {
-                return Err(c.invalid("domain.periodic", format!("{p:?}"), format!("a list of {dim} booleans")));
+                return Err(c.invalid(
+                    "domain.periodic",
+                    format!("{p:?}"),
+                    format!("a list of {dim} booleans"),
+                ));
             }
             Some(p) => p.clone(),
             None => vec![false; dim],
         };
         let spacing = c.positive("particles.spacing_m", raw.particles.spacing_m)?;
-        let smoothing_length = c.positive("particles.smoothing_length_m", raw.particles.smoothing_length_m)?;
+        let smoothing_length = c.positive(
+            "particles.smoothing_length_m",
+            raw.particles.smoothing_length_m,
+        )?;
         let ratio = smoothing_length / spacing;
         if !(0.5..=4.0).contains(&ratio) {
             return Err(c.invalid(
                 "particles.smoothing_length_m",
                 smoothing_length,
-                format!("between 0.5 and 4 times particles.spacing_m = {spacing} (ratio {ratio:.3})"),
+                format!(
+                    "between 0.5 and 4 times particles.spacing_m = {spacing} (ratio {ratio:.3})"
+                ),
             ));
         }
         for k in 0..dim {
@@ -442,38 +522,108 @@ impl Scene {
                 return Err(c.invalid(
                     "domain.max_m",
                     format!("{domain_max:?}"),
-                    format!("periodic axis {k} at least twice the support 2h = {} long (it is {l})", 2.0 * smoothing_length),
+                    format!(
+                        "periodic axis {k} at least twice the support 2h = {} long (it is {l})",
+                        2.0 * smoothing_length
+                    ),
                 ));
             }
         }
         let steps = c.count("time.steps", raw.time.steps, 1, 1_000_000_000)?;
-        let output_every = c.count("time.output_every_steps", raw.time.output_every_steps, 1, 1_000_000_000)?;
+        let output_every = c.count(
+            "time.output_every_steps",
+            raw.time.output_every_steps,
+            1,
+            1_000_000_000,
+        )?;
         let max_time_step = c.positive("time.max_time_step_s", raw.time.max_time_step_s)?;
-        let reorder_every = c.count("time.reorder_every_steps", raw.time.reorder_every_steps.unwrap_or(25), 0, 1_000_000_000)?;
+        let reorder_every = c.count(
+            "time.reorder_every_steps",
+            raw.time.reorder_every_steps.unwrap_or(25),
+            0,
+            1_000_000_000,
+        )?;
         let air_density = c.positive("air.density_kg_per_m3", raw.air.density_kg_per_m3)?;
-        let air_conductivity = c.positive("air.thermal_conductivity_w_per_m_k", raw.air.thermal_conductivity_w_per_m_k)?;
-        let air_heat_capacity = c.positive("air.heat_capacity_j_per_kg_k", raw.air.heat_capacity_j_per_kg_k)?;
+        let air_conductivity = c.positive(
+            "air.thermal_conductivity_w_per_m_k",
+            raw.air.thermal_conductivity_w_per_m_k,
+        )?;
+        let air_heat_capacity = c.positive(
+            "air.heat_capacity_j_per_kg_k",
+            raw.air.heat_capacity_j_per_kg_k,
+        )?;
         let fluid = match &raw.fluid {
             None => None,
             Some(f) => Some(Fluid {
                 sound_speed: c.positive("fluid.sound_speed_m_per_s", f.sound_speed_m_per_s)?,
-                tait_exponent: c.range("fluid.tait_exponent", f.tait_exponent.unwrap_or(7.0), 1.0, false, 10.0, false)?,
-                kinematic_viscosity: c.range("fluid.kinematic_viscosity_m2_per_s", f.kinematic_viscosity_m2_per_s, 0.0, false, 1e3, false)?,
-                artificial_viscosity: c.range("fluid.artificial_viscosity", f.artificial_viscosity.unwrap_or(0.0), 0.0, false, 2.0, false)?,
+                tait_exponent: c.range(
+                    "fluid.tait_exponent",
+                    f.tait_exponent.unwrap_or(7.0),
+                    1.0,
+                    false,
+                    10.0,
+                    false,
+                )?,
+                kinematic_viscosity: c.range(
+                    "fluid.kinematic_viscosity_m2_per_s",
+                    f.kinematic_viscosity_m2_per_s,
+                    0.0,
+                    false,
+                    1e3,
+                    false,
+                )?,
+                artificial_viscosity: c.range(
+                    "fluid.artificial_viscosity",
+                    f.artificial_viscosity.unwrap_or(0.0),
+                    0.0,
+                    false,
+                    2.0,
+                    false,
+                )?,
                 gravity: c.vector("fluid.gravity_m_per_s2", &f.gravity_m_per_s2, dim)?,
             }),
         };
         let convection = match &raw.convection {
-            None => ConvectionModel { rest_density: air_density, density_coefficient: 0.0, buoyancy_coefficient: 0.0, max_temperature: f64::INFINITY },
+            None => ConvectionModel {
+                rest_density: air_density,
+                density_coefficient: 0.0,
+                buoyancy_coefficient: 0.0,
+                max_temperature: f64::INFINITY,
+            },
             Some(cv) => {
                 if fluid.is_none() {
-                    return Err(c.invalid("convection", "a [convection] table", "only together with a [fluid] table (convection moves particles)"));
+                    return Err(c.invalid(
+                        "convection",
+                        "a [convection] table",
+                        "only together with a [fluid] table (convection moves particles)",
+                    ));
                 }
                 ConvectionModel {
                     rest_density: air_density,
-                    density_coefficient: c.range("convection.density_coefficient_per_c", cv.density_coefficient_per_c, 0.0, false, 0.1, false)?,
-                    buoyancy_coefficient: c.range("convection.buoyancy_coefficient_m_c_per_s2", cv.buoyancy_coefficient_m_c_per_s2, -1e4, false, 1e4, false)?,
-                    max_temperature: c.range("convection.max_temperature_c", cv.max_temperature_c, ABSOLUTE_ZERO_C, true, 1e4, false)?,
+                    density_coefficient: c.range(
+                        "convection.density_coefficient_per_c",
+                        cv.density_coefficient_per_c,
+                        0.0,
+                        false,
+                        0.1,
+                        false,
+                    )?,
+                    buoyancy_coefficient: c.range(
+                        "convection.buoyancy_coefficient_m_c_per_s2",
+                        cv.buoyancy_coefficient_m_c_per_s2,
+                        -1e4,
+                        false,
+                        1e4,
+                        false,
+                    )?,
+                    max_temperature: c.range(
+                        "convection.max_temperature_c",
+                        cv.max_temperature_c,
+                        ABSOLUTE_ZERO_C,
+                        true,
+                        1e4,
+                        false,
+                    )?,
                 }
             }
         };
@@ -482,11 +632,28 @@ impl Scene {
             None => None,
             Some(a) => {
                 if heat.is_none() {
-                    return Err(c.invalid("ambient", "an [ambient] table", "only together with a [heat] table (Eq. 11 is a heat term)"));
+                    return Err(c.invalid(
+                        "ambient",
+                        "an [ambient] table",
+                        "only together with a [heat] table (Eq. 11 is a heat term)",
+                    ));
                 }
-                let (high_min, high_max) = c.boxed("ambient.high_region", &a.high_region_min_m, &a.high_region_max_m, dim)?;
-                let amplitude = c.range("ambient.amplitude_c", a.amplitude_c.unwrap_or(0.0), 0.0, false, 50.0, false)?;
-                let temperature = c.temperature("ambient.temperature_c", a.temperature_c, &convection)?;
+                let (high_min, high_max) = c.boxed(
+                    "ambient.high_region",
+                    &a.high_region_min_m,
+                    &a.high_region_max_m,
+                    dim,
+                )?;
+                let amplitude = c.range(
+                    "ambient.amplitude_c",
+                    a.amplitude_c.unwrap_or(0.0),
+                    0.0,
+                    false,
+                    50.0,
+                    false,
+                )?;
+                let temperature =
+                    c.temperature("ambient.temperature_c", a.temperature_c, &convection)?;
                 c.temperature("ambient.temperature_c", temperature - amplitude, &convection)
                     .and_then(|_| c.temperature("ambient.temperature_c", temperature + amplitude, &convection))
                     .map_err(|_| c.invalid("ambient.amplitude_c", amplitude, format!("an amplitude that keeps ambient.temperature_c = {temperature} ± amplitude inside the valid temperature range")))?;
@@ -495,7 +662,14 @@ impl Scene {
                         temperature,
                         amplitude,
                         period_s: c.positive("ambient.period_s", a.period_s.unwrap_or(1.0))?,
-                        conductivity: c.range("ambient.conductivity_w_per_m_k", a.conductivity_w_per_m_k, 0.0, true, 1e4, false)?,
+                        conductivity: c.range(
+                            "ambient.conductivity_w_per_m_k",
+                            a.conductivity_w_per_m_k,
+                            0.0,
+                            true,
+                            1e4,
+                            false,
+                        )?,
                     },
                     high_min,
                     high_max,
@@ -525,26 +699,48 @@ impl Scene {
             let (min, max) = c.boxed(&p, &b.min_m, &b.max_m, dim)?;
             for k in 0..dim {
                 if min[k] < domain_min[k] || max[k] > domain_max[k] {
-                    return Err(c.invalid(&format!("{p}.min_m/max_m"), format!("{min:?}..{max:?}"), format!("inside the domain {domain_min:?}..{domain_max:?}")));
+                    return Err(c.invalid(
+                        &format!("{p}.min_m/max_m"),
+                        format!("{min:?}..{max:?}"),
+                        format!("inside the domain {domain_min:?}..{domain_max:?}"),
+                    ));
                 }
             }
-            let temperature_c = c.temperature(&format!("{p}.temperature_c"), b.temperature_c, &convection)?;
+            let temperature_c =
+                c.temperature(&format!("{p}.temperature_c"), b.temperature_c, &convection)?;
             // Policy: RH = 0 means dry air and is allowed only without a [humidity] table (whose
             // dew point needs ln(RH/100)); supersaturated air (> 100 %) is rejected.
             let rh_open = raw.humidity.is_some();
-            let relative_humidity_percent = c.range(&format!("{p}.relative_humidity_percent"), b.relative_humidity_percent, 0.0, rh_open, 100.0, false)?;
+            let relative_humidity_percent = c.range(
+                &format!("{p}.relative_humidity_percent"),
+                b.relative_humidity_percent,
+                0.0,
+                rh_open,
+                100.0,
+                false,
+            )?;
             let velocity = match &b.velocity_m_per_s {
                 Some(v) => {
                     let v = c.vector(&format!("{p}.velocity_m_per_s"), v, dim)?;
                     let speed = v.iter().map(|x| x * x).sum::<f64>().sqrt();
                     if speed > MAX_SPEED_M_PER_S {
-                        return Err(c.invalid(&format!("{p}.velocity_m_per_s"), format!("{v:?}"), format!("speeds up to {MAX_SPEED_M_PER_S} m/s")));
+                        return Err(c.invalid(
+                            &format!("{p}.velocity_m_per_s"),
+                            format!("{v:?}"),
+                            format!("speeds up to {MAX_SPEED_M_PER_S} m/s"),
+                        ));
                     }
                     v
                 }
                 None => vec![0.0; dim],
             };
-            air_blocks.push(AirBlock { min, max, temperature_c, relative_humidity_percent, velocity });
+            air_blocks.push(AirBlock {
+                min,
+                max,
+                temperature_c,
+                relative_humidity_percent,
+                velocity,
+            });
         }
         let mut solid_blocks = Vec::new();
         for (n, b) in raw.solid_block.iter().enumerate() {
@@ -554,10 +750,24 @@ impl Scene {
                 name: b.name.clone().unwrap_or_else(|| format!("solid{n}")),
                 min,
                 max,
-                temperature_c: c.temperature(&format!("{p}.temperature_c"), b.temperature_c, &convection)?,
+                temperature_c: c.temperature(
+                    &format!("{p}.temperature_c"),
+                    b.temperature_c,
+                    &convection,
+                )?,
                 density: c.positive(&format!("{p}.density_kg_per_m3"), b.density_kg_per_m3)?,
-                conductivity: c.range(&format!("{p}.thermal_conductivity_w_per_m_k"), b.thermal_conductivity_w_per_m_k, 0.0, true, 1e4, false)?,
-                heat_capacity: c.positive(&format!("{p}.heat_capacity_j_per_kg_k"), b.heat_capacity_j_per_kg_k)?,
+                conductivity: c.range(
+                    &format!("{p}.thermal_conductivity_w_per_m_k"),
+                    b.thermal_conductivity_w_per_m_k,
+                    0.0,
+                    true,
+                    1e4,
+                    false,
+                )?,
+                heat_capacity: c.positive(
+                    &format!("{p}.heat_capacity_j_per_kg_k"),
+                    b.heat_capacity_j_per_kg_k,
+                )?,
                 fixed_temperature: b.fixed_temperature.unwrap_or(false),
             });
         }
@@ -587,12 +797,20 @@ impl Scene {
             solid_blocks,
         };
         if !scene.kernel.finite_at_origin(dim) {
-            return Err(c.invalid("kernel", scene.kernel.name(), "a kernel finite at r = 0 (the viscosity kernel serves Laplacians only)"));
+            return Err(c.invalid(
+                "kernel",
+                scene.kernel.name(),
+                "a kernel finite at r = 0 (the viscosity kernel serves Laplacians only)",
+            ));
         }
         let counts = scene.particle_counts();
         let total = counts.0 + counts.1;
         if counts.0 == 0 {
-            return Err(c.invalid("air_block", "blocks that hold no particle at particles.spacing_m", "blocks at least one spacing wide"));
+            return Err(c.invalid(
+                "air_block",
+                "blocks that hold no particle at particles.spacing_m",
+                "blocks at least one spacing wide",
+            ));
         }
         if total > MAX_PARTICLES {
             return Err(c.invalid("particles.spacing_m", spacing, format!("a spacing that builds at most {MAX_PARTICLES} particles (this one builds {total})")));
@@ -600,11 +818,20 @@ impl Scene {
         Ok(scene)
     }
 
-    fn validate_surface(c: &Checker, sf: &SurfaceTableFile, dim: usize, fluid: Option<&Fluid>) -> Result<crate::surface::SurfaceParams, SceneError> {
+    fn validate_surface(
+        c: &Checker,
+        sf: &SurfaceTableFile,
+        dim: usize,
+        fluid: Option<&Fluid>,
+    ) -> Result<crate::surface::SurfaceParams, SceneError> {
         use crate::surface::geometry::{Surface, SurfaceFile};
         use nalgebra::Vector3;
         if dim != 3 {
-            return Err(c.invalid("surface", format!("a surface in a {dim}D scene"), "surfaces only in 3D scenes"));
+            return Err(c.invalid(
+                "surface",
+                format!("a surface in a {dim}D scene"),
+                "surfaces only in 3D scenes",
+            ));
         }
         let unit = |key: &str, v: [f64; 3]| -> Result<Vector3<f64>, SceneError> {
             let x = Vector3::from(v);
@@ -614,38 +841,105 @@ impl Scene {
             Ok(x.normalize())
         };
         let point = |key: &str, v: [f64; 3]| -> Result<Vector3<f64>, SceneError> {
-            if v.iter().all(|a| a.is_finite()) { Ok(Vector3::from(v)) } else { Err(c.invalid(key, format!("{v:?}"), "finite numbers")) }
+            if v.iter().all(|a| a.is_finite()) {
+                Ok(Vector3::from(v))
+            } else {
+                Err(c.invalid(key, format!("{v:?}"), "finite numbers"))
+            }
         };
         let surface = match sf.geometry {
-            SurfaceFile::Plane { origin_m, u_axis, v_axis, width_m, height_m } => {
-                let (t_u, v0) = (unit("surface.geometry.u_axis", u_axis)?, unit("surface.geometry.v_axis", v_axis)?);
+            SurfaceFile::Plane {
+                origin_m,
+                u_axis,
+                v_axis,
+                width_m,
+                height_m,
+            } => {
+                let (t_u, v0) = (
+                    unit("surface.geometry.u_axis", u_axis)?,
+                    unit("surface.geometry.v_axis", v_axis)?,
+                );
                 let t_v = v0 - t_u * t_u.dot(&v0);
                 if t_v.norm() < 1e-6 {
-                    return Err(c.invalid("surface.geometry.v_axis", format!("{v_axis:?}"), "a direction not parallel to u_axis"));
+                    return Err(c.invalid(
+                        "surface.geometry.v_axis",
+                        format!("{v_axis:?}"),
+                        "a direction not parallel to u_axis",
+                    ));
                 }
-                Surface::Plane { origin: point("surface.geometry.origin_m", origin_m)?, t_u, t_v: t_v.normalize(), width: c.positive("surface.geometry.width_m", width_m)?, height: c.positive("surface.geometry.height_m", height_m)? }
+                Surface::Plane {
+                    origin: point("surface.geometry.origin_m", origin_m)?,
+                    t_u,
+                    t_v: t_v.normalize(),
+                    width: c.positive("surface.geometry.width_m", width_m)?,
+                    height: c.positive("surface.geometry.height_m", height_m)?,
+                }
             }
-            SurfaceFile::Cylinder { base_m, axis, reference, radius_m, length_m } => {
+            SurfaceFile::Cylinder {
+                base_m,
+                axis,
+                reference,
+                radius_m,
+                length_m,
+            } => {
                 let a = unit("surface.geometry.axis", axis)?;
                 let r0 = unit("surface.geometry.reference", reference)?;
                 let r = r0 - a * a.dot(&r0);
                 if r.norm() < 1e-6 {
-                    return Err(c.invalid("surface.geometry.reference", format!("{reference:?}"), "a direction not parallel to the axis"));
+                    return Err(c.invalid(
+                        "surface.geometry.reference",
+                        format!("{reference:?}"),
+                        "a direction not parallel to the axis",
+                    ));
                 }
-                Surface::Cylinder { base: point("surface.geometry.base_m", base_m)?, axis: a, reference: r.normalize(), radius: c.positive("surface.geometry.radius_m", radius_m)?, length: c.positive("surface.geometry.length_m", length_m)? }
+                Surface::Cylinder {
+                    base: point("surface.geometry.base_m", base_m)?,
+                    axis: a,
+                    reference: r.normalize(),
+                    radius: c.positive("surface.geometry.radius_m", radius_m)?,
+                    length: c.positive("surface.geometry.length_m", length_m)?,
+                }
             }
-            SurfaceFile::Sphere { center_m, radius_m } => Surface::Sphere { center: point("surface.geometry.center_m", center_m)?, radius: c.positive("surface.geometry.radius_m", radius_m)? },
+            SurfaceFile::Sphere { center_m, radius_m } => Surface::Sphere {
+                center: point("surface.geometry.center_m", center_m)?,
+                radius: c.positive("surface.geometry.radius_m", radius_m)?,
+            },
         };
         // Memory guard: each cell holds four 8-byte fields and an id; 2²⁴ cells (4096²) is ~600 MB.
         let nu = c.count("surface.resolution_u", sf.resolution_u, 1, 4096)?;
         let nv = c.count("surface.resolution_v", sf.resolution_v, 1, 4096)?;
-        let mu_min = c.range("surface.mu_min", sf.mu_min.unwrap_or(0.0), 0.0, false, 1.0, false)?;
-        let mu_max = c.range("surface.mu_max", sf.mu_max.unwrap_or(1.0), mu_min, false, 1.0, false)?;
-        let gravity = fluid.map(|f| Vector3::new(f.gravity[0], f.gravity[1], f.gravity[2])).unwrap_or(Vector3::new(0.0, 0.0, -9.81));
+        let mu_min = c.range(
+            "surface.mu_min",
+            sf.mu_min.unwrap_or(0.0),
+            0.0,
+            false,
+            1.0,
+            false,
+        )?;
+        let mu_max = c.range(
+            "surface.mu_max",
+            sf.mu_max.unwrap_or(1.0),
+            mu_min,
+            false,
+            1.0,
+            false,
+        )?;
+        let gravity = fluid
+            .map(|f| Vector3::new(f.gravity[0], f.gravity[1], f.gravity[2]))
+            .unwrap_or(Vector3::new(0.0, 0.0, -9.81));
         let motion = match sf.model.as_deref().unwrap_or("resistance") {
             "resistance" => crate::surface::MotionModel::Resistance,
-            "affinity" => crate::surface::MotionModel::Affinity { static_mass: c.positive("surface.static_mass_kg", sf.static_mass_kg.unwrap_or(1e-6))? },
-            other => return Err(c.invalid("surface.model", format!("\"{other}\""), "\"resistance\" (Eq. 13) or \"affinity\" (Chen, Chen & Wong 2013)")),
+            "affinity" => crate::surface::MotionModel::Affinity {
+                static_mass: c
+                    .positive("surface.static_mass_kg", sf.static_mass_kg.unwrap_or(1e-6))?,
+            },
+            other => {
+                return Err(c.invalid(
+                    "surface.model",
+                    format!("\"{other}\""),
+                    "\"resistance\" (Eq. 13) or \"affinity\" (Chen, Chen & Wong 2013)",
+                ));
+            }
         };
         Ok(crate::surface::SurfaceParams {
             surface,
@@ -654,11 +948,35 @@ impl Scene {
             film_threshold: c.positive("surface.film_threshold_m", sf.film_threshold_m)?,
             spread_radius: c.positive("surface.spread_radius_m", sf.spread_radius_m)?,
             cluster_radius: c.positive("surface.cluster_radius_m", sf.cluster_radius_m)?,
-            resistance_pressure: c.range("surface.resistance_pressure_pa", sf.resistance_pressure_pa, 0.0, false, 1e6, false)?,
+            resistance_pressure: c.range(
+                "surface.resistance_pressure_pa",
+                sf.resistance_pressure_pa,
+                0.0,
+                false,
+                1e6,
+                false,
+            )?,
             mu_range: (mu_min, mu_max),
-            residual_max_interval: c.positive("surface.residual_max_interval_s", sf.residual_max_interval_s)?,
-            residual_fraction: c.range("surface.residual_fraction", sf.residual_fraction, 0.0, false, 0.5, false)?,
-            hemispheres: c.range("surface.hemispheres", sf.hemispheres.unwrap_or(1.0), 1.0, false, 100.0, false)?,
+            residual_max_interval: c.positive(
+                "surface.residual_max_interval_s",
+                sf.residual_max_interval_s,
+            )?,
+            residual_fraction: c.range(
+                "surface.residual_fraction",
+                sf.residual_fraction,
+                0.0,
+                false,
+                0.5,
+                false,
+            )?,
+            hemispheres: c.range(
+                "surface.hemispheres",
+                sf.hemispheres.unwrap_or(1.0),
+                1.0,
+                false,
+                100.0,
+                false,
+            )?,
             gravity,
             seed: sf.seed.unwrap_or(1) as u64,
         })
@@ -670,17 +988,23 @@ impl Scene {
     }
 
     fn block_count(&self, min: &[f64], max: &[f64]) -> usize {
-        (0..self.dimension).map(|k| self.lattice_axis(min[k], max[k])).product()
+        (0..self.dimension)
+            .map(|k| self.lattice_axis(min[k], max[k]))
+            .product()
     }
 
     /// Whether an air lattice point is simulated: inside the high region when Eq. 11 splits the scene.
     fn simulated(&self, x: &[f64]) -> bool {
-        self.ambient.as_ref().is_none_or(|a| (0..self.dimension).all(|k| x[k] >= a.high_min[k] && x[k] <= a.high_max[k]))
+        self.ambient.as_ref().is_none_or(|a| {
+            (0..self.dimension).all(|k| x[k] >= a.high_min[k] && x[k] <= a.high_max[k])
+        })
     }
 
     /// Air lattice points of a block, each as a coordinate list.
     fn block_points(&self, min: &[f64], max: &[f64]) -> Vec<Vec<f64>> {
-        let n: Vec<usize> = (0..self.dimension).map(|k| self.lattice_axis(min[k], max[k])).collect();
+        let n: Vec<usize> = (0..self.dimension)
+            .map(|k| self.lattice_axis(min[k], max[k]))
+            .collect();
         let total: usize = n.iter().product();
         (0..total)
             .map(|lin| {
@@ -701,22 +1025,44 @@ impl Scene {
         let air = self
             .air_blocks
             .iter()
-            .map(|b| if self.ambient.is_some() { self.block_points(&b.min, &b.max).iter().filter(|x| self.simulated(x)).count() } else { self.block_count(&b.min, &b.max) })
+            .map(|b| {
+                if self.ambient.is_some() {
+                    self.block_points(&b.min, &b.max)
+                        .iter()
+                        .filter(|x| self.simulated(x))
+                        .count()
+                } else {
+                    self.block_count(&b.min, &b.max)
+                }
+            })
             .sum();
-        let solid = self.solid_blocks.iter().map(|b| self.block_count(&b.min, &b.max)).sum();
+        let solid = self
+            .solid_blocks
+            .iter()
+            .map(|b| self.block_count(&b.min, &b.max))
+            .sum();
         (air, solid)
     }
 
     /// Whether any air holds vapour (else humidity transport and condensation have nothing to do).
     pub fn has_vapour(&self) -> bool {
-        self.air_blocks.iter().any(|b| b.relative_humidity_percent > 0.0)
+        self.air_blocks
+            .iter()
+            .any(|b| b.relative_humidity_percent > 0.0)
     }
 
     /// Whether any two particles start at different temperatures (else conduction has nothing to do).
     pub fn has_temperature_differences(&self) -> bool {
-        let mut temps = self.air_blocks.iter().map(|b| b.temperature_c).chain(self.solid_blocks.iter().map(|b| b.temperature_c));
+        let mut temps = self
+            .air_blocks
+            .iter()
+            .map(|b| b.temperature_c)
+            .chain(self.solid_blocks.iter().map(|b| b.temperature_c));
         let first = temps.next().unwrap_or(0.0);
-        let ambient_differs = self.ambient.as_ref().is_some_and(|a| a.model.amplitude > 0.0 || a.model.temperature != first);
+        let ambient_differs = self
+            .ambient
+            .as_ref()
+            .is_some_and(|a| a.model.amplitude > 0.0 || a.model.temperature != first);
         ambient_differs || temps.any(|t| t != first)
     }
 
@@ -724,7 +1070,11 @@ impl Scene {
         assert_eq!(D, self.dimension, "scene dimension");
         let mut periodic = [false; D];
         periodic.copy_from_slice(&self.periodic);
-        Domain::new(Vector::<D>::from_column_slice(&self.domain_min), Vector::<D>::from_column_slice(&self.domain_max), periodic)
+        Domain::new(
+            Vector::<D>::from_column_slice(&self.domain_min),
+            Vector::<D>::from_column_slice(&self.domain_max),
+            periodic,
+        )
     }
 
     /// The initial particles: air blocks then solid blocks, each on a lattice of spacing `Δx`.
@@ -738,17 +1088,45 @@ impl Scene {
             let rho = self.convection.rest_density_at(b.temperature_c);
             let v = Vector::<D>::from_column_slice(&b.velocity);
             // Vapour from RH at the block temperature, as a specific humidity of the particle's mass.
-            let vapour = crate::physics::phase::specific_humidity(b.temperature_c, b.relative_humidity_percent) * rho * vol;
-            for x in self.block_points(&b.min, &b.max).iter().filter(|x| self.simulated(x)) {
+            let vapour = crate::physics::phase::specific_humidity(
+                b.temperature_c,
+                b.relative_humidity_percent,
+            ) * rho
+                * vol;
+            for x in self
+                .block_points(&b.min, &b.max)
+                .iter()
+                .filter(|x| self.simulated(x))
+            {
                 let x = Vector::<D>::from_column_slice(x);
-                p.push(Kind::Air, x, v, rho * vol, rho, b.temperature_c, b.relative_humidity_percent, self.air_heat_capacity, self.air_conductivity);
+                p.push(
+                    Kind::Air,
+                    x,
+                    v,
+                    rho * vol,
+                    rho,
+                    b.temperature_c,
+                    b.relative_humidity_percent,
+                    self.air_heat_capacity,
+                    self.air_conductivity,
+                );
                 *p.vapour.last_mut().unwrap() = vapour;
             }
         }
         for b in &self.solid_blocks {
             for x in self.block_points(&b.min, &b.max) {
                 let x = Vector::<D>::from_column_slice(&x);
-                p.push(Kind::Solid, x, Vector::zeros(), b.density * vol, b.density, b.temperature_c, 0.0, b.heat_capacity, b.conductivity);
+                p.push(
+                    Kind::Solid,
+                    x,
+                    Vector::zeros(),
+                    b.density * vol,
+                    b.density,
+                    b.temperature_c,
+                    0.0,
+                    b.heat_capacity,
+                    b.conductivity,
+                );
             }
         }
         p
@@ -759,7 +1137,9 @@ impl Scene {
     pub fn ambient_layer<const D: usize>(&self) -> Option<(AmbientModel, AmbientLayer<D>)> {
         let a = self.ambient.as_ref()?;
         let s = 2.0 * self.smoothing_length;
-        let near = |x: &[f64]| (0..self.dimension).all(|k| x[k] > a.high_min[k] - s && x[k] < a.high_max[k] + s);
+        let near = |x: &[f64]| {
+            (0..self.dimension).all(|k| x[k] > a.high_min[k] - s && x[k] < a.high_max[k] + s)
+        };
         let points: Vec<Vector<D>> = self
             .air_blocks
             .iter()
@@ -782,7 +1162,10 @@ impl Scene {
         let (air, _) = self.particle_counts();
         let mut mask = vec![false; air];
         for b in &self.solid_blocks {
-            mask.extend(std::iter::repeat_n(b.fixed_temperature, self.block_count(&b.min, &b.max)));
+            mask.extend(std::iter::repeat_n(
+                b.fixed_temperature,
+                self.block_count(&b.min, &b.max),
+            ));
         }
         mask
     }

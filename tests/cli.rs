@@ -5,7 +5,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn dewsph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dewsph")).args(args).output().expect("the dewsph binary runs")
+    Command::new(env!("CARGO_BIN_EXE_dewsph"))
+        .args(args)
+        .output()
+        .expect("the dewsph binary runs")
 }
 
 fn temp(name: &str) -> PathBuf {
@@ -23,7 +26,10 @@ fn all_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
             if p.is_dir() {
                 stack.push(p);
             } else {
-                out.push((p.strip_prefix(dir).unwrap().display().to_string(), std::fs::read(&p).unwrap()));
+                out.push((
+                    p.strip_prefix(dir).unwrap().display().to_string(),
+                    std::fs::read(&p).unwrap(),
+                ));
             }
         }
     }
@@ -36,20 +42,67 @@ fn default_scene_with_20_steps_leaves_frames_and_diagnostics() {
     let out = temp("default");
     let o = dewsph(&["run", "--out", out.to_str().unwrap(), "--steps", "20"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["frames/00000.vtu", "frames/00020.vtu", "frames/00020.png", "heightmap/00020.png", "frames.pvd", "diagnostics.csv", "condensation.csv"] {
+    for f in [
+        "frames/00000.vtu",
+        "frames/00020.vtu",
+        "frames/00020.png",
+        "heightmap/00020.png",
+        "frames.pvd",
+        "diagnostics.csv",
+        "condensation.csv",
+    ] {
         assert!(out.join(f).exists(), "{f} missing");
     }
     let csv = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
     let header = csv.lines().next().unwrap();
-    for col in ["step", "time_s", "dt_s", "dt_limit", "particles", "total_mass_kg", "kinetic_energy_j", "thermal_energy_j", "vapour_mass_kg", "liquid_mass_kg", "min_temperature_c", "max_temperature_c", "film_mass_kg", "drop_mass_kg", "residual_mass_kg", "drops"] {
-        assert!(header.split(',').any(|h| h == col), "column {col} missing from {header}");
+    for col in [
+        "step",
+        "time_s",
+        "dt_s",
+        "dt_limit",
+        "particles",
+        "total_mass_kg",
+        "kinetic_energy_j",
+        "thermal_energy_j",
+        "vapour_mass_kg",
+        "liquid_mass_kg",
+        "min_temperature_c",
+        "max_temperature_c",
+        "film_mass_kg",
+        "drop_mass_kg",
+        "residual_mass_kg",
+        "drops",
+    ] {
+        assert!(
+            header.split(',').any(|h| h == col),
+            "column {col} missing from {header}"
+        );
     }
-    assert_eq!(csv.lines().count(), 3, "rows at steps 0 and 20 plus the header");
+    assert_eq!(
+        csv.lines().count(),
+        3,
+        "rows at steps 0 and 20 plus the header"
+    );
     let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(stderr.contains("done: 20 steps") && stderr.contains("neighbors") && stderr.contains("time step bound by"), "{stderr}");
+    assert!(
+        stderr.contains("done: 20 steps")
+            && stderr.contains("neighbors")
+            && stderr.contains("time step bound by"),
+        "{stderr}"
+    );
     let frame = std::fs::read_to_string(out.join("frames/00020.vtu")).unwrap();
-    for field in ["velocity", "density", "pressure", "temperature", "humidity", "kind"] {
-        assert!(frame.contains(&format!("Name=\"{field}\"")), "frame lacks {field}");
+    for field in [
+        "velocity",
+        "density",
+        "pressure",
+        "temperature",
+        "humidity",
+        "kind",
+    ] {
+        assert!(
+            frame.contains(&format!("Name=\"{field}\"")),
+            "frame lacks {field}"
+        );
     }
     let _ = std::fs::remove_dir_all(&out);
 }
@@ -58,7 +111,15 @@ fn default_scene_with_20_steps_leaves_frames_and_diagnostics() {
 fn outputs_are_byte_identical_with_one_and_two_threads() {
     let (a, b) = (temp("threads1"), temp("threads2"));
     for (dir, threads) in [(&a, "1"), (&b, "2")] {
-        let o = dewsph(&["run", "--out", dir.to_str().unwrap(), "--steps", "60", "--threads", threads]);
+        let o = dewsph(&[
+            "run",
+            "--out",
+            dir.to_str().unwrap(),
+            "--steps",
+            "60",
+            "--threads",
+            threads,
+        ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     let (fa, fb) = (all_files(&a), all_files(&b));
@@ -75,15 +136,28 @@ fn outputs_are_byte_identical_with_one_and_two_threads() {
 fn assert_one_line_error(o: &Output, must_contain: &str) {
     assert!(!o.status.success(), "exit status must be non-zero");
     let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(stderr.trim_end().lines().count(), 1, "one line expected, got:\n{stderr}");
-    assert!(stderr.starts_with("error: ") && stderr.contains(must_contain), "{stderr}");
+    assert_eq!(
+        stderr.trim_end().lines().count(),
+        1,
+        "one line expected, got:\n{stderr}"
+    );
+    assert!(
+        stderr.starts_with("error: ") && stderr.contains(must_contain),
+        "{stderr}"
+    );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
 #[test]
 fn bad_input_gives_a_one_line_error_and_non_zero_exit() {
-    assert_one_line_error(&dewsph(&["run", "no-such-scene.toml"]), "no-such-scene.toml: cannot read scene");
-    let bad = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/bad/negative_spacing.toml");
+    assert_one_line_error(
+        &dewsph(&["run", "no-such-scene.toml"]),
+        "no-such-scene.toml: cannot read scene",
+    );
+    let bad = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/scenes/bad/negative_spacing.toml"
+    );
     assert_one_line_error(&dewsph(&["run", bad]), "particles.spacing_m");
     assert_one_line_error(&dewsph(&["run", "--steps", "0"]), "--steps 0");
     assert_one_line_error(&dewsph(&["run", "--threads", "0"]), "--threads 0");
@@ -95,5 +169,10 @@ fn check_prints_the_plan() {
     let o = dewsph(&["check", scene]);
     assert!(o.status.success());
     let s = String::from_utf8_lossy(&o.stdout);
-    assert!(s.contains("step passes:   neighbors, density, forces, heat, humidity, integrate, phase, surface"), "{s}");
+    assert!(
+        s.contains(
+            "step passes:   neighbors, density, forces, heat, humidity, integrate, phase, surface"
+        ),
+        "{s}"
+    );
 }

@@ -98,13 +98,17 @@ fn hydrostatic_column_stays_at_rest_with_rho_g_h_pressure() {
     }
     let band = 0.02;
     let bands = 18; // 0 .. 0.36 m: below the top three layers
-    let (mut p_sum, mut y_sum, mut count) = (vec![0.0; bands], vec![0.0; bands], vec![0usize; bands]);
+    let (mut p_sum, mut y_sum, mut count) =
+        (vec![0.0; bands], vec![0.0; bands], vec![0usize; bands]);
     let mut top_sum = 0.0;
     let mut samples = 0usize;
     while sim.time_s < 1.5 {
         sim.advance().expect("hydrostatic run stays finite");
         let parts = sim.backend.particles();
-        let surface = (0..parts.len()).filter(|&i| parts.kind[i] == Kind::Air).map(|i| parts.position[i][1]).fold(f64::MIN, f64::max);
+        let surface = (0..parts.len())
+            .filter(|&i| parts.kind[i] == Kind::Air)
+            .map(|i| parts.position[i][1])
+            .fold(f64::MIN, f64::max);
         top_sum += surface + 0.5 * (top - y_of_row[rows - 1]);
         samples += 1;
         for i in 0..parts.len() {
@@ -125,21 +129,55 @@ fn hydrostatic_column_stays_at_rest_with_rho_g_h_pressure() {
         worst = worst.max((mean_p - expected).abs() / scale);
     }
     let parts = sim.backend.particles();
-    let air: Vec<usize> = (0..parts.len()).filter(|&i| parts.kind[i] == Kind::Air).collect();
+    let air: Vec<usize> = (0..parts.len())
+        .filter(|&i| parts.kind[i] == Kind::Air)
+        .collect();
     // Speeds below the top three layers (the free surface's particles jostle: its pressure is
     // clamped at zero, and it is not what this test is about).
-    let interior: Vec<usize> = air.iter().copied().filter(|&i| parts.position[i][1] < top - 0.03).collect();
-    let vmax = interior.iter().map(|&i| parts.velocity[i].norm()).fold(0.0, f64::max);
-    let vrms = (interior.iter().map(|&i| parts.velocity[i].norm_squared()).sum::<f64>() / interior.len() as f64).sqrt();
-    let fastest = air.iter().copied().max_by(|&a, &b| parts.velocity[a].norm().total_cmp(&parts.velocity[b].norm())).unwrap();
+    let interior: Vec<usize> = air
+        .iter()
+        .copied()
+        .filter(|&i| parts.position[i][1] < top - 0.03)
+        .collect();
+    let vmax = interior
+        .iter()
+        .map(|&i| parts.velocity[i].norm())
+        .fold(0.0, f64::max);
+    let vrms = (interior
+        .iter()
+        .map(|&i| parts.velocity[i].norm_squared())
+        .sum::<f64>()
+        / interior.len() as f64)
+        .sqrt();
+    let fastest = air
+        .iter()
+        .copied()
+        .max_by(|&a, &b| {
+            parts.velocity[a]
+                .norm()
+                .total_cmp(&parts.velocity[b].norm())
+        })
+        .unwrap();
     let vref = (g * depth).sqrt();
     eprintln!(
         "hydrostatic: worst layer pressure error {worst:.4} of ρgH; below the surface max speed {:.4} and rms {:.4} of √(gH); fastest particle at {:?} with {:.4} m/s",
-        vmax / vref, vrms / vref, parts.position[fastest], parts.velocity[fastest].norm()
+        vmax / vref,
+        vrms / vref,
+        parts.position[fastest],
+        parts.velocity[fastest].norm()
     );
-    assert!(worst < 0.05, "layer pressure differs from ρ g depth by {worst} of ρgH");
-    assert!(vrms < 0.015 * vref, "column not at rest: rms speed {vrms} m/s");
-    assert!(vmax < 0.05 * vref, "column not at rest: max speed {vmax} m/s below the surface");
+    assert!(
+        worst < 0.05,
+        "layer pressure differs from ρ g depth by {worst} of ρgH"
+    );
+    assert!(
+        vrms < 0.015 * vref,
+        "column not at rest: rms speed {vrms} m/s"
+    );
+    assert!(
+        vmax < 0.05 * vref,
+        "column not at rest: max speed {vmax} m/s below the surface"
+    );
 }
 
 const PERIODIC_BOX: &str = r#"
@@ -189,7 +227,12 @@ fn momentum_is_conserved_in_a_closed_periodic_box() {
         p.temperature[i] = 20.0 + 15.0 * rng.symmetric();
     }
     let momentum = |p: &dewsph::particles::Particles<2>| {
-        (0..p.len()).fold((Vector::<2>::zeros(), 0.0), |(m, s), i| (m + p.velocity[i] * p.mass[i], s + p.mass[i] * p.velocity[i].norm()))
+        (0..p.len()).fold((Vector::<2>::zeros(), 0.0), |(m, s), i| {
+            (
+                m + p.velocity[i] * p.mass[i],
+                s + p.mass[i] * p.velocity[i].norm(),
+            )
+        })
     };
     let (m0, scale) = momentum(&p);
     let mut sim = simulation::<2>(&sc, p);
@@ -201,13 +244,25 @@ fn momentum_is_conserved_in_a_closed_periodic_box() {
     eprintln!("momentum drift after 300 steps: {drift:e} of Σ m|v|");
     assert!(drift < 1e-12, "momentum drifted by {drift} of Σ m|v|");
     // The test is not vacuous: the flow changed.
-    let ke_changed = sim.backend.particles().velocity.iter().zip(&momentum_probe(&sc)).any(|(a, b)| (a - b).norm() > 1e-3);
+    let ke_changed = sim
+        .backend
+        .particles()
+        .velocity
+        .iter()
+        .zip(&momentum_probe(&sc))
+        .any(|(a, b)| (a - b).norm() > 1e-3);
     assert!(ke_changed);
 }
 
 fn momentum_probe(sc: &dewsph::scene::Scene) -> Vec<Vector<2>> {
     let mut rng = SplitMix(42);
-    (0..sc.build::<2>().len()).map(|_| { let v = Vector::<2>::new(0.3 * rng.symmetric(), 0.3 * rng.symmetric()); rng.symmetric(); v }).collect()
+    (0..sc.build::<2>().len())
+        .map(|_| {
+            let v = Vector::<2>::new(0.3 * rng.symmetric(), 0.3 * rng.symmetric());
+            rng.symmetric();
+            v
+        })
+        .collect()
 }
 
 /// Convection: in a closed 2D box of air at 20 °C, a disc at 50 °C rises and a disc at -10 °C sinks
@@ -220,8 +275,14 @@ fn warm_blob_rises_and_cold_blob_sinks() {
         PERIODIC_BOX
             .replace("periodic = [true, true]", "periodic = [true, false]")
             .replace("max_m = [0.2, 0.2]", "max_m = [0.3, 0.3]")
-            .replace("gravity_m_per_s2 = [0.0, 0.0]", "gravity_m_per_s2 = [0.0, -9.81]")
-            .replace("buoyancy_coefficient_m_c_per_s2 = 0.0", "buoyancy_coefficient_m_c_per_s2 = 20.0")
+            .replace(
+                "gravity_m_per_s2 = [0.0, 0.0]",
+                "gravity_m_per_s2 = [0.0, -9.81]"
+            )
+            .replace(
+                "buoyancy_coefficient_m_c_per_s2 = 0.0",
+                "buoyancy_coefficient_m_c_per_s2 = 20.0"
+            )
     );
     let sc = scene(&text);
     let mut p = sc.build::<2>();
@@ -246,12 +307,24 @@ fn warm_blob_rises_and_cold_blob_sinks() {
         sel.iter().map(|&i| p.position[i][1]).sum::<f64>() / sel.len() as f64
     };
     let mut sim = simulation::<2>(&sc, p);
-    let (w0, c0) = (mean_height(sim.backend.particles(), &warm), mean_height(sim.backend.particles(), &cold));
+    let (w0, c0) = (
+        mean_height(sim.backend.particles(), &warm),
+        mean_height(sim.backend.particles(), &cold),
+    );
     while sim.time_s < 0.5 {
         sim.advance().unwrap();
     }
-    let (w1, c1) = (mean_height(sim.backend.particles(), &warm), mean_height(sim.backend.particles(), &cold));
+    let (w1, c1) = (
+        mean_height(sim.backend.particles(), &warm),
+        mean_height(sim.backend.particles(), &cold),
+    );
     eprintln!("warm blob: {w0:.4} -> {w1:.4} m, cold blob: {c0:.4} -> {c1:.4} m");
-    assert!(w1 > w0 + 0.01, "warm blob did not rise by 1 cm: {w0} -> {w1}");
-    assert!(c1 < c0 - 0.01, "cold blob did not sink by 1 cm: {c0} -> {c1}");
+    assert!(
+        w1 > w0 + 0.01,
+        "warm blob did not rise by 1 cm: {w0} -> {w1}"
+    );
+    assert!(
+        c1 < c0 - 0.01,
+        "cold blob did not sink by 1 cm: {c0} -> {c1}"
+    );
 }

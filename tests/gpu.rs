@@ -9,7 +9,7 @@
 
 use std::sync::Mutex;
 
-use dewsph::backend::gpu::{GpuContext, GpuInputs};
+use dewsph::backend::gpu::{GpuContext, GpuInputs, Precision};
 use dewsph::domain::Domain;
 use dewsph::kernel::{Kernel, KernelKind};
 use dewsph::neighbor::{NeighborList, UniformGrid};
@@ -25,12 +25,27 @@ static GPU: Mutex<()> = Mutex::new(());
 fn context() -> Option<GpuContext> {
     match GpuContext::new() {
         Ok(c) => Some(c),
-        Err(e) if std::env::var("DEWSPH_REQUIRE_GPU").is_ok_and(|v| v == "1") => panic!("DEWSPH_REQUIRE_GPU=1 but {e}"),
+        Err(e) if std::env::var("DEWSPH_REQUIRE_GPU").is_ok_and(|v| v == "1") => {
+            panic!("DEWSPH_REQUIRE_GPU=1 but {e}")
+        }
         Err(e) => {
             eprintln!("GPU test SKIPPED: {e}");
             None
         }
     }
+}
+
+/// The f32 context and, where the adapter offers `SHADER_F64`, the f64 one.
+fn contexts() -> Vec<GpuContext> {
+    let Some(f32_ctx) = context() else {
+        return Vec::new();
+    };
+    let mut out = vec![f32_ctx];
+    match GpuContext::with_precision(Precision::F64) {
+        Ok(c) => out.push(c),
+        Err(e) => eprintln!("f64 GPU comparison SKIPPED: {e}"),
+    }
+    out
 }
 
 struct Cloud {
@@ -51,12 +66,17 @@ struct Cloud {
 fn lattice_with_wall() -> Cloud {
     let dx = 0.004;
     let mut rng = SplitMix(11);
-    let (mut pos, mut kind, mut mass, mut density, mut temperature, mut cp, mut k) = (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
+    let (mut pos, mut kind, mut mass, mut density, mut temperature, mut cp, mut k) =
+        (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
     for iz in 0..23 {
         for iy in 0..20 {
             for ix in 0..20 {
                 let solid = iz < 3;
-                let mut x = Vector::<3>::new((ix as f64 + 0.5) * dx, (iy as f64 + 0.5) * dx, (iz as f64 - 2.5) * dx);
+                let mut x = Vector::<3>::new(
+                    (ix as f64 + 0.5) * dx,
+                    (iy as f64 + 0.5) * dx,
+                    (iz as f64 - 2.5) * dx,
+                );
                 if !solid {
                     for d in 0..3 {
                         x[d] += 0.2 * dx * rng.symmetric();
@@ -67,14 +87,33 @@ fn lattice_with_wall() -> Cloud {
                 let rho = if solid { 2500.0 } else { 1.2 };
                 mass.push(rho * dx * dx * dx);
                 density.push(rho);
-                temperature.push(if solid { 5.0 } else { 25.0 + 3.0 * (x[0] * 40.0).sin() });
+                temperature.push(if solid {
+                    5.0
+                } else {
+                    25.0 + 3.0 * (x[0] * 40.0).sin()
+                });
                 cp.push(if solid { 840.0 } else { 1005.0 });
                 k.push(if solid { 1.0 } else { 2.62 });
             }
         }
     }
-    let domain = Domain::new(Vector::<3>::new(0.0, 0.0, -0.012), Vector::<3>::new(0.08, 0.08, 0.08), [true, true, false]);
-    finish(pos, kind, mass, density, temperature, cp, k, domain, 1.3 * dx, "lattice_with_wall")
+    let domain = Domain::new(
+        Vector::<3>::new(0.0, 0.0, -0.012),
+        Vector::<3>::new(0.08, 0.08, 0.08),
+        [true, true, false],
+    );
+    finish(
+        pos,
+        kind,
+        mass,
+        density,
+        temperature,
+        cp,
+        k,
+        domain,
+        1.3 * dx,
+        "lattice_with_wall",
+    )
 }
 
 /// Uniformly random air in a periodic 5 cm box.
@@ -82,20 +121,59 @@ fn random_cloud() -> Cloud {
     let mut rng = SplitMix(3);
     let n = 6000;
     let l = 0.05;
-    let pos: Vec<Vector<3>> = (0..n).map(|_| Vector::<3>::new(rng.uniform() * l, rng.uniform() * l, rng.uniform() * l)).collect();
+    let pos: Vec<Vector<3>> = (0..n)
+        .map(|_| Vector::<3>::new(rng.uniform() * l, rng.uniform() * l, rng.uniform() * l))
+        .collect();
     let dx = l / (n as f64).cbrt();
-    let temperature = pos.iter().map(|x| 20.0 + 10.0 * (x[1] * 100.0).cos()).collect();
+    let temperature = pos
+        .iter()
+        .map(|x| 20.0 + 10.0 * (x[1] * 100.0).cos())
+        .collect();
     let domain = Domain::periodic(Vector::<3>::zeros(), Vector::<3>::repeat(l));
-    finish(pos, vec![Kind::Air; n], vec![1.2 * dx * dx * dx; n], vec![1.2; n], temperature, vec![1005.0; n], vec![0.0262; n], domain, 1.2 * dx, "random_cloud")
+    finish(
+        pos,
+        vec![Kind::Air; n],
+        vec![1.2 * dx * dx * dx; n],
+        vec![1.2; n],
+        temperature,
+        vec![1005.0; n],
+        vec![0.0262; n],
+        domain,
+        1.2 * dx,
+        "random_cloud",
+    )
 }
 
 #[allow(clippy::too_many_arguments)]
-fn finish(pos: Vec<Vector<3>>, kind: Vec<Kind>, mass: Vec<f64>, density: Vec<f64>, temperature: Vec<f64>, heat_capacity: Vec<f64>, conductivity: Vec<f64>, domain: Domain<3>, h: f64, name: &'static str) -> Cloud {
+fn finish(
+    pos: Vec<Vector<3>>,
+    kind: Vec<Kind>,
+    mass: Vec<f64>,
+    density: Vec<f64>,
+    temperature: Vec<f64>,
+    heat_capacity: Vec<f64>,
+    conductivity: Vec<f64>,
+    domain: Domain<3>,
+    h: f64,
+    name: &'static str,
+) -> Cloud {
     let kernel = Kernel::<3>::new(KernelKind::CubicSpline, h);
     let mut grid = UniformGrid::new(domain, kernel.support_radius());
     grid.bin(&pos);
     let nbrs = grid.neighbors(&pos);
-    let mut c = Cloud { pos, kind, mass, density, temperature, heat_capacity, conductivity, domain, kernel, nbrs, name };
+    let mut c = Cloud {
+        pos,
+        kind,
+        mass,
+        density,
+        temperature,
+        heat_capacity,
+        conductivity,
+        domain,
+        kernel,
+        nbrs,
+        name,
+    };
     // Realistic densities: one CPU density pass first.
     let mut out = c.density.clone();
     fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut out);
@@ -104,12 +182,18 @@ fn finish(pos: Vec<Vector<3>>, kind: Vec<Kind>, mass: Vec<f64>, density: Vec<f64
 }
 
 fn nb(c: &Cloud) -> Neighborhood<'_, 3> {
-    Neighborhood { position: &c.pos, neighbors: &c.nbrs, kernel: &c.kernel, domain: &c.domain }
+    Neighborhood {
+        position: &c.pos,
+        neighbors: &c.nbrs,
+        kernel: &c.kernel,
+        domain: &c.domain,
+    }
 }
 
 #[derive(Serialize)]
 struct Agreement {
     pass: String,
+    precision: String,
     case: String,
     particles: usize,
     max_abs_error: f64,
@@ -118,23 +202,39 @@ struct Agreement {
     adapter: String,
 }
 
-/// Checks `gpu` against `cpu` with bounds `b`; returns the agreement row.
-fn compare(pass: &str, c: &Cloud, cpu: &[f64], gpu: &[f32], bound: &[f64], adapter: &str) -> Agreement {
-    let u = 2f64.powi(-24);
-    let l_over_h = (0..3).map(|k| c.domain.extent()[k]).fold(0.0, f64::max) / c.kernel.smoothing_length();
+/// Checks `gpu` against `cpu` with bounds `b` for the context's precision; returns the agreement row.
+fn compare(
+    pass: &str,
+    c: &Cloud,
+    cpu: &[f64],
+    gpu: &[f64],
+    bound: &[f64],
+    ctx: &GpuContext,
+) -> Agreement {
+    let u = ctx.precision.unit_roundoff();
+    let adapter = ctx.adapter_name.as_str();
+    let l_over_h =
+        (0..3).map(|k| c.domain.extent()[k]).fold(0.0, f64::max) / c.kernel.smoothing_length();
     let mut ratios = Vec::with_capacity(cpu.len());
     let mut max_abs: f64 = 0.0;
     for i in 0..cpu.len() {
         let n_i = c.nbrs.of(i).len() as f64;
         let tol = 8.0 * u * (n_i + 4.0 * l_over_h) * bound[i] + 1e-30;
-        let err = (gpu[i] as f64 - cpu[i]).abs();
+        let err = (gpu[i] - cpu[i]).abs();
         max_abs = max_abs.max(err);
-        assert!(err <= tol, "{pass} {}: particle {i}: GPU {} vs CPU {} (error {err:e} above tolerance {tol:e})", c.name, gpu[i], cpu[i]);
+        assert!(
+            err <= tol,
+            "{pass} {}: particle {i}: GPU {} vs CPU {} (error {err:e} above tolerance {tol:e})",
+            c.name,
+            gpu[i],
+            cpu[i]
+        );
         ratios.push(err / tol);
     }
     ratios.sort_by(f64::total_cmp);
     Agreement {
         pass: pass.into(),
+        precision: format!("{:?}", ctx.precision).to_lowercase(),
         case: c.name.into(),
         particles: cpu.len(),
         max_abs_error: max_abs,
@@ -162,32 +262,52 @@ fn a_slightly_wrong_gpu_pass_falls_outside_the_tolerance() {
     let mut cpu = c.density.clone();
     fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut cpu);
     let wrong = Kernel::<3>::new(KernelKind::CubicSpline, c.kernel.smoothing_length() * 1.001);
-    let inputs = GpuInputs::upload(&ctx, &c.domain, &wrong, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2).unwrap();
+    let inputs = GpuInputs::upload(
+        &ctx, &c.domain, &wrong, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
+    )
+    .unwrap();
     let gpu = inputs.density(&ctx);
     let u = 2f64.powi(-24);
     let l_over_h = 0.05 / c.kernel.smoothing_length();
     let worst = (0..cpu.len())
-        .map(|i| (gpu[i] as f64 - cpu[i]).abs() / (8.0 * u * (c.nbrs.of(i).len() as f64 + 4.0 * l_over_h) * cpu[i]))
+        .map(|i| {
+            (gpu[i] - cpu[i]).abs()
+                / (8.0 * u * (c.nbrs.of(i).len() as f64 + 4.0 * l_over_h) * cpu[i])
+        })
         .fold(0.0, f64::max);
     eprintln!("0.1 % wrong h: worst error {worst:.1} times the tolerance");
-    assert!(worst > 1.0, "a 0.1 % error in h went unnoticed ({worst} of the tolerance)");
+    assert!(
+        worst > 1.0,
+        "a 0.1 % error in h went unnoticed ({worst} of the tolerance)"
+    );
 }
 
 #[test]
 fn density_should_match_reference() {
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
-    let Some(ctx) = context() else { return };
     let mut rows = Vec::new();
-    for c in [lattice_with_wall(), random_cloud()] {
-        let mut cpu = c.density.clone();
-        fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut cpu);
-        let inputs = GpuInputs::upload(&ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2).unwrap();
-        let gpu = inputs.density(&ctx);
-        // All density terms are positive: the sum of their magnitudes is the density itself.
-        rows.push(compare("density", &c, &cpu, &gpu, &cpu, &ctx.adapter_name));
+    for ctx in contexts() {
+        for c in [lattice_with_wall(), random_cloud()] {
+            let mut cpu = c.density.clone();
+            fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut cpu);
+            let inputs = GpuInputs::upload(
+                &ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
+            )
+            .unwrap();
+            let gpu = inputs.density(&ctx);
+            // All density terms are positive: the sum of their magnitudes is the density itself.
+            rows.push(compare("density", &c, &cpu, &gpu, &cpu, &ctx));
+        }
     }
     for r in &rows {
-        eprintln!("density {}: max error {:.3e} kg/m³, {:.3} of the tolerance (median {:.3})", r.case, r.max_abs_error, r.max_error_over_tolerance, r.median_error_over_tolerance);
+        eprintln!(
+            "density {} {}: max error {:.3e} kg/m³, {:.3} of the tolerance (median {:.3})",
+            r.precision,
+            r.case,
+            r.max_abs_error,
+            r.max_error_over_tolerance,
+            r.median_error_over_tolerance
+        );
     }
     write(&rows, "agreement_density.csv");
 }
@@ -198,64 +318,122 @@ fn forces_should_match_reference() {
     use dewsph::physics::convection::ConvectionModel;
     use dewsph::physics::fluid::{MomentumParams, TaitEos};
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
-    let Some(ctx) = context() else { return };
     let mut rows = Vec::new();
-    for c in [lattice_with_wall(), random_cloud()] {
-        let n = c.pos.len();
-        let mut rng = SplitMix(21);
-        let velocity: Vec<Vector<3>> = (0..n).map(|i| if c.kind[i] == Kind::Air { Vector::<3>::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * 0.2 } else { Vector::zeros() }).collect();
-        let conv = ConvectionModel { rest_density: 1.2, density_coefficient: 0.005, buoyancy_coefficient: 5.0, max_temperature: 100.0 };
-        let eos = TaitEos { sound_speed: 2.0, exponent: 7.0 };
-        let mut pressure = vec![0.0; n];
-        fluid::equation_of_state(&c.kind, &c.density, &c.temperature, &eos, &conv, &mut pressure);
-        let params = MomentumParams {
-            gravity: Vector::<3>::new(0.0, 0.0, -9.81),
-            up: Vector::<3>::new(0.0, 0.0, 1.0),
-            viscosity: 1e-4,
-            artificial_viscosity: 0.1,
-            sound_speed: 2.0,
-            smoothing_length: c.kernel.smoothing_length(),
-            convection: conv,
-        };
-        let mut cpu = vec![Vector::<3>::zeros(); n];
-        fluid::momentum(&nb(&c), &c.kind, &c.mass, &c.density, &pressure, &velocity, &c.temperature, &params, &mut cpu);
-        // Σ of the magnitudes of every term of a_i.
-        let h = c.kernel.smoothing_length();
-        let eta2 = 0.01 * h * h;
-        let av = 0.1 * 2.0 * h;
-        let bound: Vec<f64> = (0..n)
-            .map(|i| {
-                if c.kind[i] != Kind::Air {
-                    return 0.0;
-                }
-                let pi = pressure[i] / (c.density[i] * c.density[i]);
-                let mut b = 9.81 + 5.0 / (100.0 - c.temperature[i]);
-                nb(&c).for_each(i, |j, rij, r| {
-                    let g = c.kernel.gradient(&rij, r).norm();
-                    if c.kind[j] == Kind::Air {
-                        let pj = pressure[j] / (c.density[j] * c.density[j]);
-                        b += c.mass[j] * (pi + pj) * g;
-                        let coef = c.mass[j] * 1e-4 * (c.density[i] + c.density[j]) / (c.density[i] * c.density[j]);
-                        b += (coef * pair_weight(&c.kernel, r)).abs() * (velocity[i].norm() + velocity[j].norm());
-                        let vr = (velocity[i] - velocity[j]).dot(&rij).abs();
-                        b += c.mass[j] * av * vr / (0.5 * (c.density[i] + c.density[j]) * (r * r + eta2)) * g;
+    for ctx in contexts() {
+        for c in [lattice_with_wall(), random_cloud()] {
+            let n = c.pos.len();
+            let mut rng = SplitMix(21);
+            let velocity: Vec<Vector<3>> = (0..n)
+                .map(|i| {
+                    if c.kind[i] == Kind::Air {
+                        Vector::<3>::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * 0.2
                     } else {
-                        b += 2.0 * 1.2 * c.mass[j] / c.density[j] * pi * g;
+                        Vector::zeros()
                     }
-                });
-                b
-            })
-            .collect();
-        let inputs = GpuInputs::upload(&ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2).unwrap();
-        let gpu = inputs.forces(&ctx, &velocity, &pressure, &c.temperature, &params).unwrap();
-        for k in 0..3 {
-            let cpu_k: Vec<f64> = cpu.iter().map(|a| a[k]).collect();
-            let gpu_k: Vec<f32> = gpu.iter().map(|a| a[k]).collect();
-            rows.push(compare(&format!("forces_{}", ["x", "y", "z"][k]), &c, &cpu_k, &gpu_k, &bound, &ctx.adapter_name));
+                })
+                .collect();
+            let conv = ConvectionModel {
+                rest_density: 1.2,
+                density_coefficient: 0.005,
+                buoyancy_coefficient: 5.0,
+                max_temperature: 100.0,
+            };
+            let eos = TaitEos {
+                sound_speed: 2.0,
+                exponent: 7.0,
+            };
+            let mut pressure = vec![0.0; n];
+            fluid::equation_of_state(
+                &c.kind,
+                &c.density,
+                &c.temperature,
+                &eos,
+                &conv,
+                &mut pressure,
+            );
+            let params = MomentumParams {
+                gravity: Vector::<3>::new(0.0, 0.0, -9.81),
+                up: Vector::<3>::new(0.0, 0.0, 1.0),
+                viscosity: 1e-4,
+                artificial_viscosity: 0.1,
+                sound_speed: 2.0,
+                smoothing_length: c.kernel.smoothing_length(),
+                convection: conv,
+            };
+            let mut cpu = vec![Vector::<3>::zeros(); n];
+            fluid::momentum(
+                &nb(&c),
+                &c.kind,
+                &c.mass,
+                &c.density,
+                &pressure,
+                &velocity,
+                &c.temperature,
+                &params,
+                &mut cpu,
+            );
+            // Σ of the magnitudes of every term of a_i.
+            let h = c.kernel.smoothing_length();
+            let eta2 = 0.01 * h * h;
+            let av = 0.1 * 2.0 * h;
+            let bound: Vec<f64> = (0..n)
+                .map(|i| {
+                    if c.kind[i] != Kind::Air {
+                        return 0.0;
+                    }
+                    let pi = pressure[i] / (c.density[i] * c.density[i]);
+                    let mut b = 9.81 + 5.0 / (100.0 - c.temperature[i]);
+                    nb(&c).for_each(i, |j, rij, r| {
+                        let g = c.kernel.gradient(&rij, r).norm();
+                        if c.kind[j] == Kind::Air {
+                            let pj = pressure[j] / (c.density[j] * c.density[j]);
+                            b += c.mass[j] * (pi + pj) * g;
+                            let coef = c.mass[j] * 1e-4 * (c.density[i] + c.density[j])
+                                / (c.density[i] * c.density[j]);
+                            b += (coef * pair_weight(&c.kernel, r)).abs()
+                                * (velocity[i].norm() + velocity[j].norm());
+                            let vr = (velocity[i] - velocity[j]).dot(&rij).abs();
+                            b += c.mass[j] * av * vr
+                                / (0.5 * (c.density[i] + c.density[j]) * (r * r + eta2))
+                                * g;
+                        } else {
+                            b += 2.0 * 1.2 * c.mass[j] / c.density[j] * pi * g;
+                        }
+                    });
+                    b
+                })
+                .collect();
+            let inputs = GpuInputs::upload(
+                &ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
+            )
+            .unwrap();
+            let gpu = inputs
+                .forces(&ctx, &velocity, &pressure, &c.temperature, &params)
+                .unwrap();
+            for k in 0..3 {
+                let cpu_k: Vec<f64> = cpu.iter().map(|a| a[k]).collect();
+                let gpu_k: Vec<f64> = gpu.iter().map(|a| a[k]).collect();
+                rows.push(compare(
+                    &format!("forces_{}", ["x", "y", "z"][k]),
+                    &c,
+                    &cpu_k,
+                    &gpu_k,
+                    &bound,
+                    &ctx,
+                ));
+            }
         }
     }
     for r in &rows {
-        eprintln!("{} {}: max error {:.3e} m/s², {:.3} of the tolerance (median {:.3})", r.pass, r.case, r.max_abs_error, r.max_error_over_tolerance, r.median_error_over_tolerance);
+        eprintln!(
+            "{} {} {}: max error {:.3e} m/s², {:.3} of the tolerance (median {:.3})",
+            r.pass,
+            r.precision,
+            r.case,
+            r.max_abs_error,
+            r.max_error_over_tolerance,
+            r.median_error_over_tolerance
+        );
     }
     write(&rows, "agreement_forces.csv");
 }
@@ -264,37 +442,87 @@ fn forces_should_match_reference() {
 fn humidity_should_match_reference() {
     use dewsph::physics::humidity::{self, HumidityScheme};
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
-    let Some(ctx) = context() else { return };
     let mut rows = Vec::new();
-    for c in [lattice_with_wall(), random_cloud()] {
-        let n = c.pos.len();
-        let vapour: Vec<f64> = (0..n).map(|i| if c.kind[i] == Kind::Air { c.mass[i] * (0.01 + 0.004 * (c.pos[i][0] * 90.0).sin()) } else { 0.0 }).collect();
-        let inputs = GpuInputs::upload(&ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2).unwrap();
-        for scheme in [HumidityScheme::Brookshaw, HumidityScheme::Eq12(KernelKind::CubicSpline)] {
-            let d = 2.5e-3;
-            let mut cpu = vec![0.0; n];
-            humidity::vapour_rate(scheme, &nb(&c), &c.kind, &c.mass, &c.density, &vapour, d, &mut cpu);
-            let lap = humidity::laplacian_kernel(scheme, &c.kernel);
-            let bound: Vec<f64> = (0..n)
+    for ctx in contexts() {
+        for c in [lattice_with_wall(), random_cloud()] {
+            let n = c.pos.len();
+            let vapour: Vec<f64> = (0..n)
                 .map(|i| {
-                    let mut b = 0.0;
                     if c.kind[i] == Kind::Air {
-                        nb(&c).for_each(i, |j, _, r| {
-                            if c.kind[j] == Kind::Air {
-                                let coef = humidity::pair_coefficient(scheme, &c.kernel, &lap, d, c.mass[j] / c.density[j], r) * 2.0 * c.density[j] / (c.density[i] + c.density[j]);
-                                b += c.mass[i] * coef.abs() * (vapour[i] / c.mass[i] + vapour[j] / c.mass[j]);
-                            }
-                        });
+                        c.mass[i] * (0.01 + 0.004 * (c.pos[i][0] * 90.0).sin())
+                    } else {
+                        0.0
                     }
-                    b
                 })
                 .collect();
-            let (gpu, _) = inputs.humidity(&ctx, scheme, &vapour, &c.mass, d).unwrap();
-            rows.push(compare(&format!("humidity_{}", scheme.name()), &c, &cpu, &gpu, &bound, &ctx.adapter_name));
+            let inputs = GpuInputs::upload(
+                &ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
+            )
+            .unwrap();
+            for scheme in [
+                HumidityScheme::Brookshaw,
+                HumidityScheme::Eq12(KernelKind::CubicSpline),
+            ] {
+                let d = 2.5e-3;
+                let mut cpu = vec![0.0; n];
+                humidity::vapour_rate(
+                    scheme,
+                    &nb(&c),
+                    &c.kind,
+                    &c.mass,
+                    &c.density,
+                    &vapour,
+                    d,
+                    &mut cpu,
+                );
+                let lap = humidity::laplacian_kernel(scheme, &c.kernel);
+                let bound: Vec<f64> = (0..n)
+                    .map(|i| {
+                        let mut b = 0.0;
+                        if c.kind[i] == Kind::Air {
+                            nb(&c).for_each(i, |j, _, r| {
+                                if c.kind[j] == Kind::Air {
+                                    let coef = humidity::pair_coefficient(
+                                        scheme,
+                                        &c.kernel,
+                                        &lap,
+                                        d,
+                                        c.mass[j] / c.density[j],
+                                        r,
+                                    ) * 2.0
+                                        * c.density[j]
+                                        / (c.density[i] + c.density[j]);
+                                    b += c.mass[i]
+                                        * coef.abs()
+                                        * (vapour[i] / c.mass[i] + vapour[j] / c.mass[j]);
+                                }
+                            });
+                        }
+                        b
+                    })
+                    .collect();
+                let (gpu, _) = inputs.humidity(&ctx, scheme, &vapour, &c.mass, d).unwrap();
+                rows.push(compare(
+                    &format!("humidity_{}", scheme.name()),
+                    &c,
+                    &cpu,
+                    &gpu,
+                    &bound,
+                    &ctx,
+                ));
+            }
         }
     }
     for r in &rows {
-        eprintln!("{} {}: max error {:.3e} kg/s, {:.3} of the tolerance (median {:.3})", r.pass, r.case, r.max_abs_error, r.max_error_over_tolerance, r.median_error_over_tolerance);
+        eprintln!(
+            "{} {} {}: max error {:.3e} kg/s, {:.3} of the tolerance (median {:.3})",
+            r.pass,
+            r.precision,
+            r.case,
+            r.max_abs_error,
+            r.max_error_over_tolerance,
+            r.median_error_over_tolerance
+        );
     }
     write(&rows, "agreement_humidity.csv");
 }
@@ -302,30 +530,66 @@ fn humidity_should_match_reference() {
 #[test]
 fn heat_should_match_reference() {
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
-    let Some(ctx) = context() else { return };
     let mut rows = Vec::new();
-    for c in [lattice_with_wall(), random_cloud()] {
-        let active = vec![true; c.pos.len()];
-        let fields = ThermalFields { kind: &c.kind, mass: &c.mass, density: &c.density, heat_capacity: &c.heat_capacity, conductivity: &c.conductivity, temperature: &c.temperature };
-        let inputs = GpuInputs::upload(&ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2).unwrap();
-        for scheme in [HeatScheme::Eq10, HeatScheme::ClearyMonaghan] {
-            let mut cpu = vec![0.0; c.pos.len()];
-            heat::conduction_rate(scheme, &nb(&c), &fields, |_| true, None, &mut cpu);
-            let bound: Vec<f64> = (0..c.pos.len())
-                .map(|i| {
-                    let mut b = 0.0;
-                    nb(&c).for_each(i, |j, _, r| {
-                        b += pair_coefficient(scheme, &nb(&c), &fields, i, j, r).abs() * (c.temperature[i].abs() + c.temperature[j].abs());
-                    });
-                    b
-                })
-                .collect();
-            let (gpu, _) = inputs.heat(&ctx, scheme, &c.temperature, &c.heat_capacity, &c.conductivity, &active).unwrap();
-            rows.push(compare(&format!("heat_{}", scheme.name()), &c, &cpu, &gpu, &bound, &ctx.adapter_name));
+    for ctx in contexts() {
+        for c in [lattice_with_wall(), random_cloud()] {
+            let active = vec![true; c.pos.len()];
+            let fields = ThermalFields {
+                kind: &c.kind,
+                mass: &c.mass,
+                density: &c.density,
+                heat_capacity: &c.heat_capacity,
+                conductivity: &c.conductivity,
+                temperature: &c.temperature,
+            };
+            let inputs = GpuInputs::upload(
+                &ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
+            )
+            .unwrap();
+            for scheme in [HeatScheme::Eq10, HeatScheme::ClearyMonaghan] {
+                let mut cpu = vec![0.0; c.pos.len()];
+                heat::conduction_rate(scheme, &nb(&c), &fields, |_| true, None, &mut cpu);
+                let bound: Vec<f64> = (0..c.pos.len())
+                    .map(|i| {
+                        let mut b = 0.0;
+                        nb(&c).for_each(i, |j, _, r| {
+                            b += pair_coefficient(scheme, &nb(&c), &fields, i, j, r).abs()
+                                * (c.temperature[i].abs() + c.temperature[j].abs());
+                        });
+                        b
+                    })
+                    .collect();
+                let (gpu, _) = inputs
+                    .heat(
+                        &ctx,
+                        scheme,
+                        &c.temperature,
+                        &c.heat_capacity,
+                        &c.conductivity,
+                        &active,
+                    )
+                    .unwrap();
+                rows.push(compare(
+                    &format!("heat_{}", scheme.name()),
+                    &c,
+                    &cpu,
+                    &gpu,
+                    &bound,
+                    &ctx,
+                ));
+            }
         }
     }
     for r in &rows {
-        eprintln!("{} {}: max error {:.3e} K/s, {:.3} of the tolerance (median {:.3})", r.pass, r.case, r.max_abs_error, r.max_error_over_tolerance, r.median_error_over_tolerance);
+        eprintln!(
+            "{} {} {}: max error {:.3e} K/s, {:.3} of the tolerance (median {:.3})",
+            r.pass,
+            r.precision,
+            r.case,
+            r.max_abs_error,
+            r.max_error_over_tolerance,
+            r.median_error_over_tolerance
+        );
     }
     write(&rows, "agreement_heat.csv");
 }
@@ -347,23 +611,37 @@ fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
     }
     let sc = dewsph::scene::Scene::default_scene();
     let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
-    let mut gpu = Simulation::new(&sc, GpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()).unwrap());
+    let mut gpu = Simulation::new(
+        &sc,
+        GpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()).unwrap(),
+    );
     for _ in 0..60 {
         cpu.advance().unwrap();
         gpu.advance().unwrap();
     }
     let (ta, tb) = (cpu.time_s, gpu.time_s);
-    let (a, b) = (diagnostics(&mut cpu, 60, ta, 0.0, ""), diagnostics(&mut gpu, 60, tb, 0.0, ""));
+    let (a, b) = (
+        diagnostics(&mut cpu, 60, ta, 0.0, ""),
+        diagnostics(&mut gpu, 60, tb, 0.0, ""),
+    );
     let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
     eprintln!(
         "after 60 steps: thermal {:.2e}, vapour+liquid {:.2e}, kinetic {:.2e} relative differences",
         rel(a.thermal_energy_j, b.thermal_energy_j),
-        rel(a.vapour_mass_kg + a.liquid_mass_kg, b.vapour_mass_kg + b.liquid_mass_kg),
+        rel(
+            a.vapour_mass_kg + a.liquid_mass_kg,
+            b.vapour_mass_kg + b.liquid_mass_kg
+        ),
         rel(a.kinetic_energy_j, b.kinetic_energy_j)
     );
     assert_eq!(a.total_mass_kg, b.total_mass_kg);
     assert!(rel(a.thermal_energy_j, b.thermal_energy_j) < 1e-6);
-    assert!(rel(a.vapour_mass_kg + a.liquid_mass_kg, b.vapour_mass_kg + b.liquid_mass_kg) < 1e-6);
+    assert!(
+        rel(
+            a.vapour_mass_kg + a.liquid_mass_kg,
+            b.vapour_mass_kg + b.liquid_mass_kg
+        ) < 1e-6
+    );
     assert!(rel(a.kinetic_energy_j, b.kinetic_energy_j) < 1e-3);
     let com = |p: &dewsph::particles::Particles<3>| {
         let (mut c, mut m) = (Vector::<3>::zeros(), 0.0);
@@ -376,5 +654,8 @@ fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
         c / m
     };
     let shift = (com(cpu.backend.particles()) - com(gpu.backend.particles())).norm();
-    assert!(shift < 1e-6 * 0.12, "centre of mass moved apart by {shift} m");
+    assert!(
+        shift < 1e-6 * 0.12,
+        "centre of mass moved apart by {shift} m"
+    );
 }

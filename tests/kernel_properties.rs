@@ -21,7 +21,10 @@ fn radial_integral<const D: usize>(k: &Kernel<D>) -> f64 {
         2 => 2.0 * std::f64::consts::PI * r,
         _ => 4.0 * std::f64::consts::PI * r * r,
     };
-    (0..n).map(|i| (i as f64 + 0.5) * dr).map(|r| shell(r) * k.w(r) * dr).sum()
+    (0..n)
+        .map(|i| (i as f64 + 0.5) * dr)
+        .map(|r| shell(r) * k.w(r) * dr)
+        .sum()
 }
 
 fn normalisation<const D: usize>() {
@@ -30,7 +33,10 @@ fn normalisation<const D: usize>() {
             let k = Kernel::<D>::new(kind, h);
             let integral = radial_integral(&k);
             // Midpoint error: O(dr²) for smooth kernels, O(dr² log dr) at the 2D log singularity.
-            assert!((integral - 1.0).abs() < 2e-6, "{kind:?} in {D}D, h = {h}: ∫W dV = {integral}");
+            assert!(
+                (integral - 1.0).abs() < 2e-6,
+                "{kind:?} in {D}D, h = {h}: ∫W dV = {integral}"
+            );
         }
     }
 }
@@ -55,11 +61,18 @@ fn derivatives_match_finite_differences<const D: usize>(kind: KernelKind, q: f64
     let e = 1e-6 * h;
     let fd1 = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
     let scale = k.w(0.5 * h).abs().max(1.0) / h;
-    assert!((fd1 - k.dw_dr(r)).abs() < 1e-6 * scale, "{kind:?} {D}D q={q}: dW/dr {} vs FD {fd1}", k.dw_dr(r));
+    assert!(
+        (fd1 - k.dw_dr(r)).abs() < 1e-6 * scale,
+        "{kind:?} {D}D q={q}: dW/dr {} vs FD {fd1}",
+        k.dw_dr(r)
+    );
     let fd2 = (k.dw_dr(r + e) - k.dw_dr(r - e)) / (2.0 * e);
     let lap_fd = fd2 + (D as f64 - 1.0) * k.dw_dr(r) / r;
     let lap = k.laplacian(r);
-    assert!((lap_fd - lap).abs() < 1e-5 * scale / h * (1.0 + lap.abs()), "{kind:?} {D}D q={q}: ∇²W {lap} vs FD {lap_fd}");
+    assert!(
+        (lap_fd - lap).abs() < 1e-5 * scale / h * (1.0 + lap.abs()),
+        "{kind:?} {D}D q={q}: ∇²W {lap} vs FD {lap_fd}"
+    );
 }
 
 proptest! {
@@ -129,10 +142,20 @@ fn moments<const D: usize>(kind: KernelKind, ratio: f64, offset: [f64; 3]) {
     }
     let tol0 = 0.03;
     let tol1 = 0.03;
-    assert!((m0 - 1.0).abs() < tol0, "{kind:?} {D}D ratio {ratio}: Σ V W = {m0}");
-    assert!(m1.norm() < tol1 / dx, "{kind:?} {D}D ratio {ratio}: |Σ V ∇W| = {}", m1.norm());
+    assert!(
+        (m0 - 1.0).abs() < tol0,
+        "{kind:?} {D}D ratio {ratio}: Σ V W = {m0}"
+    );
+    assert!(
+        m1.norm() < tol1 / dx,
+        "{kind:?} {D}D ratio {ratio}: |Σ V ∇W| = {}",
+        m1.norm()
+    );
     let err = (m2 - SMatrix::<f64, D, D>::identity()).abs().max();
-    assert!(err < 0.03, "{kind:?} {D}D ratio {ratio}: Σ V (x_j-x)⊗∇W = {m2} (want I)");
+    assert!(
+        err < 0.03,
+        "{kind:?} {D}D ratio {ratio}: Σ V (x_j-x)⊗∇W = {m2} (want I)"
+    );
 }
 
 /// The gradient of a linear field `f = a·x + b`, with the first-order correction matrix
@@ -156,7 +179,13 @@ fn linear_gradient<const D: usize>(kind: KernelKind, jitter: f64, seed: u64) {
     let f = |x: &Vector<D>| a.dot(x) + 3.0;
     // A particle far from the lattice edge.
     let centre = Vector::<D>::repeat(0.5 * n as f64 * dx);
-    let i = (0..pts.len()).min_by(|&p, &q| (pts[p] - centre).norm().total_cmp(&(pts[q] - centre).norm())).unwrap();
+    let i = (0..pts.len())
+        .min_by(|&p, &q| {
+            (pts[p] - centre)
+                .norm()
+                .total_cmp(&(pts[q] - centre).norm())
+        })
+        .unwrap();
     let vol = dx.powi(D as i32);
     let (mut grad, mut m) = (Vector::<D>::zeros(), SMatrix::<f64, D, D>::zeros());
     for (j, xj) in pts.iter().enumerate() {
@@ -168,13 +197,26 @@ fn linear_gradient<const D: usize>(kind: KernelKind, jitter: f64, seed: u64) {
         grad += g * (vol * (f(xj) - f(&pts[i])));
         m += (xj - pts[i]) * g.transpose() * vol;
     }
-    let corrected = m.try_inverse().expect("moment matrix invertible").transpose() * grad;
-    assert!((corrected - a).norm() < 1e-12 * a.norm() * 100.0, "{kind:?} {D}D jitter {jitter}: corrected gradient {corrected} vs {a}");
-    let smooth = matches!(kind, KernelKind::CubicSpline | KernelKind::WendlandC2 | KernelKind::MullerPoly6);
+    let corrected = m
+        .try_inverse()
+        .expect("moment matrix invertible")
+        .transpose()
+        * grad;
+    assert!(
+        (corrected - a).norm() < 1e-12 * a.norm() * 100.0,
+        "{kind:?} {D}D jitter {jitter}: corrected gradient {corrected} vs {a}"
+    );
+    let smooth = matches!(
+        kind,
+        KernelKind::CubicSpline | KernelKind::WendlandC2 | KernelKind::MullerPoly6
+    );
     // Spiky and viscosity have poor lattice moments (spiky's 1D moment is about 0.9 at h/Δx = 1.6):
     // only their corrected gradient is exact.
     if jitter == 0.0 && smooth {
-        assert!((grad - a).norm() < 0.03 * a.norm(), "{kind:?} {D}D: plain gradient {grad} vs {a}");
+        assert!(
+            (grad - a).norm() < 0.03 * a.norm(),
+            "{kind:?} {D}D: plain gradient {grad} vs {a}"
+        );
     }
 }
 

@@ -7,14 +7,20 @@ use dewsph::particles::Vector;
 use proptest::prelude::*;
 
 fn sorted_rows(list: &NeighborList) -> Vec<Vec<u32>> {
-    (0..list.particles()).map(|i| {
-        let mut row = list.of(i).to_vec();
-        row.sort_unstable();
-        row
-    }).collect()
+    (0..list.particles())
+        .map(|i| {
+            let mut row = list.of(i).to_vec();
+            row.sort_unstable();
+            row
+        })
+        .collect()
 }
 
-fn agree<const D: usize>(points: &[Vector<D>], domain: Domain<D>, support: f64) -> Result<(), TestCaseError> {
+fn agree<const D: usize>(
+    points: &[Vector<D>],
+    domain: Domain<D>,
+    support: f64,
+) -> Result<(), TestCaseError> {
     let mut grid = UniformGrid::new(domain, support);
     grid.bin(points);
     let fast = grid.neighbors(points);
@@ -22,7 +28,13 @@ fn agree<const D: usize>(points: &[Vector<D>], domain: Domain<D>, support: f64) 
     prop_assert_eq!(fast.particles(), points.len());
     let (a, b) = (sorted_rows(&fast), sorted_rows(&slow));
     for i in 0..points.len() {
-        prop_assert_eq!(&a[i], &b[i], "particle {} at {:?}: grid vs brute force", i, points[i]);
+        prop_assert_eq!(
+            &a[i],
+            &b[i],
+            "particle {} at {:?}: grid vs brute force",
+            i,
+            points[i]
+        );
         // No duplicates: the grid must visit each cell once even on short periodic axes.
         let mut dedup = fast.of(i).to_vec();
         dedup.sort_unstable();
@@ -33,16 +45,26 @@ fn agree<const D: usize>(points: &[Vector<D>], domain: Domain<D>, support: f64) 
 }
 
 fn cloud<const D: usize>(coords: &[f64], lo: f64, hi: f64) -> Vec<Vector<D>> {
-    coords.chunks_exact(D).map(|c| Vector::<D>::from_fn(|k, _| lo + (hi - lo) * c[k])).collect()
+    coords
+        .chunks_exact(D)
+        .map(|c| Vector::<D>::from_fn(|k, _| lo + (hi - lo) * c[k]))
+        .collect()
 }
 
 /// Points snapped to multiples of the cell width: exactly on cell faces and corners.
 fn on_faces<const D: usize>(coords: &[f64], cells: usize, width: f64) -> Vec<Vector<D>> {
-    coords.chunks_exact(D).map(|c| Vector::<D>::from_fn(|k, _| (c[k] * cells as f64).floor() * width)).collect()
+    coords
+        .chunks_exact(D)
+        .map(|c| Vector::<D>::from_fn(|k, _| (c[k] * cells as f64).floor() * width))
+        .collect()
 }
 
 fn config() -> ProptestConfig {
-    ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() }
+    ProptestConfig {
+        cases: 64,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
 }
 
 macro_rules! dimension_suite {
@@ -112,12 +134,25 @@ dimension_suite!(d3, 3);
 #[test]
 fn cell_order_is_a_permutation_that_groups_cells() {
     let dom = Domain::open(Vector::<2>::zeros(), Vector::<2>::repeat(1.0));
-    let pts: Vec<Vector<2>> = (0..500).map(|i| Vector::<2>::new(((i * 37) % 100) as f64 / 100.0, ((i * 61) % 97) as f64 / 97.0)).collect();
+    let pts: Vec<Vector<2>> = (0..500)
+        .map(|i| {
+            Vector::<2>::new(
+                ((i * 37) % 100) as f64 / 100.0,
+                ((i * 61) % 97) as f64 / 97.0,
+            )
+        })
+        .collect();
     let mut grid = UniformGrid::new(dom, 0.1);
     grid.bin(&pts);
     let mut order = grid.cell_order();
-    let cells_in_order: Vec<(usize, usize)> = order.iter().map(|&i| ((pts[i][1] / 0.1) as usize, (pts[i][0] / 0.1) as usize)).collect();
-    assert!(cells_in_order.windows(2).all(|w| w[0] <= w[1]), "particles are not grouped by cell");
+    let cells_in_order: Vec<(usize, usize)> = order
+        .iter()
+        .map(|&i| ((pts[i][1] / 0.1) as usize, (pts[i][0] / 0.1) as usize))
+        .collect();
+    assert!(
+        cells_in_order.windows(2).all(|w| w[0] <= w[1]),
+        "particles are not grouped by cell"
+    );
     order.sort_unstable();
     assert_eq!(order, (0..500).collect::<Vec<_>>());
 }

@@ -12,16 +12,29 @@ use proptest::prelude::*;
 fn reference_saturation_line_matches_iapws_table_values() {
     // IAPWS-95 saturation pressures (Wagner & Pruß 2002, Table 13.1): 300 K → 3.536 81 kPa,
     // 373.124 K (normal boiling point) → 101.325 kPa; the triple point 611.657 Pa.
-    let cases = [(300.0 - KELVIN, 3536.81), (373.124 - KELVIN, 101_325.0), (TRIPLE_POINT_K - KELVIN, 611.657)];
+    let cases = [
+        (300.0 - KELVIN, 3536.81),
+        (373.124 - KELVIN, 101_325.0),
+        (TRIPLE_POINT_K - KELVIN, 611.657),
+    ];
     for (t, p) in cases {
         let got = saturation_pressure_wagner_pruss(t);
         // The auxiliary equation reproduces the full IAPWS-95 saturation line to a few 1e-5.
-        assert!((got - p).abs() / p < 5e-5, "Wagner–Pruß at {t} °C: {got} Pa, table {p} Pa");
+        assert!(
+            (got - p).abs() / p < 5e-5,
+            "Wagner–Pruß at {t} °C: {got} Pa, table {p} Pa"
+        );
     }
     // Murphy & Koop 2005 agree with IAPWS within 0.05 % above the triple point (their claim).
     for t in [0.01, 10.0, 20.0, 30.0, 50.0] {
-        let (mk, wp) = (saturation_pressure_murphy_koop(t), saturation_pressure_wagner_pruss(t));
-        assert!((mk - wp).abs() / wp < 5e-4, "Murphy–Koop {mk} vs Wagner–Pruß {wp} at {t} °C");
+        let (mk, wp) = (
+            saturation_pressure_murphy_koop(t),
+            saturation_pressure_wagner_pruss(t),
+        );
+        assert!(
+            (mk - wp).abs() / wp < 5e-4,
+            "Murphy–Koop {mk} vs Wagner–Pruß {wp} at {t} °C"
+        );
     }
 }
 
@@ -44,7 +57,10 @@ fn clausius_clapeyron_closed_form_matches_numerical_integration() {
             tk += h;
         }
         let closed = saturation_pressure_clausius_clapeyron(t_end);
-        assert!((closed - p).abs() / p < 1e-10, "at {t_end} °C: closed {closed}, RK4 {p}");
+        assert!(
+            (closed - p).abs() / p < 1e-10,
+            "at {t_end} °C: closed {closed}, RK4 {p}"
+        );
     }
 }
 
@@ -69,9 +85,18 @@ proptest! {
 #[test]
 fn dew_point_rejects_impossible_humidity_and_temperature() {
     assert_eq!(dew_point_magnus(20.0, 0.0), Err(PhaseError::Humidity(0.0)));
-    assert_eq!(dew_point_magnus(20.0, 100.5), Err(PhaseError::Humidity(100.5)));
-    assert!(matches!(dew_point_magnus(-300.0, 50.0), Err(PhaseError::Temperature(_))));
-    assert!(matches!(dew_point_magnus(f64::NAN, 50.0), Err(PhaseError::Temperature(_))));
+    assert_eq!(
+        dew_point_magnus(20.0, 100.5),
+        Err(PhaseError::Humidity(100.5))
+    );
+    assert!(matches!(
+        dew_point_magnus(-300.0, 50.0),
+        Err(PhaseError::Temperature(_))
+    ));
+    assert!(matches!(
+        dew_point_magnus(f64::NAN, 50.0),
+        Err(PhaseError::Temperature(_))
+    ));
     assert!((dew_point_magnus(25.0, 100.0).unwrap() - 25.0).abs() < 1e-12);
 }
 
@@ -93,8 +118,14 @@ fn vapour_plus_liquid_is_conserved_over_a_whole_run() {
     }
     let (v1, l1) = total(&mut sim.backend);
     let drift = ((v1 + l1) - (v0 + l0)).abs() / (v0 + l0);
-    eprintln!("vapour {v0:e} -> {v1:e}, liquid {l0:e} -> {l1:e}, relative drift of the sum {drift:e}");
-    assert!(l1 > 0.05 * (v0 + l0), "the test must condense a real fraction of the vapour ({l1} of {})", v0 + l0);
+    eprintln!(
+        "vapour {v0:e} -> {v1:e}, liquid {l0:e} -> {l1:e}, relative drift of the sum {drift:e}"
+    );
+    assert!(
+        l1 > 0.05 * (v0 + l0),
+        "the test must condense a real fraction of the vapour ({l1} of {})",
+        v0 + l0
+    );
     assert!(drift < 1e-13, "vapour + liquid drifted by {drift}");
     assert!(sim.backend.latent_heat_released_j() > 0.0);
 }
@@ -102,6 +133,9 @@ fn vapour_plus_liquid_is_conserved_over_a_whole_run() {
 /// The Fig. 4 window scene (`scenes/window.toml`) at `rh` % with the given humidity scheme.
 pub fn window_scene(rh: f64, scheme: &str) -> String {
     include_str!("../scenes/window.toml")
-        .replace("relative_humidity_percent = 70.0", &format!("relative_humidity_percent = {rh}"))
+        .replace(
+            "relative_humidity_percent = 70.0",
+            &format!("relative_humidity_percent = {rh}"),
+        )
         .replace("scheme = \"brookshaw\"", &format!("scheme = \"{scheme}\""))
 }

@@ -45,7 +45,11 @@ thermal_conductivity_w_per_m_k = 1.0
 heat_capacity_j_per_kg_k = 840.0
 fixed_temperature = true
 "#,
-        if heat { "[heat]\nscheme = \"cleary_monaghan\"" } else { "" }
+        if heat {
+            "[heat]\nscheme = \"cleary_monaghan\""
+        } else {
+            ""
+        }
     )
 }
 
@@ -58,13 +62,21 @@ fn a_pass_the_scene_does_not_need_never_runs() {
     for _ in 0..20 {
         sim.advance().unwrap();
     }
-    let calls = |sim: &dewsph::pipeline::Simulation<1, _>, p: Pass| sim.stats().iter().find(|(q, _)| *q == p).unwrap().1.calls;
+    let calls = |sim: &dewsph::pipeline::Simulation<1, _>, p: Pass| {
+        sim.stats().iter().find(|(q, _)| *q == p).unwrap().1.calls
+    };
     assert_eq!(calls(&sim, Pass::Forces), 0);
     assert_eq!(calls(&sim, Pass::Neighbors), 1);
     assert_eq!(calls(&sim, Pass::Density), 1);
     assert_eq!(calls(&sim, Pass::Heat), 20);
     // The heat pass did work: the air next to the hot wall warmed.
-    assert!(sim.backend.particles().temperature.iter().any(|&t| t > 20.5));
+    assert!(
+        sim.backend
+            .particles()
+            .temperature
+            .iter()
+            .any(|&t| t > 20.5)
+    );
 
     // One temperature everywhere: no heat pass even with a [heat] table.
     let uniform = scene(&diffusion_scene(true, 20.0));
@@ -79,33 +91,78 @@ fn a_pass_the_scene_does_not_need_never_runs() {
         sim.advance().unwrap();
     }
     assert_eq!(calls(&sim, Pass::Heat), 0);
-    assert!(sim.backend.particles().temperature.iter().all(|&t| t == 20.0 || t == 60.0));
+    assert!(
+        sim.backend
+            .particles()
+            .temperature
+            .iter()
+            .all(|&t| t == 20.0 || t == 60.0)
+    );
 }
 
 #[test]
 fn flow_scene_runs_every_flow_pass_each_step() {
     let sc = dewsph::scene::Scene::default_scene();
-    assert_eq!(Plan::for_scene(&sc).step, vec![Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Humidity, Pass::Integrate, Pass::Phase, Pass::Surface]);
+    assert_eq!(
+        Plan::for_scene(&sc).step,
+        vec![
+            Pass::Neighbors,
+            Pass::Density,
+            Pass::Forces,
+            Pass::Heat,
+            Pass::Humidity,
+            Pass::Integrate,
+            Pass::Phase,
+            Pass::Surface
+        ]
+    );
 }
 
 #[test]
 fn time_step_is_the_minimum_of_the_active_limits() {
-    let limits = Limits { smoothing_length: 0.01, max_step: 1.0, sound_speed: Some(10.0), viscosity: Some(1e-3), conduction: true, diffusion: true };
+    let limits = Limits {
+        smoothing_length: 0.01,
+        max_step: 1.0,
+        sound_speed: Some(10.0),
+        viscosity: Some(1e-3),
+        conduction: true,
+        diffusion: true,
+    };
     // CFL 0.25·0.01/(10+0) = 2.5e-4, force 0.25·√(0.01/1) = 0.025, viscous 0.125·1e-4/1e-3 = 0.0125,
     // conduction 0.9/100 = 9e-3.
-    let rates = Rates { max_speed: 0.0, max_acceleration: 1.0, conduction_stiffness: 100.0, diffusion_stiffness: 10.0 };
+    let rates = Rates {
+        max_speed: 0.0,
+        max_acceleration: 1.0,
+        conduction_stiffness: 100.0,
+        diffusion_stiffness: 10.0,
+    };
     let (dt, limit) = timestep::choose(&limits, &rates);
     assert_eq!(limit, DtLimit::Cfl);
     assert!((dt - 2.5e-4).abs() < 1e-18);
-    let stiff = Rates { conduction_stiffness: 1e6, ..rates };
+    let stiff = Rates {
+        conduction_stiffness: 1e6,
+        ..rates
+    };
     let (dt, limit) = timestep::choose(&limits, &stiff);
     assert_eq!(limit, DtLimit::Conduction);
     approx::assert_relative_eq!(dt, 0.9e-6, max_relative = 1e-15);
-    let wet = Rates { diffusion_stiffness: 2e6, ..rates };
+    let wet = Rates {
+        diffusion_stiffness: 2e6,
+        ..rates
+    };
     assert_eq!(timestep::choose(&limits, &wet).1, DtLimit::Diffusion);
-    let fast = Rates { max_acceleration: 1e5, ..rates };
+    let fast = Rates {
+        max_acceleration: 1e5,
+        ..rates
+    };
     assert_eq!(timestep::choose(&limits, &fast).1, DtLimit::Force);
-    let no_flow = Limits { sound_speed: None, viscosity: None, conduction: false, diffusion: false, ..limits };
+    let no_flow = Limits {
+        sound_speed: None,
+        viscosity: None,
+        conduction: false,
+        diffusion: false,
+        ..limits
+    };
     assert_eq!(timestep::choose(&no_flow, &rates), (1.0, DtLimit::MaxStep));
 }
 
@@ -119,7 +176,10 @@ fn pure_diffusion_is_bound_by_the_conduction_limit_and_stays_bounded() {
     }
     // Maximum principle: every temperature stays within the initial range [20, 60].
     let t = &sim.backend.particles().temperature;
-    assert!(t.iter().all(|&t| (20.0 - 1e-9..=60.0 + 1e-9).contains(&t)), "temperatures left [20, 60]: {t:?}");
+    assert!(
+        t.iter().all(|&t| (20.0 - 1e-9..=60.0 + 1e-9).contains(&t)),
+        "temperatures left [20, 60]: {t:?}"
+    );
 }
 
 #[test]
@@ -128,23 +188,48 @@ fn a_non_finite_state_stops_the_run_and_leaves_readable_files() {
     let mut p = sc.build::<1>();
     p.temperature[7] = f64::NAN;
     let out = std::env::temp_dir().join(format!("dewsph-nonfinite-{}", std::process::id()));
-    let err = run_particles::<1>(&sc, p, &RunOptions { out_dir: out.clone(), steps: Some(10), ..Default::default() }, &mut |_, _| {}).unwrap_err();
+    let err = run_particles::<1>(
+        &sc,
+        p,
+        &RunOptions {
+            out_dir: out.clone(),
+            steps: Some(10),
+            ..Default::default()
+        },
+        &mut |_, _| {},
+    )
+    .unwrap_err();
     match &err {
-        RunError::NonFinite { step, particle, quantity, .. } => {
+        RunError::NonFinite {
+            step,
+            particle,
+            quantity,
+            ..
+        } => {
             assert_eq!(*step, 1);
             assert_eq!(*quantity, "temperature");
             // Support 2h = 2.6 Δx: in one step the NaN reaches particles 5..=9 and no further.
-            assert!((5..=9).contains(particle), "NaN spreads only to neighbours of particle 7, got {particle}");
+            assert!(
+                (5..=9).contains(particle),
+                "NaN spreads only to neighbours of particle 7, got {particle}"
+            );
         }
         other => panic!("expected a non-finite error, got {other}"),
     }
     let msg = err.to_string();
-    assert!(msg.starts_with("step 1: particle ") && msg.contains("temperature became NaN"), "{msg}");
+    assert!(
+        msg.starts_with("step 1: particle ") && msg.contains("temperature became NaN"),
+        "{msg}"
+    );
     let frame = std::fs::read_to_string(out.join("frames/00000.vtu")).unwrap();
     assert!(frame.trim_end().ends_with("</VTKFile>"));
     let mut rows = csv::Reader::from_path(out.join("diagnostics.csv")).unwrap();
     assert_eq!(rows.records().count(), 1);
-    let leftovers: Vec<_> = std::fs::read_dir(out.join("frames")).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().ends_with(".tmp")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(out.join("frames"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|n| n.to_string_lossy().ends_with(".tmp"))
+        .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
     let _ = std::fs::remove_dir_all(&out);
 }
@@ -167,8 +252,19 @@ fn the_default_scene_accounts_for_every_condensed_kilogram() {
     let (v1, l1) = total(&mut sim);
     assert!(((v1 + l1) - (v0 + l0)).abs() < 1e-13 * (v0 + l0));
     let a = sim.surface.as_ref().unwrap().accounting();
-    assert!(a.deposited > 0.0 && a.film > 0.0, "the mirror must fog: {a:?}");
-    assert!((a.deposited - l1).abs() < 1e-12 * l1, "surface received {} of {} condensed", a.deposited, l1);
+    assert!(
+        a.deposited > 0.0 && a.film > 0.0,
+        "the mirror must fog: {a:?}"
+    );
+    assert!(
+        (a.deposited - l1).abs() < 1e-12 * l1,
+        "surface received {} of {} condensed",
+        a.deposited,
+        l1
+    );
     let on_surface = a.film + a.drops + a.residuals + a.run_off;
-    assert!((on_surface - l1).abs() < 1e-12 * l1, "film + drops + residuals + run-off = {on_surface}, condensed {l1}");
+    assert!(
+        (on_surface - l1).abs() < 1e-12 * l1,
+        "film + drops + residuals + run-off = {on_surface}, condensed {l1}"
+    );
 }

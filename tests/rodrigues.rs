@@ -11,7 +11,11 @@ fn unit(x: f64, y: f64, z: f64) -> Option<Vector3<f64>> {
 }
 
 fn config() -> ProptestConfig {
-    ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() }
+    ProptestConfig {
+        cases: 2000,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    }
 }
 
 proptest! {
@@ -54,7 +58,12 @@ proptest! {
 
 #[test]
 fn exactly_antiparallel_vectors_rotate_by_pi() {
-    for a in [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::new(1.0, 2.0, -3.0).normalize()] {
+    for a in [
+        Vector3::x(),
+        Vector3::y(),
+        Vector3::z(),
+        Vector3::new(1.0, 2.0, -3.0).normalize(),
+    ] {
         let (k, theta) = axis_angle_between(&a, &(-a));
         assert!((theta - std::f64::consts::PI).abs() < 1e-15);
         assert!(k.dot(&a).abs() < 1e-15, "axis must be perpendicular to a");

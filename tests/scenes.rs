@@ -21,15 +21,36 @@ fn files(dir: &str) -> Vec<PathBuf> {
 #[test]
 fn every_bad_fixture_fails_with_its_stated_error() {
     let bad = files("tests/scenes/bad");
-    assert!(bad.len() >= 15, "expected the bad fixtures, found {}", bad.len());
+    assert!(
+        bad.len() >= 15,
+        "expected the bad fixtures, found {}",
+        bad.len()
+    );
     for path in bad {
         let text = std::fs::read_to_string(&path).unwrap();
-        let expect = text.lines().next().and_then(|l| l.strip_prefix("# expect: ")).unwrap_or_else(|| panic!("{}: first line must be `# expect: ...`", path.display()));
-        let err = Scene::from_path(&path).expect_err(&format!("{} must be rejected", path.display()));
+        let expect = text
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("# expect: "))
+            .unwrap_or_else(|| panic!("{}: first line must be `# expect: ...`", path.display()));
+        let err =
+            Scene::from_path(&path).expect_err(&format!("{} must be rejected", path.display()));
         let msg = err.to_string();
-        assert!(msg.contains(expect), "{}:\n  got      {msg}\n  expected {expect}", path.display());
-        assert!(!msg.contains('\n'), "{}: error is not one line: {msg}", path.display());
-        assert!(msg.starts_with(&path.display().to_string()), "{}: error does not name the file: {msg}", path.display());
+        assert!(
+            msg.contains(expect),
+            "{}:\n  got      {msg}\n  expected {expect}",
+            path.display()
+        );
+        assert!(
+            !msg.contains('\n'),
+            "{}: error is not one line: {msg}",
+            path.display()
+        );
+        assert!(
+            msg.starts_with(&path.display().to_string()),
+            "{}: error does not name the file: {msg}",
+            path.display()
+        );
     }
 }
 
@@ -37,7 +58,10 @@ fn every_bad_fixture_fails_with_its_stated_error() {
 fn a_missing_file_is_an_io_error_naming_it() {
     let err = Scene::from_path(Path::new("no/such/scene.toml")).unwrap_err();
     assert!(matches!(err, SceneError::Io { .. }));
-    assert!(err.to_string().starts_with("no/such/scene.toml: cannot read scene"));
+    assert!(
+        err.to_string()
+            .starts_with("no/such/scene.toml: cannot read scene")
+    );
 }
 
 #[test]
@@ -46,9 +70,21 @@ fn every_example_scene_is_valid_and_runs_two_steps() {
     assert!(!examples.is_empty());
     for path in examples {
         let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
-        let out = std::env::temp_dir().join(format!("dewsph-smoke-{}-{}", std::process::id(), path.file_stem().unwrap().to_string_lossy()));
-        let summary = run_scene(&scene, &RunOptions { out_dir: out.clone(), steps: Some(2), ..Default::default() }, &mut |_, _| {})
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let out = std::env::temp_dir().join(format!(
+            "dewsph-smoke-{}-{}",
+            std::process::id(),
+            path.file_stem().unwrap().to_string_lossy()
+        ));
+        let summary = run_scene(
+            &scene,
+            &RunOptions {
+                out_dir: out.clone(),
+                steps: Some(2),
+                ..Default::default()
+            },
+            &mut |_, _| {},
+        )
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_eq!(summary.steps, 2);
         assert!(out.join("frames/00000.vtu").exists() && out.join("frames/00002.vtu").exists());
         let _ = std::fs::remove_dir_all(&out);
@@ -57,7 +93,15 @@ fn every_example_scene_is_valid_and_runs_two_steps() {
 
 #[test]
 fn the_embedded_default_scene_is_the_file_in_scenes() {
-    let on_disk = Scene::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/mirror.toml")).unwrap();
+    let on_disk =
+        Scene::from_path(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/mirror.toml"))
+            .unwrap();
     let embedded = Scene::default_scene();
-    assert_eq!(on_disk, Scene { name: on_disk.name.clone(), ..embedded });
+    assert_eq!(
+        on_disk,
+        Scene {
+            name: on_disk.name.clone(),
+            ..embedded
+        }
+    );
 }

@@ -14,7 +14,13 @@ use proptest::prelude::*;
 fn tilted_plane(tilt: f64) -> Surface {
     let t_u = Vector3::x();
     let t_v = Vector3::new(0.0, tilt.sin(), tilt.cos());
-    Surface::Plane { origin: Vector3::zeros(), t_u, t_v, width: 0.05, height: 0.05 }
+    Surface::Plane {
+        origin: Vector3::zeros(),
+        t_u,
+        t_v,
+        width: 0.05,
+        height: 0.05,
+    }
 }
 
 fn params(surface: Surface, seed: u64) -> SurfaceParams {
@@ -58,10 +64,21 @@ fn nothing_is_lost_over_a_long_run() {
         passes += sim.counters.paint_passes;
         let a = sim.accounting();
         let sum = a.film + a.drops + a.residuals + a.run_off;
-        assert!((sum - a.deposited).abs() <= 1e-12 * a.deposited, "film {} + drops {} + residuals {} + run-off {} != {}", a.film, a.drops, a.residuals, a.run_off, a.deposited);
+        assert!(
+            (sum - a.deposited).abs() <= 1e-12 * a.deposited,
+            "film {} + drops {} + residuals {} + run-off {} != {}",
+            a.film,
+            a.drops,
+            a.residuals,
+            a.run_off,
+            a.deposited
+        );
     }
     let a = sim.accounting();
-    eprintln!("{} drops; merges {merged}, left the map {left}, residuals {residuals}, paint passes {passes}; {a:?}", sim.drops.len());
+    eprintln!(
+        "{} drops; merges {merged}, left the map {left}, residuals {residuals}, paint passes {passes}; {a:?}",
+        sim.drops.len()
+    );
     // The run exercised every transfer.
     assert!(merged > 0 && left > 0 && residuals > 0 && a.drops > 0.0 && a.film > 0.0);
 }
@@ -78,7 +95,11 @@ fn the_same_seed_gives_the_same_drops() {
         sim.drops.clone()
     };
     assert_eq!(run(5), run(5));
-    assert_ne!(run(5), run(6), "the seed sets μ and residuals: different seeds must differ");
+    assert_ne!(
+        run(5),
+        run(6),
+        "the seed sets μ and residuals: different seeds must differ"
+    );
 }
 
 /// A single drop on a vertical mirror: pinned while `m g ≤ Σ μ P S` (Eq. 13), running above it.
@@ -90,7 +111,16 @@ fn a_drop_stays_until_its_weight_exceeds_the_resistance() {
     p.residual_fraction = 0.0;
     let place = |mass: f64| {
         let mut sim = SurfaceSim::new(p.clone());
-        sim.drops.push(SurfaceDrop { id: 0, u: 0.025, v: 0.04, vel_u: 0.0, vel_v: 0.0, mass, residual: false, since_residual_s: 0.0 });
+        sim.drops.push(SurfaceDrop {
+            id: 0,
+            u: 0.025,
+            v: 0.04,
+            vel_u: 0.0,
+            vel_v: 0.0,
+            mass,
+            residual: false,
+            since_residual_s: 0.0,
+        });
         for _ in 0..20 {
             sim.step(0.01);
         }
@@ -105,9 +135,24 @@ fn a_drop_stays_until_its_weight_exceeds_the_resistance() {
     assert!(big < 0.04 - 1e-4, "a heavy drop must run down (v {big})");
     // On a horizontal surface nothing runs, however heavy.
     let mut flat = p.clone();
-    flat.surface = Surface::Plane { origin: Vector3::zeros(), t_u: Vector3::x(), t_v: Vector3::y(), width: 0.05, height: 0.05 };
+    flat.surface = Surface::Plane {
+        origin: Vector3::zeros(),
+        t_u: Vector3::x(),
+        t_v: Vector3::y(),
+        width: 0.05,
+        height: 0.05,
+    };
     let mut sim = SurfaceSim::new(flat);
-    sim.drops.push(SurfaceDrop { id: 0, u: 0.025, v: 0.025, vel_u: 0.0, vel_v: 0.0, mass: 100.0 * m_star, residual: false, since_residual_s: 0.0 });
+    sim.drops.push(SurfaceDrop {
+        id: 0,
+        u: 0.025,
+        v: 0.025,
+        vel_u: 0.0,
+        vel_v: 0.0,
+        mass: 100.0 * m_star,
+        residual: false,
+        since_residual_s: 0.0,
+    });
     sim.step(0.01);
     assert_eq!((sim.drops[0].u, sim.drops[0].v), (0.025, 0.025));
 }
@@ -118,14 +163,37 @@ fn overlapping_drops_merge_keeping_mass_and_momentum_and_the_lower_survives() {
     p.resistance_pressure = 1e9; // pinned: only the merge acts
     let mut sim = SurfaceSim::new(p);
     let (m1, m2) = (2e-6, 3e-6);
-    sim.drops.push(SurfaceDrop { id: 0, u: 0.025, v: 0.0300, vel_u: 0.0, vel_v: 0.0, mass: m1, residual: false, since_residual_s: 0.0 });
-    sim.drops.push(SurfaceDrop { id: 1, u: 0.025, v: 0.0295, vel_u: 0.0, vel_v: 0.0, mass: m2, residual: false, since_residual_s: 0.0 });
+    sim.drops.push(SurfaceDrop {
+        id: 0,
+        u: 0.025,
+        v: 0.0300,
+        vel_u: 0.0,
+        vel_v: 0.0,
+        mass: m1,
+        residual: false,
+        since_residual_s: 0.0,
+    });
+    sim.drops.push(SurfaceDrop {
+        id: 1,
+        u: 0.025,
+        v: 0.0295,
+        vel_u: 0.0,
+        vel_v: 0.0,
+        mass: m2,
+        residual: false,
+        since_residual_s: 0.0,
+    });
     sim.step(0.01);
     assert_eq!(sim.drops.len(), 1);
     let d = &sim.drops[0];
     assert_eq!(d.id, 1, "the lower drop survives");
     assert!((d.mass - (m1 + m2)).abs() < 1e-20);
-    assert!((radius(d.mass, 1.0) - (3.0 * (m1 + m2) / (2.0 * std::f64::consts::PI * WATER_DENSITY)).cbrt()).abs() < 1e-15);
+    assert!(
+        (radius(d.mass, 1.0)
+            - (3.0 * (m1 + m2) / (2.0 * std::f64::consts::PI * WATER_DENSITY)).cbrt())
+        .abs()
+            < 1e-15
+    );
 }
 
 #[test]
@@ -134,7 +202,16 @@ fn a_drop_leaving_the_map_is_counted_as_run_off() {
     p.mu_range = (0.0, 0.0);
     p.residual_fraction = 0.0;
     let mut sim = SurfaceSim::new(p);
-    sim.drops.push(SurfaceDrop { id: 0, u: 0.025, v: 0.001, vel_u: 0.0, vel_v: 0.0, mass: 1e-6, residual: false, since_residual_s: 0.0 });
+    sim.drops.push(SurfaceDrop {
+        id: 0,
+        u: 0.025,
+        v: 0.001,
+        vel_u: 0.0,
+        vel_v: 0.0,
+        mass: 1e-6,
+        residual: false,
+        since_residual_s: 0.0,
+    });
     for _ in 0..10 {
         sim.step(0.01);
     }
@@ -205,7 +282,9 @@ fn frames_and_height_maps_are_written_as_readable_pngs_and_fog_shows() {
     write_frame(&sim, &dir.join("fogged.png")).unwrap();
     write_height(&sim, &dir.join("height.png")).unwrap();
     let decode = |name: &str| {
-        let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(dir.join(name)).unwrap()));
+        let dec = png::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(dir.join(name)).unwrap(),
+        ));
         let mut r = dec.read_info().unwrap();
         let mut buf = vec![0; r.output_buffer_size().unwrap()];
         let info = r.next_frame(&mut buf).unwrap();
@@ -215,7 +294,12 @@ fn frames_and_height_maps_are_written_as_readable_pngs_and_fog_shows() {
     assert_eq!((info.width, info.height), (128, 128));
     let (_, fogged) = decode("fogged.png");
     let mean = |b: &[u8]| b.iter().map(|&x| x as f64).sum::<f64>() / b.len() as f64;
-    assert!(mean(&fogged) > mean(&clear) + 2.0, "fog must brighten the mirror: {} -> {}", mean(&clear), mean(&fogged));
+    assert!(
+        mean(&fogged) > mean(&clear) + 2.0,
+        "fog must brighten the mirror: {} -> {}",
+        mean(&clear),
+        mean(&fogged)
+    );
     let (hinfo, _) = decode("height.png");
     assert_eq!(hinfo.bit_depth, png::BitDepth::Sixteen);
     let _ = std::fs::remove_dir_all(&dir);
@@ -230,28 +314,68 @@ fn the_affinity_baseline_moves_heavy_drops_one_cell_a_step_towards_water() {
     p.residual_fraction = 0.0;
     let mut sim = SurfaceSim::new(p.clone());
     let dv = sim.map.dv;
-    sim.drops.push(SurfaceDrop { id: 0, u: 0.0251, v: 0.04, vel_u: 0.0, vel_v: 0.0, mass: 2e-6, residual: false, since_residual_s: 0.0 });
-    sim.drops.push(SurfaceDrop { id: 1, u: 0.0101, v: 0.04, vel_u: 0.0, vel_v: 0.0, mass: 5e-7, residual: false, since_residual_s: 0.0 });
+    sim.drops.push(SurfaceDrop {
+        id: 0,
+        u: 0.0251,
+        v: 0.04,
+        vel_u: 0.0,
+        vel_v: 0.0,
+        mass: 2e-6,
+        residual: false,
+        since_residual_s: 0.0,
+    });
+    sim.drops.push(SurfaceDrop {
+        id: 1,
+        u: 0.0101,
+        v: 0.04,
+        vel_u: 0.0,
+        vel_v: 0.0,
+        mass: 5e-7,
+        residual: false,
+        since_residual_s: 0.0,
+    });
     sim.step(0.01);
     let heavy = sim.drops.iter().find(|d| d.id == 0).unwrap();
-    assert!((0.04 - heavy.v - dv).abs() < 1e-12 || (0.04 - heavy.v - dv * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12, "moved {} (cell {dv})", 0.04 - heavy.v);
+    assert!(
+        (0.04 - heavy.v - dv).abs() < 1e-12
+            || (0.04 - heavy.v - dv * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12,
+        "moved {} (cell {dv})",
+        0.04 - heavy.v
+    );
     let light = sim.drops.iter().find(|d| d.id == 1).unwrap();
     assert_eq!((light.u, light.v), (0.0101, 0.04));
     // Water below-left attracts it there.
     let mut sim = SurfaceSim::new(p);
-    let (iu, iv) = sim.map.cell_of(0.0251 - 0.7 * sim.map.du, 0.04 - 0.7 * dv).unwrap();
+    let (iu, iv) = sim
+        .map
+        .cell_of(0.0251 - 0.7 * sim.map.du, 0.04 - 0.7 * dv)
+        .unwrap();
     let c = sim.map.index(iu, iv);
     sim.map.height[c] = 1e-3;
-    sim.drops.push(SurfaceDrop { id: 0, u: 0.0251, v: 0.04, vel_u: 0.0, vel_v: 0.0, mass: 2e-6, residual: false, since_residual_s: 0.0 });
+    sim.drops.push(SurfaceDrop {
+        id: 0,
+        u: 0.0251,
+        v: 0.04,
+        vel_u: 0.0,
+        vel_v: 0.0,
+        mass: 2e-6,
+        residual: false,
+        since_residual_s: 0.0,
+    });
     sim.step(0.01);
-    assert!(sim.drops[0].u < 0.0251, "the drop must step towards the water (u {})", sim.drops[0].u);
+    assert!(
+        sim.drops[0].u < 0.0251,
+        "the drop must step towards the water (u {})",
+        sim.drops[0].u
+    );
 }
 
 /// The separable smoothing equals a direct 3×3 box average (cut at the edges, wrapped in periodic u).
 #[test]
 fn smoothing_equals_a_direct_box_average() {
     for periodic in [false, true] {
-        let mut map = dewsph::surface::height_map::HeightMap::new(13, 7, (1.0, 1.0), periodic, (0.0, 1.0), 1);
+        let mut map =
+            dewsph::surface::height_map::HeightMap::new(13, 7, (1.0, 1.0), periodic, (0.0, 1.0), 1);
         let mut rng = SplitMix(8);
         for h in map.height.iter_mut() {
             *h = rng.uniform();
@@ -277,7 +401,11 @@ fn smoothing_equals_a_direct_box_average() {
                     }
                 }
                 let got = map.height[(iv * 13 + iu) as usize];
-                assert!((got - s / n).abs() < 1e-15, "({iu}, {iv}) periodic {periodic}: {got} vs {}", s / n);
+                assert!(
+                    (got - s / n).abs() < 1e-15,
+                    "({iu}, {iv}) periodic {periodic}: {got} vs {}",
+                    s / n
+                );
             }
         }
     }

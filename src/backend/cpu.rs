@@ -75,7 +75,12 @@ impl<const D: usize> CpuBackend<D> {
     }
 
     fn neighborhood(&self) -> Neighborhood<'_, D> {
-        Neighborhood { position: &self.p.position, neighbors: &self.nbrs, kernel: &self.cfg.kernel, domain: &self.cfg.domain }
+        Neighborhood {
+            position: &self.p.position,
+            neighbors: &self.nbrs,
+            kernel: &self.cfg.kernel,
+            domain: &self.cfg.domain,
+        }
     }
 
     /// The neighbour list of the last neighbour pass.
@@ -118,10 +123,24 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
     fn density(&mut self) {
         let mut out = std::mem::take(&mut self.scratch);
         out.resize(self.p.len(), 0.0);
-        fluid::summation_density(&self.neighborhood(), &self.p.kind, &self.p.mass, self.cfg.momentum.convection.rest_density, &self.p.density, &mut out);
+        fluid::summation_density(
+            &self.neighborhood(),
+            &self.p.kind,
+            &self.p.mass,
+            self.cfg.momentum.convection.rest_density,
+            &self.p.density,
+            &mut out,
+        );
         self.scratch = std::mem::replace(&mut self.p.density, out);
         let mut pressure = std::mem::take(&mut self.p.pressure);
-        fluid::equation_of_state(&self.p.kind, &self.p.density, &self.p.temperature, &self.cfg.eos, &self.cfg.momentum.convection, &mut pressure);
+        fluid::equation_of_state(
+            &self.p.kind,
+            &self.p.density,
+            &self.p.temperature,
+            &self.cfg.eos,
+            &self.cfg.momentum.convection,
+            &mut pressure,
+        );
         self.p.pressure = pressure;
     }
 
@@ -162,7 +181,11 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         };
         let fixed = &self.cfg.fixed_temperature;
         let id = &self.p.id;
-        let ambient = self.cfg.ambient.as_ref().map(|(model, layer)| AmbientTerm { model, layer, time_s });
+        let ambient = self.cfg.ambient.as_ref().map(|(model, layer)| AmbientTerm {
+            model,
+            layer,
+            time_s,
+        });
         self.rates.conduction_stiffness = heat::conduction_rate(
             self.cfg.heat,
             &self.neighborhood(),
@@ -180,26 +203,50 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         let acc = &self.acceleration;
         let kind = &self.p.kind;
         let moving = self.cfg.moving;
-        self.p.velocity.par_iter_mut().zip(self.p.position.par_iter_mut()).enumerate().for_each(|(i, (v, x))| {
-            if moving && kind[i] == Kind::Air {
-                *v += acc[i] * dt;
-                *x += *v * dt;
-                domain.wrap(x);
-            }
-        });
+        self.p
+            .velocity
+            .par_iter_mut()
+            .zip(self.p.position.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (v, x))| {
+                if moving && kind[i] == Kind::Air {
+                    *v += acc[i] * dt;
+                    *x += *v * dt;
+                    domain.wrap(x);
+                }
+            });
         let rate = &self.heat_rate;
-        self.p.temperature.par_iter_mut().enumerate().for_each(|(i, t)| *t += rate[i] * dt);
+        self.p
+            .temperature
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, t)| *t += rate[i] * dt);
         if self.cfg.humidity.is_some() {
             // The pair exchanges of dm_v/dt cancel in the sum: vapour mass is conserved.
             let vr = &self.vapour_rate;
-            self.p.vapour.par_iter_mut().enumerate().for_each(|(i, m)| *m += dt * vr[i]);
+            self.p
+                .vapour
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, m)| *m += dt * vr[i]);
         }
     }
 
     fn humidity(&mut self) {
-        let Some((scheme, diffusivity)) = self.cfg.humidity else { return };
+        let Some((scheme, diffusivity)) = self.cfg.humidity else {
+            return;
+        };
         let mut rate = std::mem::take(&mut self.vapour_rate);
-        self.rates.diffusion_stiffness = humidity::vapour_rate(scheme, &self.neighborhood(), &self.p.kind, &self.p.mass, &self.p.density, &self.p.vapour, diffusivity, &mut rate);
+        self.rates.diffusion_stiffness = humidity::vapour_rate(
+            scheme,
+            &self.neighborhood(),
+            &self.p.kind,
+            &self.p.mass,
+            &self.p.density,
+            &self.p.vapour,
+            diffusivity,
+            &mut rate,
+        );
         self.vapour_rate = rate;
     }
 
@@ -234,11 +281,22 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             }
             let position = self.p.position[solid];
             let k = *self.drop_of_solid.entry(sid).or_insert_with(|| {
-                self.drops.push(Drop { position, mass: 0.0, born_s: time_s, on_solid: sid });
+                self.drops.push(Drop {
+                    position,
+                    mass: 0.0,
+                    born_s: time_s,
+                    on_solid: sid,
+                });
                 self.drops.len() - 1
             });
             self.drops[k].mass += e.mass;
-            self.events.push(CondensationEvent { position, mass: e.mass, time_s, air: self.p.id[air], solid: sid });
+            self.events.push(CondensationEvent {
+                position,
+                mass: e.mass,
+                time_s,
+                air: self.p.id[air],
+                solid: sid,
+            });
         }
     }
 

@@ -21,6 +21,12 @@ enum BackendArg {
     Gpu,
 }
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum PrecisionArg {
+    F32,
+    F64,
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Runs a scene and writes frames/*.vtu, frames.pvd and diagnostics.csv into the output folder.
@@ -40,6 +46,9 @@ enum Command {
         /// heat and humidity in f32 on the GPU, the rest on the CPU).
         #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
         backend: BackendArg,
+        /// Precision of the GPU shaders: `f32`, or `f64` where the adapter offers it.
+        #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+        precision: PrecisionArg,
     },
     /// Draws every figure from the CSV results under the reports folder (into the same folders).
     Report {
@@ -70,7 +79,17 @@ fn load(scene: Option<&PathBuf>) -> Result<Scene, String> {
     }
 }
 
-fn run(scene: Option<PathBuf>, out: PathBuf, steps: Option<usize>, threads: Option<usize>, backend: BackendArg) -> Result<(), String> {
+fn run(
+    scene: Option<PathBuf>,
+    out: PathBuf,
+    steps: Option<usize>,
+    threads: Option<usize>,
+    backend: BackendArg,
+    precision: PrecisionArg,
+) -> Result<(), String> {
+    if precision == PrecisionArg::F64 && backend == BackendArg::Cpu {
+        return Err("--precision f64 applies to --backend gpu (the CPU back end is always f64)".to_string());
+    }
     let scene = load(scene.as_ref())?;
     if steps == Some(0) {
         return Err("--steps 0: allowed values are 1 or more".to_string());
@@ -96,15 +115,22 @@ fn run(scene: Option<PathBuf>, out: PathBuf, steps: Option<usize>, threads: Opti
     );
     let bar = indicatif::ProgressBar::new(total);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} steps ({eta} left)")
-            .expect("valid progress template")
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} steps ({eta} left)",
+        )
+        .expect("valid progress template")
+        .progress_chars("=> "),
     );
     let backend = match backend {
         BackendArg::Cpu => dewsph::run::BackendChoice::Cpu,
         BackendArg::Gpu => dewsph::run::BackendChoice::Gpu,
     };
-    let opts = RunOptions { out_dir: out, steps, backend };
+    let opts = RunOptions {
+        out_dir: out,
+        steps,
+        backend,
+        gpu_f64: precision == PrecisionArg::F64,
+    };
     let result = pool.install(|| run_scene(&scene, &opts, &mut |step, _| bar.set_position(step)));
     bar.finish_and_clear();
     let summary = result.map_err(|e| e.to_string())?;
@@ -116,7 +142,10 @@ fn run(scene: Option<PathBuf>, out: PathBuf, steps: Option<usize>, threads: Opti
         summary.particles,
         summary.frames
     );
-    eprintln!("{:<12} {:>8} {:>12} {:>14}", "pass", "calls", "wall_s", "per_call_ms");
+    eprintln!(
+        "{:<12} {:>8} {:>12} {:>14}",
+        "pass", "calls", "wall_s", "per_call_ms"
+    );
     for (pass, s) in summary.passes.iter().filter(|(_, s)| s.calls > 0) {
         eprintln!(
             "{:<12} {:>8} {:>12.4} {:>14.4}",
@@ -126,8 +155,12 @@ fn run(scene: Option<PathBuf>, out: PathBuf, steps: Option<usize>, threads: Opti
             1e3 * s.wall.as_secs_f64() / s.calls as f64
         );
     }
-    let bound: Vec<String> =
-        summary.limits.iter().filter(|(_, n)| *n > 0).map(|(l, n)| format!("{} {}", l.name(), n)).collect();
+    let bound: Vec<String> = summary
+        .limits
+        .iter()
+        .filter(|(_, n)| *n > 0)
+        .map(|(l, n)| format!("{} {}", l.name(), n))
+        .collect();
     eprintln!("time step bound by: {}", bound.join(", "));
     Ok(())
 }
@@ -136,8 +169,14 @@ fn check(path: PathBuf) -> Result<(), String> {
     let scene = Scene::from_path(&path).map_err(|e| e.to_string())?;
     let (air, solid) = scene.particle_counts();
     let plan = dewsph::pipeline::Plan::for_scene(&scene);
-    let names = |v: &[dewsph::pipeline::Pass]| v.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ");
-    println!("{}: valid; scene `{}`, {}D, {air} air + {solid} solid particles", path.display(), scene.name, scene.dimension);
+    let names =
+        |v: &[dewsph::pipeline::Pass]| v.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ");
+    println!(
+        "{}: valid; scene `{}`, {}D, {air} air + {solid} solid particles",
+        path.display(),
+        scene.name,
+        scene.dimension
+    );
     println!("set-up passes: {}", names(&plan.setup));
     println!("step passes:   {}", names(&plan.step));
     Ok(())
@@ -147,8 +186,15 @@ fn dewpoint(t: f64, rh: f64) -> Result<(), String> {
     use dewsph::physics::phase;
     let dp = phase::dew_point_magnus(t, rh).map_err(|e| e.to_string())?;
     println!("dew point: {dp:.2} °C");
-    println!("saturation vapour pressure at {t} °C: {:.1} Pa (Magnus; IAPWS-95/Murphy–Koop reference {:.1} Pa)", phase::saturation_pressure_magnus(t), phase::saturation_pressure_reference(t));
-    println!("vapour pressure: {:.1} Pa", rh / 100.0 * phase::saturation_pressure_magnus(t));
+    println!(
+        "saturation vapour pressure at {t} °C: {:.1} Pa (Magnus; IAPWS-95/Murphy–Koop reference {:.1} Pa)",
+        phase::saturation_pressure_magnus(t),
+        phase::saturation_pressure_reference(t)
+    );
+    println!(
+        "vapour pressure: {:.1} Pa",
+        rh / 100.0 * phase::saturation_pressure_magnus(t)
+    );
     Ok(())
 }
 
@@ -167,7 +213,14 @@ fn report(dir: PathBuf) -> Result<(), String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scene, out, steps, threads, backend } => run(scene, out, steps, threads, backend),
+        Command::Run {
+            scene,
+            out,
+            steps,
+            threads,
+            backend,
+            precision,
+        } => run(scene, out, steps, threads, backend, precision),
         Command::Check { scene } => check(scene),
         Command::Report { dir } => report(dir),
         Command::Dewpoint { temperature_c, rh } => dewpoint(temperature_c, rh),

@@ -25,9 +25,14 @@ pub fn frame<const D: usize>(p: &Particles<D>, drops: &[Drop<D>], time_s: f64) -
     s.push_str("<?xml version=\"1.0\"?>\n");
     s.push_str("<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n");
     s.push_str("<UnstructuredGrid>\n");
-    let _ = writeln!(s, "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{time_s:e}</DataArray></FieldData>");
+    let _ = writeln!(
+        s,
+        "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{time_s:e}</DataArray></FieldData>"
+    );
     let _ = writeln!(s, "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">");
-    s.push_str("<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n");
+    s.push_str(
+        "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+    );
     for x in p.position.iter().chain(drops.iter().map(|d| &d.position)) {
         let [a, b, c] = pad3(x);
         let _ = writeln!(s, "{a:e} {b:e} {c:e}");
@@ -66,7 +71,10 @@ pub fn frame<const D: usize>(p: &Particles<D>, drops: &[Drop<D>], time_s: f64) -
         ("humidity", &p.humidity, &drop_zeros),
         ("liquid_mass", &zeros, &drop_mass),
     ] {
-        let _ = writeln!(s, "<DataArray type=\"Float64\" Name=\"{name}\" format=\"ascii\">");
+        let _ = writeln!(
+            s,
+            "<DataArray type=\"Float64\" Name=\"{name}\" format=\"ascii\">"
+        );
         for v in values.iter().chain(tail.iter()) {
             let _ = writeln!(s, "{v:e}");
         }
@@ -92,9 +100,14 @@ pub fn frame<const D: usize>(p: &Particles<D>, drops: &[Drop<D>], time_s: f64) -
 
 /// The `.pvd` collection text for frames `(time_s, relative file name)`.
 pub fn collection(frames: &[(f64, String)]) -> String {
-    let mut s = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n");
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n",
+    );
     for (t, file) in frames {
-        let _ = writeln!(s, "<DataSet timestep=\"{t:e}\" part=\"0\" file=\"{file}\"/>");
+        let _ = writeln!(
+            s,
+            "<DataSet timestep=\"{t:e}\" part=\"0\" file=\"{file}\"/>"
+        );
     }
     s.push_str("</Collection>\n</VTKFile>\n");
     s

@@ -79,7 +79,10 @@ impl<const D: usize> Kernel<D> {
     /// # Panics
     /// If `D` is not 1, 2 or 3 or `h` is not positive and finite; scenes validate both before.
     pub fn new(kind: KernelKind, smoothing_length: f64) -> Self {
-        assert!((1..=3).contains(&D), "kernels exist in 1, 2 and 3 dimensions, not {D}");
+        assert!(
+            (1..=3).contains(&D),
+            "kernels exist in 1, 2 and 3 dimensions, not {D}"
+        );
         assert!(
             smoothing_length > 0.0 && smoothing_length.is_finite(),
             "smoothing length must be positive and finite, got {smoothing_length}"
@@ -92,7 +95,11 @@ impl<const D: usize> Kernel<D> {
             KernelKind::MullerSpiky => muller2003::spiky_sigma(D, 2.0 * h),
             KernelKind::MullerViscosity => muller2003::viscosity_sigma(D, 2.0 * h),
         };
-        Kernel { kind, smoothing_length, sigma }
+        Kernel {
+            kind,
+            smoothing_length,
+            sigma,
+        }
     }
 
     pub fn kind(&self) -> KernelKind {

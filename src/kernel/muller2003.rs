@@ -76,7 +76,8 @@ pub(super) fn viscosity_f(dim: usize, r: f64, big_h: f64) -> f64 {
     match dim {
         1 => (hh - r).powi(3),
         2 => {
-            hh * (r * r - hh * hh) / 4.0 - (r.powi(3) - hh.powi(3)) / 9.0
+            hh * (r * r - hh * hh) / 4.0
+                - (r.powi(3) - hh.powi(3)) / 9.0
                 - hh.powi(3) / 6.0 * (r / hh).ln()
         }
         _ => -r.powi(3) / (2.0 * hh.powi(3)) + r * r / (hh * hh) + hh / (2.0 * r) - 1.0,

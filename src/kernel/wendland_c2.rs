@@ -16,7 +16,11 @@ pub(super) fn f(dim: usize, q: f64) -> f64 {
         return 0.0;
     }
     let s = 1.0 - 0.5 * q;
-    if dim == 1 { s * s * s * (1.5 * q + 1.0) } else { s.powi(4) * (2.0 * q + 1.0) }
+    if dim == 1 {
+        s * s * s * (1.5 * q + 1.0)
+    } else {
+        s.powi(4) * (2.0 * q + 1.0)
+    }
 }
 
 #[inline]
@@ -25,7 +29,11 @@ pub(super) fn df(dim: usize, q: f64) -> f64 {
         return 0.0;
     }
     let s = 1.0 - 0.5 * q;
-    if dim == 1 { -3.0 * q * s * s } else { -5.0 * q * s * s * s }
+    if dim == 1 {
+        -3.0 * q * s * s
+    } else {
+        -5.0 * q * s * s * s
+    }
 }
 
 #[inline]
@@ -34,5 +42,9 @@ pub(super) fn d2f(dim: usize, q: f64) -> f64 {
         return 0.0;
     }
     let s = 1.0 - 0.5 * q;
-    if dim == 1 { s * (4.5 * q - 3.0) } else { s * s * (10.0 * q - 5.0) }
+    if dim == 1 {
+        s * (4.5 * q - 3.0)
+    } else {
+        s * s * (10.0 * q - 5.0)
+    }
 }

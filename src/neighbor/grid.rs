@@ -36,14 +36,20 @@ impl<const D: usize> UniformGrid<D> {
     /// If `support` is not positive, or a periodic axis is shorter than `2 · support` (the minimum
     /// image is then ambiguous). Scene validation rejects both before a grid is built.
     pub fn new(domain: Domain<D>, support: f64) -> Self {
-        assert!(support > 0.0 && support.is_finite(), "support radius must be positive");
+        assert!(
+            support > 0.0 && support.is_finite(),
+            "support radius must be positive"
+        );
         let extent = domain.extent();
         let mut cells = [1usize; D];
         let mut cell_width = Vector::<D>::zeros();
         for k in 0..D {
             let l = extent[k];
             if domain.periodic[k] {
-                assert!(l >= 2.0 * support, "periodic axis {k} of length {l} is shorter than twice the support {support}");
+                assert!(
+                    l >= 2.0 * support,
+                    "periodic axis {k} of length {l} is shorter than twice the support {support}"
+                );
                 // Periodic cells must tile the period exactly and be at least `support` wide.
                 cells[k] = ((l / support).floor() as usize).max(1);
                 cell_width[k] = l / cells[k] as f64;
@@ -103,7 +109,10 @@ impl<const D: usize> UniformGrid<D> {
     /// Sorts the particles into cells (a counting sort, stable by particle index).
     pub fn bin(&mut self, positions: &[Vector<D>]) {
         let n_cells: usize = self.cells.iter().product();
-        self.cell_of = positions.par_iter().map(|x| self.linear(&self.coords(x))).collect();
+        self.cell_of = positions
+            .par_iter()
+            .map(|x| self.linear(&self.coords(x)))
+            .collect();
         self.cell_start.clear();
         self.cell_start.resize(n_cells + 1, 0);
         for &c in &self.cell_of {
@@ -194,7 +203,11 @@ impl<const D: usize> UniformGrid<D> {
 
     /// Lists the neighbours of every particle. Call [`UniformGrid::bin`] with the same positions first.
     pub fn neighbors(&self, positions: &[Vector<D>]) -> NeighborList {
-        assert_eq!(positions.len(), self.cell_of.len(), "bin() the same positions before neighbors()");
+        assert_eq!(
+            positions.len(),
+            self.cell_of.len(),
+            "bin() the same positions before neighbors()"
+        );
         let s2 = self.support * self.support;
         let chunks: Vec<(Vec<usize>, Vec<u32>)> = (0..positions.len().div_ceil(CHUNK))
             .into_par_iter()
@@ -209,7 +222,8 @@ impl<const D: usize> UniformGrid<D> {
                     self.runs(&self.coords(&xi), |first, last, shift| {
                         let span = self.cell_start[first]..self.cell_start[last + 1];
                         let xi_shifted = xi - shift;
-                        for (xj, &j) in self.sorted_pos[span.clone()].iter().zip(&self.sorted[span]) {
+                        for (xj, &j) in self.sorted_pos[span.clone()].iter().zip(&self.sorted[span])
+                        {
                             if (xi_shifted - xj).norm_squared() < s2 && j as usize != i {
                                 list.push(j);
                             }

@@ -58,7 +58,9 @@ impl ConvectionModel {
             }
         }
         if self.buoyancy_coefficient != 0.0 && t >= self.max_temperature {
-            return Err(Singularity::Buoyancy { limit: self.max_temperature });
+            return Err(Singularity::Buoyancy {
+                limit: self.max_temperature,
+            });
         }
         Ok(())
     }

@@ -35,7 +35,11 @@ pub fn summation_density<const D: usize>(
         }
         let mut sum = mass[i] * w0;
         nb.for_each(i, |j, _, r| {
-            let m = if kind[j] == Kind::Air { mass[j] } else { rest_density * mass[j] / density[j] };
+            let m = if kind[j] == Kind::Air {
+                mass[j]
+            } else {
+                rest_density * mass[j] / density[j]
+            };
             sum += m * nb.kernel.w(r);
         });
         *rho = sum;
@@ -125,14 +129,19 @@ pub fn momentum<const D: usize>(
         nb.for_each(i, |j, r_ij, r| {
             // One kernel derivative serves the gradient and the Brookshaw weight.
             let dw = nb.kernel.dw_dr(r);
-            let grad = if r > 0.0 { r_ij * (dw / r) } else { Vector::<D>::zeros() };
+            let grad = if r > 0.0 {
+                r_ij * (dw / r)
+            } else {
+                Vector::<D>::zeros()
+            };
             if kind[j] == Kind::Air {
                 let pj = pressure[j] / (density[j] * density[j]);
                 acc -= grad * (mass[j] * (pi + pj));
                 let v_ij = velocity[i] - velocity[j];
                 if params.viscosity > 0.0 {
                     let f = r * dw / (r * r + eta2);
-                    let coef = mass[j] * params.viscosity * (density[i] + density[j]) / (density[i] * density[j]);
+                    let coef = mass[j] * params.viscosity * (density[i] + density[j])
+                        / (density[i] * density[j]);
                     acc += v_ij * (coef * f);
                 }
                 if av > 0.0 {

@@ -53,16 +53,29 @@ impl HumidityScheme {
 
     /// Parses a scene value.
     pub fn from_name(name: &str) -> Option<HumidityScheme> {
-        [HUMIDITY_SCHEMES.as_slice(), &[HumidityScheme::Eq12(KernelKind::MullerPoly6), HumidityScheme::Eq12(KernelKind::MullerSpiky)]]
-            .concat()
-            .into_iter()
-            .find(|s| s.name() == name)
+        [
+            HUMIDITY_SCHEMES.as_slice(),
+            &[
+                HumidityScheme::Eq12(KernelKind::MullerPoly6),
+                HumidityScheme::Eq12(KernelKind::MullerSpiky),
+            ],
+        ]
+        .concat()
+        .into_iter()
+        .find(|s| s.name() == name)
     }
 }
 
 /// The coefficient `c_ij` of `dρ_v,i/dt = Σ_j c_ij (ρ_v,j - ρ_v,i)`.
 #[inline]
-pub fn pair_coefficient<const D: usize>(scheme: HumidityScheme, kernel: &Kernel<D>, laplacian_kernel: &Kernel<D>, diffusivity: f64, volume_j: f64, r: f64) -> f64 {
+pub fn pair_coefficient<const D: usize>(
+    scheme: HumidityScheme,
+    kernel: &Kernel<D>,
+    laplacian_kernel: &Kernel<D>,
+    diffusivity: f64,
+    volume_j: f64,
+    r: f64,
+) -> f64 {
     match scheme {
         HumidityScheme::Eq12(_) => {
             if r > 0.0 {
@@ -111,7 +124,15 @@ pub fn vapour_rate<const D: usize>(
                 if kind[j] == Kind::Air {
                     let rho_bar = 2.0 * density[i] * density[j] / (density[i] + density[j]);
                     // c_ij of dq_i/dt; the mass rate is m_i c_ij (q_j - q_i) = ρ̄ V_i V_j L (q_j - q_i) D.
-                    let c = pair_coefficient(scheme, nb.kernel, &lap, diffusivity, mass[j] / density[j], r) * rho_bar / density[i];
+                    let c = pair_coefficient(
+                        scheme,
+                        nb.kernel,
+                        &lap,
+                        diffusivity,
+                        mass[j] / density[j],
+                        r,
+                    ) * rho_bar
+                        / density[i];
                     sum += mass[i] * c * (vapour[j] / mass[j] - q_i);
                     row += c.abs();
                 }

@@ -48,7 +48,11 @@ impl std::fmt::Display for PhaseError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             PhaseError::Humidity(rh) => write!(f, "relative humidity {rh} %: allowed (0, 100]"),
-            PhaseError::Temperature(t) => write!(f, "temperature {t} °C: allowed above {} °C (Magnus' pole) and finite", -MAGNUS_C),
+            PhaseError::Temperature(t) => write!(
+                f,
+                "temperature {t} °C: allowed above {} °C (Magnus' pole) and finite",
+                -MAGNUS_C
+            ),
         }
     }
 }
@@ -88,7 +92,10 @@ pub fn saturation_pressure_clausius_clapeyron(t: f64) -> f64 {
     // L_v = A - B T_K with T_K in kelvin.
     let b = 2370.0;
     let a = 2.501e6 + b * KELVIN;
-    TRIPLE_POINT_PA * ((a / R_VAPOUR) * (1.0 / TRIPLE_POINT_K - 1.0 / tk) - (b / R_VAPOUR) * (tk / TRIPLE_POINT_K).ln()).exp()
+    TRIPLE_POINT_PA
+        * ((a / R_VAPOUR) * (1.0 / TRIPLE_POINT_K - 1.0 / tk)
+            - (b / R_VAPOUR) * (tk / TRIPLE_POINT_K).ln())
+        .exp()
 }
 
 /// The IAPWS-95 saturation line over liquid water (Wagner & Pruß 2002, Eq. 2.5), Pa; valid from the
@@ -96,10 +103,22 @@ pub fn saturation_pressure_clausius_clapeyron(t: f64) -> f64 {
 pub fn saturation_pressure_wagner_pruss(t: f64) -> f64 {
     const TC: f64 = 647.096;
     const PC: f64 = 22.064e6;
-    const A: [f64; 6] = [-7.85951783, 1.84408259, -11.7866497, 22.6807411, -15.9618719, 1.80122502];
+    const A: [f64; 6] = [
+        -7.85951783,
+        1.84408259,
+        -11.7866497,
+        22.6807411,
+        -15.9618719,
+        1.80122502,
+    ];
     let tk = t + KELVIN;
     let tau = 1.0 - tk / TC;
-    let s = A[0] * tau + A[1] * tau.powf(1.5) + A[2] * tau.powi(3) + A[3] * tau.powf(3.5) + A[4] * tau.powi(4) + A[5] * tau.powf(7.5);
+    let s = A[0] * tau
+        + A[1] * tau.powf(1.5)
+        + A[2] * tau.powi(3)
+        + A[3] * tau.powf(3.5)
+        + A[4] * tau.powi(4)
+        + A[5] * tau.powf(7.5);
     PC * (TC / tk * s).exp()
 }
 
@@ -107,14 +126,20 @@ pub fn saturation_pressure_wagner_pruss(t: f64) -> f64 {
 /// 123 K < T < 332 K.
 pub fn saturation_pressure_murphy_koop(t: f64) -> f64 {
     let tk = t + KELVIN;
-    (54.842763 - 6763.22 / tk - 4.210 * tk.ln() + 0.000367 * tk
-        + (0.0415 * (tk - 218.8)).tanh() * (53.878 - 1331.22 / tk - 9.44523 * tk.ln() + 0.014025 * tk))
+    (54.842763 - 6763.22 / tk - 4.210 * tk.ln()
+        + 0.000367 * tk
+        + (0.0415 * (tk - 218.8)).tanh()
+            * (53.878 - 1331.22 / tk - 9.44523 * tk.ln() + 0.014025 * tk))
         .exp()
 }
 
 /// The accurate reference: Wagner & Pruß at and above the triple point, Murphy & Koop below.
 pub fn saturation_pressure_reference(t: f64) -> f64 {
-    if t + KELVIN >= TRIPLE_POINT_K { saturation_pressure_wagner_pruss(t) } else { saturation_pressure_murphy_koop(t) }
+    if t + KELVIN >= TRIPLE_POINT_K {
+        saturation_pressure_wagner_pruss(t)
+    } else {
+        saturation_pressure_murphy_koop(t)
+    }
 }
 
 /// Inverts a monotone saturation curve: the temperature (°C) at which it equals `e` Pa, by
@@ -123,7 +148,11 @@ pub fn invert_saturation(curve: impl Fn(f64) -> f64, e: f64) -> f64 {
     let (mut lo, mut hi) = (-100.0, 150.0);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        if curve(mid) < e { lo = mid } else { hi = mid }
+        if curve(mid) < e {
+            lo = mid
+        } else {
+            hi = mid
+        }
         if hi - lo < 1e-12 {
             break;
         }
@@ -224,13 +253,18 @@ pub fn phase_pass<const D: usize>(
             }
             let mut coldest: Option<usize> = None;
             nb.for_each(i, |j, _, _| {
-                if kind[j] == Kind::Solid && coldest.is_none_or(|c| temperature[j] < temperature[c]) {
+                if kind[j] == Kind::Solid && coldest.is_none_or(|c| temperature[j] < temperature[c])
+                {
                     coldest = Some(j);
                 }
             });
             let event = coldest.filter(|&j| temperature[j] < dp).and_then(|j| {
                 let excess = vapour[i] - mass[i] * saturation_specific_humidity(temperature[j]);
-                (excess > 0.0).then_some(Condensation { air: i, solid: j, mass: excess })
+                (excess > 0.0).then_some(Condensation {
+                    air: i,
+                    solid: j,
+                    mass: excess,
+                })
             });
             (rh, dp, event)
         })

@@ -37,7 +37,16 @@ pub enum Pass {
 }
 
 impl Pass {
-    pub const ALL: [Pass; 8] = [Pass::Neighbors, Pass::Density, Pass::Forces, Pass::Heat, Pass::Humidity, Pass::Integrate, Pass::Phase, Pass::Surface];
+    pub const ALL: [Pass; 8] = [
+        Pass::Neighbors,
+        Pass::Density,
+        Pass::Forces,
+        Pass::Heat,
+        Pass::Humidity,
+        Pass::Integrate,
+        Pass::Phase,
+        Pass::Surface,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -111,9 +120,20 @@ pub struct PassStats {
 #[derive(Clone, Debug, PartialEq)]
 pub enum RunError {
     /// A quantity became NaN or infinite.
-    NonFinite { step: u64, particle: u32, quantity: &'static str, value: f64 },
+    NonFinite {
+        step: u64,
+        particle: u32,
+        quantity: &'static str,
+        value: f64,
+    },
     /// A temperature reached a singularity of Eq. 1 or Eq. 2.
-    Singular { step: u64, particle: u32, temperature_c: f64, limit_c: f64, equation: &'static str },
+    Singular {
+        step: u64,
+        particle: u32,
+        temperature_c: f64,
+        limit_c: f64,
+        equation: &'static str,
+    },
     /// An output file could not be written.
     Io { path: String, message: String },
     /// The chosen back end cannot run this scene (no adapter, an unsupported feature).
@@ -123,10 +143,24 @@ pub enum RunError {
 impl fmt::Display for RunError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            RunError::NonFinite { step, particle, quantity, value } => {
-                write!(f, "step {step}: particle {particle}: {quantity} became {value}; the run stopped (frames written so far are intact)")
+            RunError::NonFinite {
+                step,
+                particle,
+                quantity,
+                value,
+            } => {
+                write!(
+                    f,
+                    "step {step}: particle {particle}: {quantity} became {value}; the run stopped (frames written so far are intact)"
+                )
             }
-            RunError::Singular { step, particle, temperature_c, limit_c, equation } => write!(
+            RunError::Singular {
+                step,
+                particle,
+                temperature_c,
+                limit_c,
+                equation,
+            } => write!(
                 f,
                 "step {step}: particle {particle}: temperature {temperature_c} °C reached the singularity of {equation} at {limit_c} °C; the run stopped"
             ),
@@ -220,7 +254,10 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
                 if let Some(surface) = self.surface.as_mut() {
                     // Scenes allow a surface only in 3D.
                     for e in &self.events[self.deposited..] {
-                        surface.deposit_world(&nalgebra::Vector3::new(e.position[0], e.position[1], e.position[2]), e.mass);
+                        surface.deposit_world(
+                            &nalgebra::Vector3::new(e.position[0], e.position[1], e.position[2]),
+                            e.mass,
+                        );
                     }
                     self.deposited = self.events.len();
                     surface.step(dt);
@@ -246,7 +283,12 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
         self.step += 1;
         self.time_s += dt;
         self.limit_counts[limit as usize] += 1;
-        let info = StepInfo { step: self.step, time_s: self.time_s, dt_s: dt, limit };
+        let info = StepInfo {
+            step: self.step,
+            time_s: self.time_s,
+            dt_s: dt,
+            limit,
+        };
         self.last = Some(info);
         check_state(self.backend.particles(), &self.convection, self.step)?;
         Ok(info)
@@ -254,27 +296,46 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
 
     /// Condensation events ready to be written out (with a surface: those it has received).
     pub fn take_events(&mut self) -> Vec<crate::particles::CondensationEvent<D>> {
-        let upto = if self.surface.is_some() { self.deposited } else { self.events.len() };
+        let upto = if self.surface.is_some() {
+            self.deposited
+        } else {
+            self.events.len()
+        };
         self.deposited -= upto.min(self.deposited);
         self.events.drain(..upto).collect()
     }
 
     /// Calls and wall time per pass, for passes that ran at least once.
     pub fn stats(&self) -> Vec<(Pass, PassStats)> {
-        Pass::ALL.iter().map(|&p| (p, self.stats[p.index()])).collect()
+        Pass::ALL
+            .iter()
+            .map(|&p| (p, self.stats[p.index()]))
+            .collect()
     }
 
     /// How many steps each limit bound.
     pub fn limit_counts(&self) -> Vec<(DtLimit, u64)> {
-        DtLimit::ALL.iter().map(|&l| (l, self.limit_counts[l as usize])).collect()
+        DtLimit::ALL
+            .iter()
+            .map(|&l| (l, self.limit_counts[l as usize]))
+            .collect()
     }
 }
 
 /// Stops a run on the first non-finite quantity or singular temperature, naming the particle by id.
-pub fn check_state<const D: usize>(p: &Particles<D>, conv: &ConvectionModel, step: u64) -> Result<(), RunError> {
+pub fn check_state<const D: usize>(
+    p: &Particles<D>,
+    conv: &ConvectionModel,
+    step: u64,
+) -> Result<(), RunError> {
     for i in 0..p.len() {
         let id = p.id[i];
-        let bad = |quantity: &'static str, value: f64| RunError::NonFinite { step, particle: id, quantity, value };
+        let bad = |quantity: &'static str, value: f64| RunError::NonFinite {
+            step,
+            particle: id,
+            quantity,
+            value,
+        };
         for k in 0..D {
             if !p.position[i][k].is_finite() {
                 return Err(bad("position", p.position[i][k]));
@@ -283,7 +344,11 @@ pub fn check_state<const D: usize>(p: &Particles<D>, conv: &ConvectionModel, ste
                 return Err(bad("velocity", p.velocity[i][k]));
             }
         }
-        for (q, v) in [("density", p.density[i]), ("pressure", p.pressure[i]), ("temperature", p.temperature[i])] {
+        for (q, v) in [
+            ("density", p.density[i]),
+            ("pressure", p.pressure[i]),
+            ("temperature", p.temperature[i]),
+        ] {
             if !v.is_finite() {
                 return Err(bad(q, v));
             }
@@ -293,7 +358,13 @@ pub fn check_state<const D: usize>(p: &Particles<D>, conv: &ConvectionModel, ste
                 Singularity::RestDensity { limit } => (limit, "Eq. 1"),
                 Singularity::Buoyancy { limit } => (limit, "Eq. 2"),
             };
-            return Err(RunError::Singular { step, particle: id, temperature_c: p.temperature[i], limit_c, equation });
+            return Err(RunError::Singular {
+                step,
+                particle: id,
+                temperature_c: p.temperature[i],
+                limit_c,
+                equation,
+            });
         }
     }
     Ok(())

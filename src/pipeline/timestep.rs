@@ -36,7 +36,14 @@ pub enum DtLimit {
 }
 
 impl DtLimit {
-    pub const ALL: [DtLimit; 6] = [DtLimit::MaxStep, DtLimit::Cfl, DtLimit::Force, DtLimit::Viscous, DtLimit::Conduction, DtLimit::Diffusion];
+    pub const ALL: [DtLimit; 6] = [
+        DtLimit::MaxStep,
+        DtLimit::Cfl,
+        DtLimit::Force,
+        DtLimit::Viscous,
+        DtLimit::Conduction,
+        DtLimit::Diffusion,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -85,10 +92,16 @@ pub fn candidates(l: &Limits, r: &Rates) -> Vec<(DtLimit, f64)> {
         out.push((DtLimit::Viscous, VISCOUS * h * h / nu));
     }
     if l.conduction && r.conduction_stiffness > 0.0 {
-        out.push((DtLimit::Conduction, CONDUCTION_SAFETY / r.conduction_stiffness));
+        out.push((
+            DtLimit::Conduction,
+            CONDUCTION_SAFETY / r.conduction_stiffness,
+        ));
     }
     if l.diffusion && r.diffusion_stiffness > 0.0 {
-        out.push((DtLimit::Diffusion, CONDUCTION_SAFETY / r.diffusion_stiffness));
+        out.push((
+            DtLimit::Diffusion,
+            CONDUCTION_SAFETY / r.diffusion_stiffness,
+        ));
     }
     out
 }
@@ -97,5 +110,7 @@ pub fn candidates(l: &Limits, r: &Rates) -> Vec<(DtLimit, f64)> {
 pub fn choose(l: &Limits, r: &Rates) -> (f64, DtLimit) {
     candidates(l, r)
         .into_iter()
-        .fold((f64::INFINITY, DtLimit::MaxStep), |best, (k, dt)| if dt < best.0 { (dt, k) } else { best })
+        .fold((f64::INFINITY, DtLimit::MaxStep), |best, (k, dt)| {
+            if dt < best.0 { (dt, k) } else { best }
+        })
 }

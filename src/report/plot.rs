@@ -11,7 +11,8 @@ use super::ReportError;
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 pub fn register_font() -> Result<(), ReportError> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| ReportError("bundled font is invalid".into()))
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| ReportError("bundled font is invalid".into()))
 }
 
 /// One line of points.
@@ -57,8 +58,14 @@ fn short(v: f64) -> String {
 }
 
 fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
-    let v: Vec<f64> = values.filter(|x| x.is_finite() && (!log || *x > 0.0)).collect();
-    let (lo, hi) = v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    let v: Vec<f64> = values
+        .filter(|x| x.is_finite() && (!log || *x > 0.0))
+        .collect();
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
     if !lo.is_finite() {
         return if log { (0.1, 10.0) } else { (0.0, 1.0) };
     }
@@ -72,7 +79,12 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
 
 /// Draws `series` into a PNG at `path`. `reference_slopes` adds dotted lines `y ∝ x^p` through the
 /// first point of the first series (log–log only), labelled "order p".
-pub fn lines(path: &Path, axes: &Axes, series: &[Series], reference_slopes: &[f64]) -> Result<(), ReportError> {
+pub fn lines(
+    path: &Path,
+    axes: &Axes,
+    series: &[Series],
+    reference_slopes: &[f64],
+) -> Result<(), ReportError> {
     let err = |e: String| ReportError(format!("{}: {e}", path.display()));
     let root = BitMapBackend::new(path, (900, 620)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
@@ -81,7 +93,11 @@ pub fn lines(path: &Path, axes: &Axes, series: &[Series], reference_slopes: &[f6
     let (x0, x1) = range(xs, axes.log_x);
     let (y0, y1) = range(ys, axes.log_y);
     let mut builder = ChartBuilder::on(&root);
-    builder.caption(axes.title, ("sans-serif", 22)).margin(12).x_label_area_size(48).y_label_area_size(80);
+    builder
+        .caption(axes.title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(80);
     macro_rules! draw {
         ($chart:expr) => {{
             let mut chart = $chart.map_err(|e| err(e.to_string()))?;
@@ -99,29 +115,56 @@ pub fn lines(path: &Path, axes: &Axes, series: &[Series], reference_slopes: &[f6
                 .map_err(|e| err(e.to_string()))?;
             for (k, s) in series.iter().enumerate() {
                 let color = COLORS[k % COLORS.len()];
-                let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite() && (!axes.log_y || *y > 0.0) && (!axes.log_x || *x > 0.0)).collect();
+                let pts: Vec<(f64, f64)> = s
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|(x, y)| {
+                        x.is_finite()
+                            && y.is_finite()
+                            && (!axes.log_y || *y > 0.0)
+                            && (!axes.log_x || *x > 0.0)
+                    })
+                    .collect();
                 if !s.markers_only {
-                    chart.draw_series(LineSeries::new(pts.clone(), color.stroke_width(2))).map_err(|e| err(e.to_string()))?
+                    chart
+                        .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+                        .map_err(|e| err(e.to_string()))?
                         .label(s.name.clone())
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-                    chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(|e| err(e.to_string()))?;
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+                        });
+                    chart
+                        .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                        .map_err(|e| err(e.to_string()))?;
                 } else {
-                    chart.draw_series(pts.iter().map(|&p| Cross::new(p, 5, color.stroke_width(2)))).map_err(|e| err(e.to_string()))?
+                    chart
+                        .draw_series(pts.iter().map(|&p| Cross::new(p, 5, color.stroke_width(2))))
+                        .map_err(|e| err(e.to_string()))?
                         .label(s.name.clone())
                         .legend(move |(x, y)| Cross::new((x + 10, y), 5, color.stroke_width(2)));
                 }
             }
             if axes.log_x && axes.log_y {
-                if let Some(&(px, py)) = series.first().and_then(|s| s.points.iter().find(|p| p.0 > 0.0 && p.1 > 0.0 && p.1.is_finite())) {
+                if let Some(&(px, py)) = series.first().and_then(|s| {
+                    s.points
+                        .iter()
+                        .find(|p| p.0 > 0.0 && p.1 > 0.0 && p.1.is_finite())
+                }) {
                     for (k, &slope) in reference_slopes.iter().enumerate() {
                         // Error falls as n^-p: y = py (x/px)^-p.
-                        let line: Vec<(f64, f64)> = [x0, x1].iter().map(|&x| (x, py * (x / px).powf(-slope))).collect();
+                        let line: Vec<(f64, f64)> = [x0, x1]
+                            .iter()
+                            .map(|&x| (x, py * (x / px).powf(-slope)))
+                            .collect();
                         let style = BLACK.mix(0.5).stroke_width(1);
                         chart
                             .draw_series(DashedLineSeries::new(line, 4 + 2 * k as u32, 4, style))
                             .map_err(|e| err(e.to_string()))?
                             .label(format!("order {slope}"))
-                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                            .legend(move |(x, y)| {
+                                PathElement::new(vec![(x, y), (x + 20, y)], style)
+                            });
                     }
                 }
             }
@@ -136,7 +179,9 @@ pub fn lines(path: &Path, axes: &Axes, series: &[Series], reference_slopes: &[f6
         }};
     }
     match (axes.log_x, axes.log_y) {
-        (true, true) => draw!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())),
+        (true, true) => {
+            draw!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()))
+        }
         (false, true) => draw!(builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())),
         (true, false) => draw!(builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)),
         (false, false) => draw!(builder.build_cartesian_2d(x0..x1, y0..y1)),

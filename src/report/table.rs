@@ -18,12 +18,19 @@ impl Table {
         let err = |e: csv::Error| ReportError(format!("{}: {e}", path.display()));
         let mut r = csv::Reader::from_path(path).map_err(err)?;
         let headers = r.headers().map_err(err)?.iter().map(String::from).collect();
-        let rows = r.records().map(|rec| rec.map(|r| r.iter().map(String::from).collect())).collect::<Result<_, _>>().map_err(err)?;
+        let rows = r
+            .records()
+            .map(|rec| rec.map(|r| r.iter().map(String::from).collect()))
+            .collect::<Result<_, _>>()
+            .map_err(err)?;
         Ok(Some(Table { headers, rows }))
     }
 
     fn col(&self, name: &str) -> usize {
-        self.headers.iter().position(|h| h == name).unwrap_or_else(|| panic!("column {name} missing"))
+        self.headers
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("column {name} missing"))
     }
 
     /// The value of `column` in `row`.

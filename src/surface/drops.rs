@@ -46,5 +46,9 @@ pub fn resistance(mu_covered: impl Iterator<Item = f64>, pressure: f64, cell_are
 /// `pr = Δt / (τ_max - τ)` (1 once `τ ≥ τ_max - Δt`), so residuals are left on average every
 /// `τ_max / 2` and never more than `τ_max` apart.
 pub fn residual_probability(tau: f64, dt: f64, tau_max: f64) -> f64 {
-    if tau + dt >= tau_max { 1.0 } else { (dt / (tau_max - tau)).clamp(0.0, 1.0) }
+    if tau + dt >= tau_max {
+        1.0
+    } else {
+        (dt / (tau_max - tau)).clamp(0.0, 1.0)
+    }
 }

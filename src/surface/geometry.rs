@@ -10,10 +10,22 @@ use serde::Deserialize;
 pub enum Surface {
     /// A rectangle `origin + u t_u + v t_v`, `u ∈ [0, width]`, `v ∈ [0, height]`; `t_u`, `t_v`
     /// orthonormal, normal `t_u × t_v`.
-    Plane { origin: Vector3<f64>, t_u: Vector3<f64>, t_v: Vector3<f64>, width: f64, height: f64 },
+    Plane {
+        origin: Vector3<f64>,
+        t_u: Vector3<f64>,
+        t_v: Vector3<f64>,
+        width: f64,
+        height: f64,
+    },
     /// The lateral surface of a cylinder along the unit `axis` through `base`; `u = R φ` around it
     /// (φ from the unit `reference` direction, perpendicular to the axis), `v` along the axis.
-    Cylinder { base: Vector3<f64>, axis: Vector3<f64>, reference: Vector3<f64>, radius: f64, length: f64 },
+    Cylinder {
+        base: Vector3<f64>,
+        axis: Vector3<f64>,
+        reference: Vector3<f64>,
+        radius: f64,
+        length: f64,
+    },
     /// A sphere; `u = R φ` (longitude about `ẑ`), `v = R θ` (θ from the south pole), so the map is
     /// `2πR × πR`. The frame is singular at the poles (the map's top and bottom rows).
     Sphere { center: Vector3<f64>, radius: f64 },
@@ -23,9 +35,24 @@ pub enum Surface {
 #[derive(Deserialize, Debug, Clone, PartialEq)]
 #[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SurfaceFile {
-    Plane { origin_m: [f64; 3], u_axis: [f64; 3], v_axis: [f64; 3], width_m: f64, height_m: f64 },
-    Cylinder { base_m: [f64; 3], axis: [f64; 3], reference: [f64; 3], radius_m: f64, length_m: f64 },
-    Sphere { center_m: [f64; 3], radius_m: f64 },
+    Plane {
+        origin_m: [f64; 3],
+        u_axis: [f64; 3],
+        v_axis: [f64; 3],
+        width_m: f64,
+        height_m: f64,
+    },
+    Cylinder {
+        base_m: [f64; 3],
+        axis: [f64; 3],
+        reference: [f64; 3],
+        radius_m: f64,
+        length_m: f64,
+    },
+    Sphere {
+        center_m: [f64; 3],
+        radius_m: f64,
+    },
 }
 
 impl Surface {
@@ -47,15 +74,28 @@ impl Surface {
     /// The point at `(u, v)`.
     pub fn point(&self, u: f64, v: f64) -> Vector3<f64> {
         match *self {
-            Surface::Plane { origin, t_u, t_v, .. } => origin + t_u * u + t_v * v,
-            Surface::Cylinder { base, axis, reference, radius, .. } => {
+            Surface::Plane {
+                origin, t_u, t_v, ..
+            } => origin + t_u * u + t_v * v,
+            Surface::Cylinder {
+                base,
+                axis,
+                reference,
+                radius,
+                ..
+            } => {
                 let phi = u / radius;
                 let side = axis.cross(&reference);
                 base + axis * v + (reference * phi.cos() + side * phi.sin()) * radius
             }
             Surface::Sphere { center, radius } => {
                 let (phi, theta) = (u / radius, v / radius);
-                center + Vector3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), -theta.cos()) * radius
+                center
+                    + Vector3::new(
+                        theta.sin() * phi.cos(),
+                        theta.sin() * phi.sin(),
+                        -theta.cos(),
+                    ) * radius
             }
         }
     }
@@ -64,7 +104,12 @@ impl Surface {
     pub fn frame(&self, u: f64, v: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
         match *self {
             Surface::Plane { t_u, t_v, .. } => (t_u, t_v, t_u.cross(&t_v)),
-            Surface::Cylinder { axis, reference, radius, .. } => {
+            Surface::Cylinder {
+                axis,
+                reference,
+                radius,
+                ..
+            } => {
                 let phi = u / radius;
                 let side = axis.cross(&reference);
                 let n = reference * phi.cos() + side * phi.sin();
@@ -73,9 +118,17 @@ impl Surface {
             }
             Surface::Sphere { radius, .. } => {
                 let (phi, theta) = (u / radius, v / radius);
-                let n = Vector3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), -theta.cos());
+                let n = Vector3::new(
+                    theta.sin() * phi.cos(),
+                    theta.sin() * phi.sin(),
+                    -theta.cos(),
+                );
                 let tu = Vector3::new(-phi.sin(), phi.cos(), 0.0);
-                let tv = Vector3::new(theta.cos() * phi.cos(), theta.cos() * phi.sin(), theta.sin());
+                let tv = Vector3::new(
+                    theta.cos() * phi.cos(),
+                    theta.cos() * phi.sin(),
+                    theta.sin(),
+                );
                 (tu, tv, n)
             }
         }
@@ -91,14 +144,25 @@ impl Surface {
     /// The `(u, v)` of the surface point nearest `x` (for condensation events).
     pub fn project(&self, x: &Vector3<f64>) -> (f64, f64) {
         match *self {
-            Surface::Plane { origin, t_u, t_v, .. } => {
+            Surface::Plane {
+                origin, t_u, t_v, ..
+            } => {
                 let d = x - origin;
                 (d.dot(&t_u), d.dot(&t_v))
             }
-            Surface::Cylinder { base, axis, reference, radius, .. } => {
+            Surface::Cylinder {
+                base,
+                axis,
+                reference,
+                radius,
+                ..
+            } => {
                 let d = x - base;
                 let side = axis.cross(&reference);
-                let phi = d.dot(&side).atan2(d.dot(&reference)).rem_euclid(std::f64::consts::TAU);
+                let phi = d
+                    .dot(&side)
+                    .atan2(d.dot(&reference))
+                    .rem_euclid(std::f64::consts::TAU);
                 (radius * phi, d.dot(&axis))
             }
             Surface::Sphere { center, radius } => {

@@ -26,10 +26,19 @@ pub struct HeightMap {
 }
 
 impl HeightMap {
-    pub fn new(nu: usize, nv: usize, extent: (f64, f64), periodic_u: bool, mu_range: (f64, f64), seed: u64) -> Self {
+    pub fn new(
+        nu: usize,
+        nv: usize,
+        extent: (f64, f64),
+        periodic_u: bool,
+        mu_range: (f64, f64),
+        seed: u64,
+    ) -> Self {
         let mut rng = SplitMix(seed);
         let n = nu * nv;
-        let mu = (0..n).map(|_| mu_range.0 + (mu_range.1 - mu_range.0) * rng.uniform()).collect();
+        let mu = (0..n)
+            .map(|_| mu_range.0 + (mu_range.1 - mu_range.0) * rng.uniform())
+            .collect();
         HeightMap {
             nu,
             nv,
@@ -88,7 +97,10 @@ impl HeightMap {
                 } else {
                     ju
                 };
-                let (x, y) = ((ju as f64 + 0.5) * self.du - u, (jv as f64 + 0.5) * self.dv - v);
+                let (x, y) = (
+                    (ju as f64 + 0.5) * self.du - u,
+                    (jv as f64 + 0.5) * self.dv - v,
+                );
                 let d = (x * x + y * y).sqrt();
                 if d <= radius {
                     out.push((self.index(iu as usize, jv as usize), d));
@@ -100,13 +112,28 @@ impl HeightMap {
     /// Adds `mass` of condensate at `(u, v)`, spread over the cells within `radius` by a 2D cubic
     /// spline kernel whose weights are normalised over the cells reached, so exactly `mass` is added.
     /// Returns false (adding nothing) if `(u, v)` is off the map.
-    pub fn deposit(&mut self, u: f64, v: f64, mass: f64, radius: f64, scratch: &mut Vec<(usize, f64)>) -> bool {
-        let Some((iu, iv)) = self.cell_of(u, v) else { return false };
+    pub fn deposit(
+        &mut self,
+        u: f64,
+        v: f64,
+        mass: f64,
+        radius: f64,
+        scratch: &mut Vec<(usize, f64)>,
+    ) -> bool {
+        let Some((iu, iv)) = self.cell_of(u, v) else {
+            return false;
+        };
         self.disc(u, v, radius, scratch);
         let h = 0.5 * radius.max(1e-300);
         let w = |d: f64| {
             let q = d / h;
-            if q < 1.0 { 1.0 - 1.5 * q * q + 0.75 * q * q * q } else if q < 2.0 { 0.25 * (2.0 - q).powi(3) } else { 0.0 }
+            if q < 1.0 {
+                1.0 - 1.5 * q * q + 0.75 * q * q * q
+            } else if q < 2.0 {
+                0.25 * (2.0 - q).powi(3)
+            } else {
+                0.0
+            }
         };
         let total: f64 = scratch.iter().map(|&(_, d)| w(d)).sum();
         if total <= 0.0 {
@@ -134,14 +161,32 @@ impl HeightMap {
         let mut row_sum = vec![0.0; nu * nv];
         let mut row_n = vec![0.0; nu];
         for iu in 0..nu {
-            row_n[iu] = if self.periodic_u || (iu > 0 && iu + 1 < nu) { 3.0 } else if nu == 1 { 1.0 } else { 2.0 };
+            row_n[iu] = if self.periodic_u || (iu > 0 && iu + 1 < nu) {
+                3.0
+            } else if nu == 1 {
+                1.0
+            } else {
+                2.0
+            };
         }
         for iv in 0..nv {
             let r = &self.height[iv * nu..(iv + 1) * nu];
             let out = &mut row_sum[iv * nu..(iv + 1) * nu];
             for iu in 0..nu {
-                let left = if iu > 0 { r[iu - 1] } else if self.periodic_u { r[nu - 1] } else { 0.0 };
-                let right = if iu + 1 < nu { r[iu + 1] } else if self.periodic_u { r[0] } else { 0.0 };
+                let left = if iu > 0 {
+                    r[iu - 1]
+                } else if self.periodic_u {
+                    r[nu - 1]
+                } else {
+                    0.0
+                };
+                let right = if iu + 1 < nu {
+                    r[iu + 1]
+                } else if self.periodic_u {
+                    r[0]
+                } else {
+                    0.0
+                };
                 out[iu] = left + r[iu] + right;
             }
         }

@@ -102,9 +102,27 @@ pub struct SurfaceSim {
 impl SurfaceSim {
     pub fn new(params: SurfaceParams) -> Self {
         let (nu, nv) = params.resolution;
-        let map = HeightMap::new(nu, nv, params.surface.extent(), params.surface.periodic_u(), params.mu_range, params.seed);
+        let map = HeightMap::new(
+            nu,
+            nv,
+            params.surface.extent(),
+            params.surface.periodic_u(),
+            params.mu_range,
+            params.seed,
+        );
         let rng = SplitMix(params.seed ^ 0xD1B5_4A32_D192_ED03);
-        SurfaceSim { params, map, drops: Vec::new(), next_id: 0, rng, deposited: 0.0, run_off: 0.0, missed: 0.0, scratch: Vec::new(), counters: StepCounters::default() }
+        SurfaceSim {
+            params,
+            map,
+            drops: Vec::new(),
+            next_id: 0,
+            rng,
+            deposited: 0.0,
+            run_off: 0.0,
+            missed: 0.0,
+            scratch: Vec::new(),
+            counters: StepCounters::default(),
+        }
     }
 
     /// Adds condensed `mass` at the world point `x` (projected onto the surface).
@@ -127,9 +145,20 @@ impl SurfaceSim {
         let film = self.map.film.iter().sum();
         let (mut drops, mut residuals) = (0.0, 0.0);
         for d in &self.drops {
-            if d.residual { residuals += d.mass } else { drops += d.mass }
+            if d.residual {
+                residuals += d.mass
+            } else {
+                drops += d.mass
+            }
         }
-        Accounting { deposited: self.deposited, film, drops, residuals, run_off: self.run_off + self.missed, missed: self.missed }
+        Accounting {
+            deposited: self.deposited,
+            film,
+            drops,
+            residuals,
+            run_off: self.run_off + self.missed,
+            missed: self.missed,
+        }
     }
 
     fn radius_cells(&self, mass: f64) -> f64 {
@@ -154,14 +183,27 @@ impl SurfaceSim {
                 continue;
             }
             let (iu, iv) = (c % self.map.nu, c / self.map.nu);
-            let (u, v) = ((iu as f64 + 0.5) * self.map.du, (iv as f64 + 0.5) * self.map.dv);
-            self.map.disc(u, v, self.params.cluster_radius, &mut self.scratch);
+            let (u, v) = (
+                (iu as f64 + 0.5) * self.map.du,
+                (iv as f64 + 0.5) * self.map.dv,
+            );
+            self.map
+                .disc(u, v, self.params.cluster_radius, &mut self.scratch);
             let mut mass = 0.0;
             for &(k, _) in &self.scratch {
                 mass += self.map.film[k];
                 self.map.film[k] = 0.0;
             }
-            self.drops.push(SurfaceDrop { id: self.next_id, u, v, vel_u: 0.0, vel_v: 0.0, mass, residual: false, since_residual_s: 0.0 });
+            self.drops.push(SurfaceDrop {
+                id: self.next_id,
+                u,
+                v,
+                vel_u: 0.0,
+                vel_v: 0.0,
+                mass,
+                residual: false,
+                since_residual_s: 0.0,
+            });
             self.next_id += 1;
             self.counters.new_drops += 1;
         }
@@ -191,9 +233,16 @@ impl SurfaceSim {
         }
         let (du, dv) = (gu / g, gv / g);
         let mut best: Option<((f64, f64), f64, f64)> = None;
-        for angle in [-std::f64::consts::FRAC_PI_4, 0.0, std::f64::consts::FRAC_PI_4] {
+        for angle in [
+            -std::f64::consts::FRAC_PI_4,
+            0.0,
+            std::f64::consts::FRAC_PI_4,
+        ] {
             let (s, c) = angle.sin_cos();
-            let (su, sv) = ((du * c - dv * s) * self.map.du, (du * s + dv * c) * self.map.dv);
+            let (su, sv) = (
+                (du * c - dv * s) * self.map.du,
+                (du * s + dv * c) * self.map.dv,
+            );
             let water_affinity = self.map.cell_of(u + su, v + sv).map(|(iu, iv)| {
                 let cidx = self.map.index(iu, iv);
                 (self.map.height[cidx], self.map.mu[cidx])
@@ -224,7 +273,11 @@ impl SurfaceSim {
             let moving = match p.motion {
                 MotionModel::Affinity { static_mass } => {
                     let heavy = m > static_mass;
-                    let (su, sv) = if heavy { self.affinity_step(u, v, gu, gv) } else { (0.0, 0.0) };
+                    let (su, sv) = if heavy {
+                        self.affinity_step(u, v, gu, gv)
+                    } else {
+                        (0.0, 0.0)
+                    };
                     let d = &mut self.drops[k];
                     d.u += su;
                     d.v += sv;
@@ -234,8 +287,17 @@ impl SurfaceSim {
                 MotionModel::Resistance => {
                     let weight = m * (gu * gu + gv * gv).sqrt();
                     let r = radius(m, p.hemispheres);
-                    self.map.disc(u, v, r.max(0.5 * self.map.du.min(self.map.dv)), &mut self.scratch);
-                    let f_resist = resistance(self.scratch.iter().map(|&(c, _)| self.map.mu[c]), p.resistance_pressure, area);
+                    self.map.disc(
+                        u,
+                        v,
+                        r.max(0.5 * self.map.du.min(self.map.dv)),
+                        &mut self.scratch,
+                    );
+                    let f_resist = resistance(
+                        self.scratch.iter().map(|&(c, _)| self.map.mu[c]),
+                        p.resistance_pressure,
+                        area,
+                    );
                     let d = &mut self.drops[k];
                     if weight > f_resist {
                         // Moving: the resistance acts against the motion (along gravity's direction).
@@ -256,11 +318,23 @@ impl SurfaceSim {
             let d = &mut self.drops[k];
             if moving {
                 d.since_residual_s += dt;
-                if p.residual_fraction > 0.0 && self.rng.uniform() < residual_probability(d.since_residual_s, dt, p.residual_max_interval) {
+                if p.residual_fraction > 0.0
+                    && self.rng.uniform()
+                        < residual_probability(d.since_residual_s, dt, p.residual_max_interval)
+                {
                     let left = d.mass * p.residual_fraction;
                     d.mass -= left;
                     d.since_residual_s = 0.0;
-                    residuals.push(SurfaceDrop { id: 0, u, v, vel_u: 0.0, vel_v: 0.0, mass: left, residual: true, since_residual_s: 0.0 });
+                    residuals.push(SurfaceDrop {
+                        id: 0,
+                        u,
+                        v,
+                        vel_u: 0.0,
+                        vel_v: 0.0,
+                        mass: left,
+                        residual: true,
+                        since_residual_s: 0.0,
+                    });
                 }
             }
             // A drop never leaves the map silently: its mass becomes run-off.
@@ -333,7 +407,11 @@ impl SurfaceSim {
                     break;
                 };
                 let height = |d: &SurfaceDrop| -self.params.surface.point(d.u, d.v).dot(&g);
-                let (keep, gone) = if height(&self.drops[j]) <= height(&self.drops[k]) { (j, k) } else { (k, j) };
+                let (keep, gone) = if height(&self.drops[j]) <= height(&self.drops[k]) {
+                    (j, k)
+                } else {
+                    (k, j)
+                };
                 let gone_drop = self.drops[gone].clone();
                 let kd = &mut self.drops[keep];
                 let m = kd.mass + gone_drop.mass;
@@ -354,10 +432,12 @@ impl SurfaceSim {
             alive[idx - 1]
         });
         // The id map now holds indices of the pass; store drop ids for readers.
-        let ids: Vec<u32> = (0..n).map(|k| {
-            let r = find(&mut parent, k as u32) as usize;
-            r as u32
-        }).collect();
+        let ids: Vec<u32> = (0..n)
+            .map(|k| {
+                let r = find(&mut parent, k as u32) as usize;
+                r as u32
+            })
+            .collect();
         let survivors: std::collections::HashMap<u32, u32> = {
             let mut m = std::collections::HashMap::new();
             let mut next = 0u32;
@@ -372,7 +452,9 @@ impl SurfaceSim {
         for c in self.map.id.iter_mut() {
             if *c != NO_DROP {
                 let root = ids[*c as usize];
-                *c = survivors.get(&root).map_or(NO_DROP, |&pos| self.drops[pos as usize].id);
+                *c = survivors
+                    .get(&root)
+                    .map_or(NO_DROP, |&pos| self.drops[pos as usize].id);
             }
         }
     }
@@ -389,9 +471,14 @@ impl SurfaceSim {
             let r = radius(d.mass, self.params.hemispheres);
             let n = segments(self.radius_cells(d.mass));
             let rs = r / (n as f64).sqrt();
-            let mut seg_rng = SplitMix(self.params.seed ^ (d.id as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let mut seg_rng =
+                SplitMix(self.params.seed ^ (d.id as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
             for s in 0..n {
-                let (ou, ov) = if s == 0 { (0.0, 0.0) } else { (seg_rng.symmetric() * r, seg_rng.symmetric() * r) };
+                let (ou, ov) = if s == 0 {
+                    (0.0, 0.0)
+                } else {
+                    (seg_rng.symmetric() * r, seg_rng.symmetric() * r)
+                };
                 let (cu, cv) = (d.u + ou, d.v + ov);
                 self.map.disc(cu, cv, rs.max(0.5 * cell), &mut self.scratch);
                 for &(c, dist) in &self.scratch {

@@ -27,7 +27,11 @@ pub fn normal_map(sim: &SurfaceSim) -> Vec<Vector3<f64>> {
     let m = &sim.map;
     let h = |iu: isize, iv: isize| {
         let iv = iv.clamp(0, m.nv as isize - 1) as usize;
-        let iu = if m.periodic_u { iu.rem_euclid(m.nu as isize) as usize } else { iu.clamp(0, m.nu as isize - 1) as usize };
+        let iu = if m.periodic_u {
+            iu.rem_euclid(m.nu as isize) as usize
+        } else {
+            iu.clamp(0, m.nu as isize - 1) as usize
+        };
         m.height[m.index(iu, iv)]
     };
     let mut out = Vec::with_capacity(m.nu * m.nv);
@@ -89,7 +93,9 @@ pub fn shade(sim: &SurfaceSim) -> Vec<[f64; 3]> {
             let cos = (-view.dot(&n)).clamp(0.0, 1.0);
             let fresnel = WATER_F0 + (1.0 - WATER_F0) * (1.0 - cos).powi(5);
             let off_water = sky(&reflect(&view, &n));
-            let through = refract(&view, &n, 1.0 / WATER_IOR).map(|t| sky(&reflect(&t, &n_base))).unwrap_or(off_water);
+            let through = refract(&view, &n, 1.0 / WATER_IOR)
+                .map(|t| sky(&reflect(&t, &n_base)))
+                .unwrap_or(off_water);
             let wet = m.height[c] > 0.0;
             let mut rgb = if wet {
                 [0, 1, 2].map(|k| fresnel * off_water[k] + (1.0 - fresnel) * 0.92 * through[k])
@@ -108,7 +114,14 @@ pub fn shade(sim: &SurfaceSim) -> Vec<[f64; 3]> {
     img
 }
 
-fn write_png(path: &Path, width: usize, height: usize, color: png::ColorType, depth: png::BitDepth, data: &[u8]) -> std::io::Result<()> {
+fn write_png(
+    path: &Path,
+    width: usize,
+    height: usize,
+    color: png::ColorType,
+    depth: png::BitDepth,
+    data: &[u8],
+) -> std::io::Result<()> {
     let tmp = path.with_extension("png.tmp");
     {
         let file = std::fs::File::create(&tmp)?;
@@ -124,8 +137,18 @@ fn write_png(path: &Path, width: usize, height: usize, color: png::ColorType, de
 /// Writes the shaded frame (8-bit RGB) atomically.
 pub fn write_frame(sim: &SurfaceSim, path: &Path) -> std::io::Result<()> {
     let img = shade(sim);
-    let data: Vec<u8> = img.iter().flat_map(|p| p.map(|x| (x.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0).round() as u8)).collect();
-    write_png(path, sim.map.nu, sim.map.nv, png::ColorType::Rgb, png::BitDepth::Eight, &data)
+    let data: Vec<u8> = img
+        .iter()
+        .flat_map(|p| p.map(|x| (x.clamp(0.0, 1.0).powf(1.0 / 2.2) * 255.0).round() as u8))
+        .collect();
+    write_png(
+        path,
+        sim.map.nu,
+        sim.map.nv,
+        png::ColorType::Rgb,
+        png::BitDepth::Eight,
+        &data,
+    )
 }
 
 /// Writes the height field as a 16-bit grayscale PNG, `HEIGHT_PNG_FULL_SCALE_M` at 65535.
@@ -139,5 +162,12 @@ pub fn write_height(sim: &SurfaceSim, path: &Path) -> std::io::Result<()> {
             data.extend_from_slice(&q.to_be_bytes());
         }
     }
-    write_png(path, m.nu, m.nv, png::ColorType::Grayscale, png::BitDepth::Sixteen, &data)
+    write_png(
+        path,
+        m.nu,
+        m.nv,
+        png::ColorType::Grayscale,
+        png::BitDepth::Sixteen,
+        &data,
+    )
 }

@@ -5,7 +5,15 @@
 use libm::{erf, erfc};
 
 /// Gaussian pulse in `d` dimensions: `u0 + A (σ0²/σ²)^{d/2} exp(-r²/(2σ²))`, `σ² = σ0² + 2αt`.
-pub fn gaussian(d: usize, u0: f64, amplitude: f64, sigma0_sq: f64, alpha: f64, t: f64, r_sq: f64) -> f64 {
+pub fn gaussian(
+    d: usize,
+    u0: f64,
+    amplitude: f64,
+    sigma0_sq: f64,
+    alpha: f64,
+    t: f64,
+    r_sq: f64,
+) -> f64 {
     let s2 = sigma0_sq + 2.0 * alpha * t;
     u0 + amplitude * (sigma0_sq / s2).powf(0.5 * d as f64) * (-r_sq / (2.0 * s2)).exp()
 }
@@ -60,8 +68,23 @@ pub fn robin(t_init: f64, t_env: f64, big_h: f64, alpha: f64, t: f64, x: f64) ->
 }
 
 /// Periodic sine mode `u0 + A Π_i sin(2π n_i x_i / L) exp(-α k² t)`, `k² = (2π/L)² Σ n_i²`.
-pub fn sine_mode(u0: f64, amplitude: f64, modes: &[usize], length: f64, alpha: f64, t: f64, x: &[f64]) -> f64 {
-    let kk: f64 = modes.iter().map(|&n| (std::f64::consts::TAU * n as f64 / length).powi(2)).sum();
-    let shape: f64 = modes.iter().zip(x).map(|(&n, &xi)| (std::f64::consts::TAU * n as f64 * xi / length).sin()).product();
+pub fn sine_mode(
+    u0: f64,
+    amplitude: f64,
+    modes: &[usize],
+    length: f64,
+    alpha: f64,
+    t: f64,
+    x: &[f64],
+) -> f64 {
+    let kk: f64 = modes
+        .iter()
+        .map(|&n| (std::f64::consts::TAU * n as f64 / length).powi(2))
+        .sum();
+    let shape: f64 = modes
+        .iter()
+        .zip(x)
+        .map(|(&n, &xi)| (std::f64::consts::TAU * n as f64 * xi / length).sin())
+        .product();
     u0 + amplitude * shape * (-alpha * kk * t).exp()
 }

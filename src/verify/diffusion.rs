@@ -76,7 +76,9 @@ pub use crate::rng::SplitMix;
 pub enum Status {
     Finished,
     /// A temperature left `[lo - span, hi + span]` of the initial range, or became non-finite.
-    BlewUp { step: usize },
+    BlewUp {
+        step: usize,
+    },
 }
 
 /// Steps taken, wall time and status of a run.
@@ -114,7 +116,9 @@ impl<const D: usize> DiffusionProblem<D> {
         h_over_dx: f64,
         site: impl Fn(&Vector<D>) -> Option<Site>,
     ) -> Self {
-        let n: Vec<usize> = (0..D).map(|k| ((hi[k] - lo[k]) / dx).round() as usize).collect();
+        let n: Vec<usize> = (0..D)
+            .map(|k| ((hi[k] - lo[k]) / dx).round() as usize)
+            .collect();
         let total: usize = n.iter().product();
         let mut rng = SplitMix(seed);
         let mut p = Particles::<D>::default();
@@ -135,18 +139,40 @@ impl<const D: usize> DiffusionProblem<D> {
                 }
                 domain.wrap(&mut x);
             }
-            p.push(s.kind, x, Vector::zeros(), s.density * vol, s.density, s.temperature, 0.0, s.heat_capacity, s.conductivity);
+            p.push(
+                s.kind,
+                x,
+                Vector::zeros(),
+                s.density * vol,
+                s.density,
+                s.temperature,
+                0.0,
+                s.heat_capacity,
+                s.conductivity,
+            );
             fixed.push(s.fixed);
         }
         let kernel = Kernel::<D>::new(kernel, h_over_dx * dx);
         let mut grid = UniformGrid::new(domain, kernel.support_radius());
         grid.bin(&p.position);
         let neighbors = grid.neighbors(&p.position);
-        DiffusionProblem { particles: p, fixed, domain, kernel, neighbors, spacing: dx }
+        DiffusionProblem {
+            particles: p,
+            fixed,
+            domain,
+            kernel,
+            neighbors,
+            spacing: dx,
+        }
     }
 
     pub fn neighborhood(&self) -> Neighborhood<'_, D> {
-        Neighborhood { position: &self.particles.position, neighbors: &self.neighbors, kernel: &self.kernel, domain: &self.domain }
+        Neighborhood {
+            position: &self.particles.position,
+            neighbors: &self.neighbors,
+            kernel: &self.kernel,
+            domain: &self.domain,
+        }
     }
 
     pub fn fields(&self) -> ThermalFields<'_> {
@@ -166,13 +192,29 @@ impl<const D: usize> DiffusionProblem<D> {
         let fixed = &self.fixed;
         match op.into() {
             Operator::Heat(scheme) => {
-                let s = heat::conduction_rate(scheme, &self.neighborhood(), &self.fields(), |i| !fixed[i], None, &mut rate);
+                let s = heat::conduction_rate(
+                    scheme,
+                    &self.neighborhood(),
+                    &self.fields(),
+                    |i| !fixed[i],
+                    None,
+                    &mut rate,
+                );
                 (rate, s)
             }
             Operator::Vapour(scheme) => {
                 let p = &self.particles;
                 let vapour: Vec<f64> = (0..p.len()).map(|i| p.temperature[i] * p.mass[i]).collect();
-                let s = humidity::vapour_rate(scheme, &self.neighborhood(), &p.kind, &p.mass, &p.density, &vapour, VAPOUR_DIFFUSIVITY, &mut rate);
+                let s = humidity::vapour_rate(
+                    scheme,
+                    &self.neighborhood(),
+                    &p.kind,
+                    &p.mass,
+                    &p.density,
+                    &vapour,
+                    VAPOUR_DIFFUSIVITY,
+                    &mut rate,
+                );
                 for i in 0..p.len() {
                     rate[i] = if fixed[i] { 0.0 } else { rate[i] / p.mass[i] };
                 }
@@ -189,18 +231,31 @@ impl<const D: usize> DiffusionProblem<D> {
 
     /// `(lo, hi)` of the temperatures.
     pub fn temperature_range(&self) -> (f64, f64) {
-        self.particles.temperature.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)))
+        self.particles
+            .temperature
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+                (a.min(t), b.max(t))
+            })
     }
 
     fn blew_up(&self, lo: f64, hi: f64) -> bool {
         let span = (hi - lo).max(1e-300);
-        self.particles.temperature.iter().any(|&t| !t.is_finite() || t < lo - span || t > hi + span)
+        self.particles
+            .temperature
+            .iter()
+            .any(|&t| !t.is_finite() || t < lo - span || t > hi + span)
     }
 
     /// Forward Euler to `t_end` with `dt = dt_fraction · 1/S` (the last step shortened to land on
     /// `t_end`). Stops early if the run blows up (a temperature leaves the initial range by more
     /// than its width: no diffusive operator can do that).
-    pub fn run_explicit(&mut self, op: impl Into<Operator>, dt_fraction: f64, t_end: f64) -> Outcome {
+    pub fn run_explicit(
+        &mut self,
+        op: impl Into<Operator>,
+        dt_fraction: f64,
+        t_end: f64,
+    ) -> Outcome {
         let op = op.into();
         let start = Instant::now();
         let (_, s) = self.rate(op);
@@ -213,7 +268,13 @@ impl<const D: usize> DiffusionProblem<D> {
         self.run_explicit_dt(op.into(), dt, t_end, Instant::now())
     }
 
-    fn run_explicit_dt(&mut self, scheme: Operator, dt: f64, t_end: f64, start: Instant) -> Outcome {
+    fn run_explicit_dt(
+        &mut self,
+        scheme: Operator,
+        dt: f64,
+        t_end: f64,
+        start: Instant,
+    ) -> Outcome {
         let (lo, hi) = self.temperature_range();
         let steps = (t_end / dt).ceil().max(1.0) as usize;
         let mut t = 0.0;
@@ -225,14 +286,30 @@ impl<const D: usize> DiffusionProblem<D> {
             }
             t += h;
             if self.blew_up(lo, hi) {
-                return Outcome { steps: step + 1, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::BlewUp { step: step + 1 } };
+                return Outcome {
+                    steps: step + 1,
+                    wall_s: start.elapsed().as_secs_f64(),
+                    dt,
+                    status: Status::BlewUp { step: step + 1 },
+                };
             }
         }
-        Outcome { steps, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::Finished }
+        Outcome {
+            steps,
+            wall_s: start.elapsed().as_secs_f64(),
+            dt,
+            status: Status::Finished,
+        }
     }
 
     /// θ-method with `steps` equal steps to `t_end` (factorised once).
-    pub fn run_implicit(&mut self, scheme: HeatScheme, theta: Theta, steps: usize, t_end: f64) -> Outcome {
+    pub fn run_implicit(
+        &mut self,
+        scheme: HeatScheme,
+        theta: Theta,
+        steps: usize,
+        t_end: f64,
+    ) -> Outcome {
         let start = Instant::now();
         let (lo, hi) = self.temperature_range();
         let dt = t_end / steps as f64;
@@ -240,15 +317,30 @@ impl<const D: usize> DiffusionProblem<D> {
         for step in 0..steps {
             stepper.step(&mut self.particles.temperature);
             if self.blew_up(lo, hi) {
-                return Outcome { steps: step + 1, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::BlewUp { step: step + 1 } };
+                return Outcome {
+                    steps: step + 1,
+                    wall_s: start.elapsed().as_secs_f64(),
+                    dt,
+                    status: Status::BlewUp { step: step + 1 },
+                };
             }
         }
-        Outcome { steps, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::Finished }
+        Outcome {
+            steps,
+            wall_s: start.elapsed().as_secs_f64(),
+            dt,
+            status: Status::Finished,
+        }
     }
 
     /// Volume-weighted L2 and max errors against `exact(x)` over the non-fixed particles for which
     /// `measure(x)` holds, divided by `scale`.
-    pub fn errors(&self, exact: impl Fn(&Vector<D>) -> f64, measure: impl Fn(&Vector<D>) -> bool, scale: f64) -> (f64, f64) {
+    pub fn errors(
+        &self,
+        exact: impl Fn(&Vector<D>) -> f64,
+        measure: impl Fn(&Vector<D>) -> bool,
+        scale: f64,
+    ) -> (f64, f64) {
         let p = &self.particles;
         let (mut sum, mut vol, mut max) = (0.0, 0.0, 0.0f64);
         for i in 0..p.len() {
@@ -273,6 +365,8 @@ impl<const D: usize> DiffusionProblem<D> {
     /// `Σ m c T` over all particles (J, with T in the scene's unit).
     pub fn thermal_energy(&self) -> f64 {
         let p = &self.particles;
-        (0..p.len()).map(|i| p.mass[i] * p.heat_capacity[i] * p.temperature[i]).sum()
+        (0..p.len())
+            .map(|i| p.mass[i] * p.heat_capacity[i] * p.temperature[i])
+            .sum()
     }
 }

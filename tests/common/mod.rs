@@ -34,6 +34,9 @@ pub fn scene(text: &str) -> Scene {
 }
 
 /// A CPU simulation of `scene` starting from `particles`.
-pub fn simulation<const D: usize>(scene: &Scene, particles: Particles<D>) -> Simulation<D, CpuBackend<D>> {
+pub fn simulation<const D: usize>(
+    scene: &Scene,
+    particles: Particles<D>,
+) -> Simulation<D, CpuBackend<D>> {
     Simulation::new(scene, CpuBackend::new(cpu_config::<D>(scene), particles))
 }

@@ -1,6 +1,6 @@
 // Summation density, the GPU twin of `physics::fluid::summation_density` (cubic spline kernel).
 
-@group(0) @binding(7) var<storage, read_write> density_out: array<f32>;
+@group(0) @binding(7) var<storage, read_write> density_out: array<real>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {

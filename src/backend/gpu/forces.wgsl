@@ -2,18 +2,18 @@
 // Monaghan artificial viscosity, mirrored-pressure walls, gravity and the Eq. 2 buoyancy.
 
 struct Flow {
-    gravity: vec4<f32>,
-    up: vec4<f32>,
-    viscosity: f32,
-    av: f32,
-    buoyancy: f32,
-    max_temperature: f32,
+    gravity: vec4<real>,
+    up: vec4<real>,
+    viscosity: real,
+    av: real,
+    buoyancy: real,
+    max_temperature: real,
 };
 
-@group(0) @binding(7) var<storage, read_write> acc: array<vec4<f32>>;
+@group(0) @binding(7) var<storage, read_write> acc: array<vec4<real>>;
 // xyz: velocity, w: pressure.
-@group(0) @binding(8) var<storage, read> vel_p: array<vec4<f32>>;
-@group(0) @binding(9) var<storage, read> temperature: array<f32>;
+@group(0) @binding(8) var<storage, read> vel_p: array<vec4<real>>;
+@group(0) @binding(9) var<storage, read> temperature: array<real>;
 @group(0) @binding(10) var<uniform> flow: Flow;
 
 @compute @workgroup_size(64)
@@ -23,18 +23,18 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     if (kind[i] != 0u) {
-        acc[i] = vec4<f32>(0.0);
+        acc[i] = vec4<real>(0.0);
         return;
     }
     let rho_i = density[i];
     let pi = vel_p[i].w / (rho_i * rho_i);
-    var a = vec3<f32>(0.0);
+    var a = vec3<real>(0.0);
     for (var k = offsets[i]; k < offsets[i + 1u]; k = k + 1u) {
         let j = nbr[k];
         let rij = min_image(pos[i].xyz - pos[j].xyz, params);
         let r = length(rij);
         let dw = params.sigma * cubic_df(r / params.h) / params.h;
-        var grad = vec3<f32>(0.0);
+        var grad = vec3<real>(0.0);
         if (r > 0.0) {
             grad = rij * (dw / r);
         }
@@ -63,5 +63,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (flow.buoyancy != 0.0) {
         a = a + flow.up.xyz * (flow.buoyancy / (flow.max_temperature - temperature[i]));
     }
-    acc[i] = vec4<f32>(a, 0.0);
+    acc[i] = vec4<real>(a, 0.0);
 }

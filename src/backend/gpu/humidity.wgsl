@@ -2,11 +2,11 @@
 // (scheme 0) and Eq. 12 with the cubic spline's ∇²W (scheme 1): dm_v/dt per air particle.
 
 // x: dm_v/dt, y: the Gershgorin row sum of dq/dt.
-@group(0) @binding(7) var<storage, read_write> rate: array<vec2<f32>>;
+@group(0) @binding(7) var<storage, read_write> rate: array<vec2<real>>;
 // x: specific humidity q = m_v/m, y: vapour diffusivity D (same for all).
-@group(0) @binding(8) var<storage, read> vapour: array<vec2<f32>>;
+@group(0) @binding(8) var<storage, read> vapour: array<vec2<real>>;
 
-fn cubic_d2f(q: f32) -> f32 {
+fn cubic_d2f(q: real) -> real {
     if (q < 1.0) {
         return -3.0 + 4.5 * q;
     }
@@ -23,14 +23,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     if (kind[i] != 0u) {
-        rate[i] = vec2<f32>(0.0);
+        rate[i] = vec2<real>(0.0);
         return;
     }
     let qi = vapour[i].x;
     let d = vapour[i].y;
-    let dim = f32(params.periodic.w);
-    var sum = 0.0;
-    var row = 0.0;
+    let dim = real(params.periodic.w);
+    var sum: real = 0.0;
+    var row: real = 0.0;
     for (var k = offsets[i]; k < offsets[i + 1u]; k = k + 1u) {
         let j = nbr[k];
         if (kind[j] != 0u) {
@@ -38,7 +38,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         let r = length(min_image(pos[i].xyz - pos[j].xyz, params));
         let q = r / params.h;
-        var l = 0.0;
+        var l: real = 0.0;
         if (params.scheme == 0u) {
             let dw = params.sigma * cubic_df(q) / params.h;
             l = -2.0 * r * dw / (r * r + params.eta2);
@@ -50,5 +50,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         sum = sum + mass[i] * c * (vapour[j].x - qi);
         row = row + abs(c);
     }
-    rate[i] = vec2<f32>(sum, row);
+    rate[i] = vec2<real>(sum, row);
 }

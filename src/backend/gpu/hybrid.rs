@@ -5,7 +5,7 @@
 //! are not written yet. Eq. 11 ambient terms are not on the GPU: scenes with an `[ambient]` table are
 //! rejected.
 
-use super::{GpuContext, GpuError, GpuInputs};
+use super::{GpuContext, GpuError, GpuInputs, Precision};
 use crate::backend::cpu::{CpuBackend, CpuConfig};
 use crate::backend::{Backend, Rates};
 use crate::particles::{CondensationEvent, Drop, Kind, Particles, Vector};
@@ -19,19 +19,32 @@ pub struct GpuBackend<const D: usize> {
 
 impl<const D: usize> GpuBackend<D> {
     pub fn new(cfg: CpuConfig<D>, particles: Particles<D>) -> Result<Self, GpuError> {
+        Self::with_precision(cfg, particles, Precision::F32)
+    }
+
+    /// As [`GpuBackend::new`], with f64 shaders where the adapter offers them.
+    pub fn with_precision(cfg: CpuConfig<D>, particles: Particles<D>, precision: Precision) -> Result<Self, GpuError> {
         if cfg.ambient.is_some() {
-            return Err(GpuError::Unsupported("Eq. 11 ambient substitution ([ambient]); use --backend cpu".into()));
+            return Err(GpuError::Unsupported(
+                "Eq. 11 ambient substitution ([ambient]); use --backend cpu".into(),
+            ));
         }
         if cfg.kernel.kind() != crate::kernel::KernelKind::CubicSpline {
-            return Err(GpuError::Unsupported(format!("kernel {}; use --backend cpu", cfg.kernel.kind().name())));
+            return Err(GpuError::Unsupported(format!(
+                "kernel {}; use --backend cpu",
+                cfg.kernel.kind().name()
+            )));
         }
-        let ctx = GpuContext::new()?;
+        let ctx = GpuContext::with_precision(precision)?;
         // Buffers must fit the adapter: positions (16 bytes a particle) and the neighbour list,
         // estimated at 64 neighbours a particle (3D, h/Δx up to 1.3).
         let n = particles.len();
         ctx.check_size((n * 16) as u64, n)?;
         ctx.check_size((n * 64 * 4) as u64, n)?;
-        Ok(GpuBackend { cpu: CpuBackend::new(cfg, particles), ctx })
+        Ok(GpuBackend {
+            cpu: CpuBackend::new(cfg, particles),
+            ctx,
+        })
     }
 
     /// The adapter's name.
@@ -41,8 +54,18 @@ impl<const D: usize> GpuBackend<D> {
 
     fn upload(&self) -> GpuInputs {
         let c = &self.cpu;
-        GpuInputs::upload(&self.ctx, &c.cfg.domain, &c.cfg.kernel, &c.p.position, &c.p.mass, &c.p.kind, &c.p.density, &c.nbrs, c.cfg.momentum.convection.rest_density)
-            .expect("checked at construction: cubic spline, sizes within the adapter's limits")
+        GpuInputs::upload(
+            &self.ctx,
+            &c.cfg.domain,
+            &c.cfg.kernel,
+            &c.p.position,
+            &c.p.mass,
+            &c.p.kind,
+            &c.p.density,
+            &c.nbrs,
+            c.cfg.momentum.convection.rest_density,
+        )
+        .expect("checked at construction: cubic spline, sizes within the adapter's limits")
     }
 }
 
@@ -57,23 +80,37 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
 
     fn density(&mut self) {
         let gpu = self.upload().density(&self.ctx);
-        for (d, g) in self.cpu.p.density.iter_mut().zip(gpu) {
-            *d = g as f64;
-        }
+        self.cpu.p.density.copy_from_slice(&gpu);
         let c = &mut self.cpu;
         let mut pressure = std::mem::take(&mut c.p.pressure);
-        fluid::equation_of_state(&c.p.kind, &c.p.density, &c.p.temperature, &c.cfg.eos, &c.cfg.momentum.convection, &mut pressure);
+        fluid::equation_of_state(
+            &c.p.kind,
+            &c.p.density,
+            &c.p.temperature,
+            &c.cfg.eos,
+            &c.cfg.momentum.convection,
+            &mut pressure,
+        );
         c.p.pressure = pressure;
     }
 
     fn forces(&mut self) {
-        let acc = self.upload().forces(&self.ctx, &self.cpu.p.velocity, &self.cpu.p.pressure, &self.cpu.p.temperature, &self.cpu.cfg.momentum).expect("same rest density as uploaded");
+        let acc = self
+            .upload()
+            .forces(
+                &self.ctx,
+                &self.cpu.p.velocity,
+                &self.cpu.p.pressure,
+                &self.cpu.p.temperature,
+                &self.cpu.cfg.momentum,
+            )
+            .expect("same rest density as uploaded");
         let c = &mut self.cpu;
         let (mut vmax, mut amax) = (0.0f64, 0.0f64);
         for i in 0..c.p.len() {
             let mut a = Vector::<D>::zeros();
             for k in 0..D {
-                a[k] = acc[i][k] as f64;
+                a[k] = acc[i][k];
             }
             c.acceleration[i] = a;
             if c.p.kind[i] == Kind::Air {
@@ -87,29 +124,41 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
 
     fn heat(&mut self, time_s: f64) {
         let c = &self.cpu;
-        let active: Vec<bool> = c.p.id.iter().map(|&id| !c.cfg.fixed_temperature[id as usize]).collect();
-        let (rate, row) = match self.upload().heat(&self.ctx, c.cfg.heat, &c.p.temperature, &c.p.heat_capacity, &c.p.conductivity, &active) {
+        let active: Vec<bool> =
+            c.p.id
+                .iter()
+                .map(|&id| !c.cfg.fixed_temperature[id as usize])
+                .collect();
+        let (rate, row) = match self.upload().heat(
+            &self.ctx,
+            c.cfg.heat,
+            &c.p.temperature,
+            &c.p.heat_capacity,
+            &c.p.conductivity,
+            &active,
+        ) {
             Ok(r) => r,
             // The second-order form is not on the GPU: the CPU pass stands in.
             Err(_) => return self.cpu.heat(time_s),
         };
         let c = &mut self.cpu;
-        for (h, r) in c.heat_rate.iter_mut().zip(rate) {
-            *h = r as f64;
-        }
-        c.rates.conduction_stiffness = row as f64;
+        c.heat_rate.copy_from_slice(&rate);
+        c.rates.conduction_stiffness = row;
     }
 
     fn humidity(&mut self) {
-        let Some((scheme, diffusivity)) = self.cpu.cfg.humidity else { return };
+        let Some((scheme, diffusivity)) = self.cpu.cfg.humidity else {
+            return;
+        };
         let c = &self.cpu;
-        match self.upload().humidity(&self.ctx, scheme, &c.p.vapour, &c.p.mass, diffusivity) {
+        match self
+            .upload()
+            .humidity(&self.ctx, scheme, &c.p.vapour, &c.p.mass, diffusivity)
+        {
             Ok((rate, row)) => {
                 let c = &mut self.cpu;
-                for (v, r) in c.vapour_rate.iter_mut().zip(rate) {
-                    *v = r as f64;
-                }
-                c.rates.diffusion_stiffness = row as f64;
+                c.vapour_rate.copy_from_slice(&rate);
+                c.rates.diffusion_stiffness = row;
             }
             Err(_) => self.cpu.humidity(),
         }

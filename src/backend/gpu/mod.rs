@@ -5,8 +5,9 @@
 //! Cleary–Monaghan) and humidity (Brookshaw, Eq. 12 with the cubic spline) passes run on the device,
 //! on neighbour lists built by the CPU grid; neighbour search and integration are still to come.
 //!
-//! Precision: f32. Positions are stored relative to the domain's minimum corner so that f32 keeps its
-//! digits. Agreement with the f64 reference is checked per particle against
+//! Precision: f32 by default, f64 where the adapter offers `SHADER_F64` ([`Precision`]; the shaders
+//! are written in an alias `real`). Positions are stored relative to the domain's minimum corner so
+//! that f32 keeps its digits. Agreement with the f64 reference is checked per particle against
 //! `|g - c| ≤ k · u · (n_i + 4 L/h) · B_i`, with `u = 2⁻²⁴`, `n_i` the particle's neighbour count,
 //! `L/h` the largest domain extent over the smoothing length (position rounding of `u L` moves `q` by
 //! `u L/h`), `k = 8`, and `B_i` the sum of the absolute values of the terms (computed by the CPU): for
@@ -45,7 +46,12 @@ pub enum GpuError {
     /// A shader failed to compile (reported at start-up).
     Shader { name: &'static str, message: String },
     /// A buffer would exceed the adapter's limit.
-    Limit { limit: &'static str, bytes: u64, max: u64, particles: usize },
+    Limit {
+        limit: &'static str,
+        bytes: u64,
+        max: u64,
+        particles: usize,
+    },
     /// Something the GPU passes do not support yet.
     Unsupported(String),
 }
@@ -53,10 +59,23 @@ pub enum GpuError {
 impl std::fmt::Display for GpuError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            GpuError::NoAdapter(m) => write!(f, "no GPU adapter found ({m}); install a Vulkan driver (or Mesa's lavapipe) or run with --backend cpu"),
+            GpuError::NoAdapter(m) => write!(
+                f,
+                "no GPU adapter found ({m}); install a Vulkan driver (or Mesa's lavapipe) or run with --backend cpu"
+            ),
             GpuError::Device(m) => write!(f, "cannot open the GPU device: {m}"),
-            GpuError::Shader { name, message } => write!(f, "shader {name} failed to compile: {message}"),
-            GpuError::Limit { limit, bytes, max, particles } => write!(f, "{particles} particles need a {bytes}-byte buffer, above the adapter's {limit} of {max} bytes"),
+            GpuError::Shader { name, message } => {
+                write!(f, "shader {name} failed to compile: {message}")
+            }
+            GpuError::Limit {
+                limit,
+                bytes,
+                max,
+                particles,
+            } => write!(
+                f,
+                "{particles} particles need a {bytes}-byte buffer, above the adapter's {limit} of {max} bytes"
+            ),
             GpuError::Unsupported(m) => write!(f, "not supported on the GPU yet: {m}"),
         }
     }
@@ -64,19 +83,89 @@ impl std::fmt::Display for GpuError {
 
 impl std::error::Error for GpuError {}
 
-/// The uniform block of every shader (`Params` in `common.wgsl`; 64 bytes, vec4-aligned).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+/// Floating-point precision of the shaders: f32 by default, f64 where the adapter offers
+/// `SHADER_F64` (lavapipe does).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    F32,
+    F64,
+}
+
+impl Precision {
+    fn bytes(self) -> usize {
+        match self {
+            Precision::F32 => 4,
+            Precision::F64 => 8,
+        }
+    }
+
+    /// Unit roundoff `u`.
+    pub fn unit_roundoff(self) -> f64 {
+        match self {
+            Precision::F32 => 2f64.powi(-24),
+            Precision::F64 => 2f64.powi(-53),
+        }
+    }
+
+    /// `values` as the shader's `real`, little-endian.
+    fn pack(self, values: impl IntoIterator<Item = f64>) -> Vec<u8> {
+        let mut out = Vec::new();
+        for v in values {
+            match self {
+                Precision::F32 => out.extend_from_slice(&(v as f32).to_le_bytes()),
+                Precision::F64 => out.extend_from_slice(&v.to_le_bytes()),
+            }
+        }
+        out
+    }
+
+    fn unpack(self, bytes: &[u8]) -> Vec<f64> {
+        match self {
+            Precision::F32 => bytes
+                .chunks_exact(4)
+                .map(|b| f32::from_le_bytes(b.try_into().unwrap()) as f64)
+                .collect(),
+            Precision::F64 => bytes
+                .chunks_exact(8)
+                .map(|b| f64::from_le_bytes(b.try_into().unwrap()))
+                .collect(),
+        }
+    }
+}
+
+/// The uniform block of every shader (`Params` in `common.wgsl`), laid out by WGSL's rules for the
+/// chosen `real`: `n, scheme: u32`, `h, sigma: real`, `extent: vec4<real>` (aligned to 16 or 32
+/// bytes), `periodic: vec4<u32>`, `rest_density, eta2, _pad0, _pad1: real`, size rounded up to the
+/// struct's alignment.
+#[derive(Clone, Copy, Debug)]
 struct Params {
     n: u32,
     scheme: u32,
-    h: f32,
-    sigma: f32,
-    extent: [f32; 4],
+    h: f64,
+    sigma: f64,
+    extent: [f64; 4],
     periodic: [u32; 4],
-    rest_density: f32,
-    eta2: f32,
-    _pad: [f32; 2],
+    rest_density: f64,
+    eta2: f64,
+}
+
+impl Params {
+    fn bytes(&self, p: Precision) -> Vec<u8> {
+        let r = p.bytes();
+        let mut b = Vec::new();
+        b.extend_from_slice(&self.n.to_le_bytes());
+        b.extend_from_slice(&self.scheme.to_le_bytes());
+        b.extend(p.pack([self.h, self.sigma]));
+        let align = 4 * r; // vec4<real>
+        b.resize(b.len().div_ceil(align) * align, 0);
+        b.extend(p.pack(self.extent));
+        for v in self.periodic {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b.extend(p.pack([self.rest_density, self.eta2, 0.0, 0.0]));
+        b.resize(b.len().div_ceil(align) * align, 0);
+        b
+    }
 }
 
 /// An opened device with the compiled pipelines.
@@ -90,30 +179,42 @@ pub struct GpuContext {
     forces: wgpu::ComputePipeline,
     humidity: wgpu::ComputePipeline,
     max_storage: u64,
+    /// The precision the shaders were compiled for.
+    pub precision: Precision,
 }
 
-/// The flow uniforms of `forces.wgsl` (48 bytes).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Flow {
-    gravity: [f32; 4],
-    up: [f32; 4],
-    viscosity: f32,
-    av: f32,
-    buoyancy: f32,
-    max_temperature: f32,
+/// The flow uniforms of `forces.wgsl`: two `vec4<real>` and four `real` (48 or 96 bytes).
+fn flow_bytes(p: Precision, gravity: [f64; 4], up: [f64; 4], rest: [f64; 4]) -> Vec<u8> {
+    p.pack(gravity.into_iter().chain(up).chain(rest))
 }
 
 impl GpuContext {
-    /// Opens the first adapter and compiles every shader; a shader error is reported here, at
-    /// start-up, with the shader's name.
+    /// Opens the first adapter and compiles every shader in f32; a shader error is reported here,
+    /// at start-up, with the shader's name.
     pub fn new() -> Result<GpuContext, GpuError> {
+        GpuContext::with_precision(Precision::F32)
+    }
+
+    /// As [`GpuContext::new`], in the given precision (f64 needs the adapter's `SHADER_F64`).
+    pub fn with_precision(precision: Precision) -> Result<GpuContext, GpuError> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default())).map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let adapter =
+            pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+                .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
         let adapter_name = adapter.get_info().name;
+        let features = if precision == Precision::F64 {
+            if !adapter.features().contains(wgpu::Features::SHADER_F64) {
+                return Err(GpuError::Unsupported(format!(
+                    "f64 shaders on {adapter_name} (no SHADER_F64); use f32"
+                )));
+            }
+            wgpu::Features::SHADER_F64
+        } else {
+            wgpu::Features::empty()
+        };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("dewsph"),
-            required_features: wgpu::Features::empty(),
+            required_features: features,
             required_limits: adapter.limits(),
             ..Default::default()
         }))
@@ -123,7 +224,14 @@ impl GpuContext {
             let guard = device.push_error_scope(wgpu::ErrorFilter::Validation);
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(name),
-                source: wgpu::ShaderSource::Wgsl(Cow::Owned(format!("{COMMON}\n{body}"))),
+                source: wgpu::ShaderSource::Wgsl(Cow::Owned(format!(
+                    "alias real = {};\n{COMMON}\n{body}",
+                    if precision == Precision::F64 {
+                        "f64"
+                    } else {
+                        "f32"
+                    }
+                ))),
             });
             let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(name),
@@ -134,7 +242,10 @@ impl GpuContext {
                 cache: None,
             });
             match pollster::block_on(guard.pop()) {
-                Some(e) => Err(GpuError::Shader { name, message: e.to_string() }),
+                Some(e) => Err(GpuError::Shader {
+                    name,
+                    message: e.to_string(),
+                }),
                 None => Ok(pipeline),
             }
         };
@@ -142,19 +253,42 @@ impl GpuContext {
         let heat = compile("heat.wgsl", HEAT)?;
         let forces = compile("forces.wgsl", FORCES)?;
         let humidity = compile("humidity.wgsl", HUMIDITY)?;
-        Ok(GpuContext { device, queue, adapter_name, density, heat, forces, humidity, max_storage })
+        Ok(GpuContext {
+            device,
+            queue,
+            adapter_name,
+            density,
+            heat,
+            forces,
+            humidity,
+            max_storage,
+            precision,
+        })
     }
 
     pub(crate) fn check_size(&self, bytes: u64, particles: usize) -> Result<(), GpuError> {
         if bytes > self.max_storage {
-            return Err(GpuError::Limit { limit: "max_storage_buffer_binding_size", bytes, max: self.max_storage, particles });
+            return Err(GpuError::Limit {
+                limit: "max_storage_buffer_binding_size",
+                bytes,
+                max: self.max_storage,
+                particles,
+            });
         }
         Ok(())
     }
 
     fn storage<T: bytemuck::Pod>(&self, label: &str, data: &[T]) -> wgpu::Buffer {
+        self.storage_bytes(label, bytemuck::cast_slice(data))
+    }
+
+    /// `values` as an array of the shader's `real`.
+    fn reals(&self, label: &str, values: impl IntoIterator<Item = f64>) -> wgpu::Buffer {
+        self.storage_bytes(label, &self.precision.pack(values))
+    }
+
+    fn storage_bytes(&self, label: &str, bytes: &[u8]) -> wgpu::Buffer {
         // Zero-length bindings are invalid: pad empty arrays with one element.
-        let bytes: &[u8] = bytemuck::cast_slice(data);
         let padded;
         let contents = if bytes.is_empty() {
             padded = vec![0u8; 16];
@@ -162,43 +296,104 @@ impl GpuContext {
         } else {
             bytes
         };
-        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC })
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            })
     }
 
-    fn uniform<T: bytemuck::Pod>(&self, value: &T) -> wgpu::Buffer {
-        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("uniform"), contents: bytemuck::bytes_of(value), usage: wgpu::BufferUsages::UNIFORM })
+    fn uniform(&self, bytes: &[u8]) -> wgpu::Buffer {
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("uniform"),
+                contents: bytes,
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
     }
 
     /// Runs `pipeline` over `n` particles with `inputs` bound at 0.. (binding `out_binding` is the
-    /// output, `width` f32 per particle), and reads the output back.
-    fn run(&self, pipeline: &wgpu::ComputePipeline, params: &Params, inputs: &[(u32, &wgpu::Buffer)], out_binding: u32, n: usize) -> Vec<f32> {
+    /// output, `width` reals per particle), and reads the output back as f64.
+    fn run(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        params: &Params,
+        inputs: &[(u32, &wgpu::Buffer)],
+        out_binding: u32,
+        n: usize,
+    ) -> Vec<f64> {
         self.run_wide(pipeline, params, inputs, out_binding, n, 1)
     }
 
-    fn run_wide(&self, pipeline: &wgpu::ComputePipeline, params: &Params, inputs: &[(u32, &wgpu::Buffer)], out_binding: u32, n: usize, width: usize) -> Vec<f32> {
-        let uniform = self.uniform(params);
-        let out_size = (n.max(1) * 4 * width) as u64;
-        let out = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("out"), size: out_size, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("staging"), size: out_size, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-        let mut entries = vec![wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() }, wgpu::BindGroupEntry { binding: out_binding, resource: out.as_entire_binding() }];
+    fn run_wide(
+        &self,
+        pipeline: &wgpu::ComputePipeline,
+        params: &Params,
+        inputs: &[(u32, &wgpu::Buffer)],
+        out_binding: u32,
+        n: usize,
+        width: usize,
+    ) -> Vec<f64> {
+        let uniform = self.uniform(&params.bytes(self.precision));
+        let rb = self.precision.bytes();
+        let out_size = (n.max(1) * rb * width) as u64;
+        let out = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("out"),
+            size: out_size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("staging"),
+            size: out_size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut entries = vec![
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: out_binding,
+                resource: out.as_entire_binding(),
+            },
+        ];
         for (b, buf) in inputs {
-            entries.push(wgpu::BindGroupEntry { binding: *b, resource: buf.as_entire_binding() });
+            entries.push(wgpu::BindGroupEntry {
+                binding: *b,
+                resource: buf.as_entire_binding(),
+            });
         }
         let layout = pipeline.get_bind_group_layout(0);
-        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: None, layout: &layout, entries: &entries });
-        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &layout,
+            entries: &entries,
+        });
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
         {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: None, timestamp_writes: None });
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: None,
+                timestamp_writes: None,
+            });
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bind, &[]);
             pass.dispatch_workgroups((n as u32).div_ceil(64).max(1), 1, 1);
         }
         enc.copy_buffer_to_buffer(&out, 0, &staging, 0, out_size);
         self.queue.submit([enc.finish()]);
-        staging.map_async(wgpu::MapMode::Read, .., |r| r.expect("mapping the result buffer"));
-        self.device.poll(wgpu::PollType::wait_indefinitely()).expect("device poll");
+        staging.map_async(wgpu::MapMode::Read, .., |r| {
+            r.expect("mapping the result buffer")
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .expect("device poll");
         let data = staging.get_mapped_range(..).expect("the mapped result");
-        let values: Vec<f32> = bytemuck::cast_slice(&data[..n * 4 * width]).to_vec();
+        let values = self.precision.unpack(&data[..n * rb * width]);
         drop(data);
         staging.unmap();
         values
@@ -233,25 +428,25 @@ impl GpuInputs {
         rest_density: f64,
     ) -> Result<GpuInputs, GpuError> {
         if kernel.kind() != KernelKind::CubicSpline {
-            return Err(GpuError::Unsupported(format!("kernel {}", kernel.kind().name())));
+            return Err(GpuError::Unsupported(format!(
+                "kernel {}",
+                kernel.kind().name()
+            )));
         }
         let n = position.len();
-        ctx.check_size((n * 16) as u64, n)?;
+        ctx.check_size((n * 4 * ctx.precision.bytes()) as u64, n)?;
         ctx.check_size((neighbors.indices.len() * 4) as u64, n)?;
-        let pos: Vec<[f32; 4]> = position
-            .iter()
-            .map(|x| {
-                let mut p = [0.0f32; 4];
-                for k in 0..D {
-                    p[k] = (x[k] - domain.min[k]) as f32;
-                }
-                p
-            })
-            .collect();
-        let mut extent = [0.0f32; 4];
+        let pos = position.iter().flat_map(|x| {
+            let mut p = [0.0f64; 4];
+            for k in 0..D {
+                p[k] = x[k] - domain.min[k];
+            }
+            p
+        });
+        let mut extent = [0.0f64; 4];
         let mut periodic = [0u32; 4];
         for k in 0..D {
-            extent[k] = (domain.max[k] - domain.min[k]) as f32;
+            extent[k] = domain.max[k] - domain.min[k];
             periodic[k] = domain.periodic[k] as u32;
         }
         // The fourth slot carries the dimension (the ∇²W of the humidity pass needs it).
@@ -260,32 +455,37 @@ impl GpuInputs {
         let params = Params {
             n: n as u32,
             scheme: 0,
-            h: h as f32,
-            sigma: kernel.w(0.0) as f32,
+            h,
+            sigma: kernel.w(0.0),
             extent,
             periodic,
-            rest_density: rest_density as f32,
-            eta2: (ETA2_OVER_H2 * h * h) as f32,
-            _pad: [0.0; 2],
+            rest_density,
+            eta2: ETA2_OVER_H2 * h * h,
         };
-        let f32s = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
         let kinds: Vec<u32> = kind.iter().map(|&k| k as u32).collect();
         let offsets: Vec<u32> = neighbors.offsets.iter().map(|&o| o as u32).collect();
         Ok(GpuInputs {
             n,
             params,
-            pos: ctx.storage("pos", &pos),
-            mass: ctx.storage("mass", &f32s(mass)),
+            pos: ctx.reals("pos", pos),
+            mass: ctx.reals("mass", mass.iter().copied()),
             kind: ctx.storage("kind", &kinds),
-            density: ctx.storage("density", &f32s(density)),
+            density: ctx.reals("density", density.iter().copied()),
             offsets: ctx.storage("offsets", &offsets),
             nbr: ctx.storage("nbr", &neighbors.indices),
         })
     }
 
     /// Summation density (the twin of `physics::fluid::summation_density`).
-    pub fn density(&self, ctx: &GpuContext) -> Vec<f32> {
-        let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr)];
+    pub fn density(&self, ctx: &GpuContext) -> Vec<f64> {
+        let inputs = [
+            (1, &self.pos),
+            (2, &self.mass),
+            (3, &self.kind),
+            (4, &self.density),
+            (5, &self.offsets),
+            (6, &self.nbr),
+        ];
         ctx.run(&ctx.density, &self.params, &inputs, 7, self.n)
     }
 
@@ -298,40 +498,52 @@ impl GpuInputs {
         pressure: &[f64],
         temperature: &[f64],
         params: &crate::physics::fluid::MomentumParams<D>,
-    ) -> Result<Vec<[f32; 3]>, GpuError> {
-        if params.convection.rest_density as f32 != self.params.rest_density {
-            return Err(GpuError::Unsupported("a rest density different from the upload's".into()));
+    ) -> Result<Vec<[f64; 3]>, GpuError> {
+        if params.convection.rest_density != self.params.rest_density {
+            return Err(GpuError::Unsupported(
+                "a rest density different from the upload's".into(),
+            ));
         }
-        let vel_p: Vec<[f32; 4]> = (0..self.n)
-            .map(|i| {
-                let mut v = [0.0f32; 4];
-                for k in 0..D {
-                    v[k] = velocity[i][k] as f32;
-                }
-                v[3] = pressure[i] as f32;
-                v
-            })
-            .collect();
-        let vec4 = |x: &Vector<D>| {
-            let mut v = [0.0f32; 4];
+        let vel_p = (0..self.n).flat_map(|i| {
+            let mut v = [0.0f64; 4];
             for k in 0..D {
-                v[k] = x[k] as f32;
+                v[k] = velocity[i][k];
+            }
+            v[3] = pressure[i];
+            v
+        });
+        let vec4 = |x: &Vector<D>| {
+            let mut v = [0.0f64; 4];
+            for k in 0..D {
+                v[k] = x[k];
             }
             v
         };
-        let flow = Flow {
-            gravity: vec4(&params.gravity),
-            up: vec4(&params.up),
-            viscosity: params.viscosity as f32,
-            av: (params.artificial_viscosity * params.sound_speed * params.smoothing_length) as f32,
-            buoyancy: params.convection.buoyancy_coefficient as f32,
-            max_temperature: params.convection.max_temperature as f32,
-        };
-        let vel_p = ctx.storage("vel_p", &vel_p);
-        let temps: Vec<f32> = temperature.iter().map(|&t| t as f32).collect();
-        let temps = ctx.storage("temperature", &temps);
+        let flow = flow_bytes(
+            ctx.precision,
+            vec4(&params.gravity),
+            vec4(&params.up),
+            [
+                params.viscosity,
+                params.artificial_viscosity * params.sound_speed * params.smoothing_length,
+                params.convection.buoyancy_coefficient,
+                params.convection.max_temperature,
+            ],
+        );
+        let vel_p = ctx.reals("vel_p", vel_p);
+        let temps = ctx.reals("temperature", temperature.iter().copied());
         let flow = ctx.uniform(&flow);
-        let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr), (8, &vel_p), (9, &temps), (10, &flow)];
+        let inputs = [
+            (1, &self.pos),
+            (2, &self.mass),
+            (3, &self.kind),
+            (4, &self.density),
+            (5, &self.offsets),
+            (6, &self.nbr),
+            (8, &vel_p),
+            (9, &temps),
+            (10, &flow),
+        ];
         let out = ctx.run_wide(&ctx.forces, &self.params, &inputs, 7, self.n, 4);
         Ok(out.chunks_exact(4).map(|c| [c[0], c[1], c[2]]).collect())
     }
@@ -339,39 +551,103 @@ impl GpuInputs {
     /// Vapour mass rates `dm_v/dt` (the twin of `physics::humidity::vapour_rate`), for the Brookshaw
     /// form and Eq. 12 with the cubic spline.
     /// Returns the rates and the largest Gershgorin row sum.
-    pub fn humidity(&self, ctx: &GpuContext, scheme: crate::physics::humidity::HumidityScheme, vapour: &[f64], mass: &[f64], diffusivity: f64) -> Result<(Vec<f32>, f32), GpuError> {
+    pub fn humidity(
+        &self,
+        ctx: &GpuContext,
+        scheme: crate::physics::humidity::HumidityScheme,
+        vapour: &[f64],
+        mass: &[f64],
+        diffusivity: f64,
+    ) -> Result<(Vec<f64>, f64), GpuError> {
         use crate::physics::humidity::HumidityScheme;
         let code = match scheme {
             HumidityScheme::Brookshaw => 0,
             HumidityScheme::Eq12(KernelKind::CubicSpline) => 1,
-            other => return Err(GpuError::Unsupported(format!("humidity scheme {}", other.name()))),
+            other => {
+                return Err(GpuError::Unsupported(format!(
+                    "humidity scheme {}",
+                    other.name()
+                )));
+            }
         };
-        let data: Vec<[f32; 2]> = (0..self.n).map(|i| [(vapour[i] / mass[i]) as f32, diffusivity as f32]).collect();
-        let data = ctx.storage("vapour", &data);
-        let params = Params { scheme: code, ..self.params };
-        let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr), (8, &data)];
-        Ok(split_rate_row(ctx.run_wide(&ctx.humidity, &params, &inputs, 7, self.n, 2)))
+        let data = ctx.reals(
+            "vapour",
+            (0..self.n).flat_map(|i| [vapour[i] / mass[i], diffusivity]),
+        );
+        let params = Params {
+            scheme: code,
+            ..self.params
+        };
+        let inputs = [
+            (1, &self.pos),
+            (2, &self.mass),
+            (3, &self.kind),
+            (4, &self.density),
+            (5, &self.offsets),
+            (6, &self.nbr),
+            (8, &data),
+        ];
+        Ok(split_rate_row(ctx.run_wide(
+            &ctx.humidity,
+            &params,
+            &inputs,
+            7,
+            self.n,
+            2,
+        )))
     }
 
     /// Conduction rates (the twin of `physics::heat::conduction_rate`, without the ambient term).
     /// Returns the rates and the largest Gershgorin row sum.
-    pub fn heat(&self, ctx: &GpuContext, scheme: HeatScheme, temperature: &[f64], heat_capacity: &[f64], conductivity: &[f64], active: &[bool]) -> Result<(Vec<f32>, f32), GpuError> {
+    pub fn heat(
+        &self,
+        ctx: &GpuContext,
+        scheme: HeatScheme,
+        temperature: &[f64],
+        heat_capacity: &[f64],
+        conductivity: &[f64],
+        active: &[bool],
+    ) -> Result<(Vec<f64>, f64), GpuError> {
         let code = match scheme {
             HeatScheme::Eq10 => 0,
             HeatScheme::ClearyMonaghan => 1,
-            HeatScheme::SecondOrder => return Err(GpuError::Unsupported("the second-order heat form".into())),
+            HeatScheme::SecondOrder => {
+                return Err(GpuError::Unsupported("the second-order heat form".into()));
+            }
         };
-        let thermal: Vec<[f32; 4]> = (0..self.n).map(|i| [temperature[i] as f32, heat_capacity[i] as f32, conductivity[i] as f32, if active[i] { 1.0 } else { 0.0 }]).collect();
-        let thermal = ctx.storage("thermal", &thermal);
-        let params = Params { scheme: code, ..self.params };
-        let inputs = [(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr), (8, &thermal)];
-        Ok(split_rate_row(ctx.run_wide(&ctx.heat, &params, &inputs, 7, self.n, 2)))
+        let thermal = ctx.reals(
+            "thermal",
+            (0..self.n).flat_map(|i| {
+                [
+                    temperature[i],
+                    heat_capacity[i],
+                    conductivity[i],
+                    if active[i] { 1.0 } else { 0.0 },
+                ]
+            }),
+        );
+        let params = Params {
+            scheme: code,
+            ..self.params
+        };
+        let inputs = [
+            (1, &self.pos),
+            (2, &self.mass),
+            (3, &self.kind),
+            (4, &self.density),
+            (5, &self.offsets),
+            (6, &self.nbr),
+            (8, &thermal),
+        ];
+        Ok(split_rate_row(
+            ctx.run_wide(&ctx.heat, &params, &inputs, 7, self.n, 2),
+        ))
     }
 }
 
 /// `(rate, row)` pairs into the rates and the largest row sum.
-fn split_rate_row(v: Vec<f32>) -> (Vec<f32>, f32) {
+fn split_rate_row(v: Vec<f64>) -> (Vec<f64>, f64) {
     let rates = v.chunks_exact(2).map(|c| c[0]).collect();
-    let row = v.chunks_exact(2).map(|c| c[1]).fold(0.0f32, f32::max);
+    let row = v.chunks_exact(2).map(|c| c[1]).fold(0.0, f64::max);
     (rates, row)
 }

@@ -55,12 +55,28 @@ pub struct AmbientLayer<const D: usize> {
 impl<const D: usize> AmbientLayer<D> {
     /// `points`: the low-region lattice points (each standing for `volume`) that may lie within the
     /// support `2h` of the high region `[high_min, high_max]`.
-    pub fn new(high_min: Vector<D>, high_max: Vector<D>, points: Vec<Vector<D>>, volume: f64, support: f64) -> Self {
+    pub fn new(
+        high_min: Vector<D>,
+        high_max: Vector<D>,
+        points: Vec<Vector<D>>,
+        volume: f64,
+        support: f64,
+    ) -> Self {
         let mut cells: HashMap<[i64; D], Vec<u32>> = HashMap::new();
         for (k, p) in points.iter().enumerate() {
-            cells.entry(Self::key(p, support)).or_default().push(k as u32);
+            cells
+                .entry(Self::key(p, support))
+                .or_default()
+                .push(k as u32);
         }
-        AmbientLayer { high_min, high_max, points, volume, cell: support, cells }
+        AmbientLayer {
+            high_min,
+            high_max,
+            points,
+            volume,
+            cell: support,
+            cells,
+        }
     }
 
     fn key(p: &Vector<D>, cell: f64) -> [i64; D] {
@@ -84,7 +100,9 @@ impl<const D: usize> AmbientLayer<D> {
     pub fn coupling(&self, x: &Vector<D>, kernel: &Kernel<D>) -> f64 {
         let s = kernel.support_radius();
         // Layer points lie outside the high region: a particle deeper inside than `2h` has none.
-        let depth = (0..D).map(|d| (x[d] - self.high_min[d]).min(self.high_max[d] - x[d])).fold(f64::INFINITY, f64::min);
+        let depth = (0..D)
+            .map(|d| (x[d] - self.high_min[d]).min(self.high_max[d] - x[d]))
+            .fold(f64::INFINITY, f64::min);
         if depth >= s {
             return 0.0;
         }

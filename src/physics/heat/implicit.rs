@@ -3,10 +3,10 @@
 //! For stiff conduction, where the explicit limit `dt ≤ 1/S` would force tiny steps. The operator is
 //! factorised once per (`A`, `dt`), so static particles pay the factorisation once.
 
+use faer::Mat;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::Lu;
 use faer::sparse::{SparseColMat, Triplet};
-use faer::Mat;
 
 use super::matrix::apply;
 
@@ -55,7 +55,9 @@ impl ThetaStepper {
             t.push(Triplet::new(col, col, 1.0));
         }
         let m = SparseColMat::try_new_from_triplets(n, n, &t).expect("in range");
-        let lu = m.sp_lu().expect("I - θ dt A is non-singular for a diffusive A");
+        let lu = m
+            .sp_lu()
+            .expect("I - θ dt A is non-singular for a diffusive A");
         ThetaStepper { a, lu, dt, theta }
     }
 
@@ -66,7 +68,9 @@ impl ThetaStepper {
     /// Advances `t` by one step.
     pub fn step(&self, t: &mut [f64]) {
         let at = apply(&self.a, t);
-        let mut rhs = Mat::<f64>::from_fn(t.len(), 1, |i, _| t[i] + (1.0 - self.theta) * self.dt * at[i]);
+        let mut rhs = Mat::<f64>::from_fn(t.len(), 1, |i, _| {
+            t[i] + (1.0 - self.theta) * self.dt * at[i]
+        });
         self.lu.solve_in_place(rhs.as_mut());
         for (i, v) in t.iter_mut().enumerate() {
             *v = rhs[(i, 0)];

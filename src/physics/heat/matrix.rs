@@ -53,10 +53,17 @@ pub struct Spectrum {
 pub fn spectrum(a: &SparseColMat<usize, f64>) -> Spectrum {
     let dense = a.to_dense();
     let ev = dense.eigenvalues().expect("eigenvalue iteration converges");
-    let radius = ev.iter().map(|z| (z.re * z.re + z.im * z.im).sqrt()).fold(0.0, f64::max);
+    let radius = ev
+        .iter()
+        .map(|z| (z.re * z.re + z.im * z.im).sqrt())
+        .fold(0.0, f64::max);
     let max_real = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
     let max_imag = ev.iter().map(|z| z.im.abs()).fold(0.0, f64::max);
-    Spectrum { radius, max_real, max_imag_ratio: if radius > 0.0 { max_imag / radius } else { 0.0 } }
+    Spectrum {
+        radius,
+        max_real,
+        max_imag_ratio: if radius > 0.0 { max_imag / radius } else { 0.0 },
+    }
 }
 
 /// `y = A x`.

@@ -42,8 +42,11 @@ pub enum HeatScheme {
 }
 
 impl HeatScheme {
-    pub const ALL: [HeatScheme; 3] =
-        [HeatScheme::Eq10, HeatScheme::ClearyMonaghan, HeatScheme::SecondOrder];
+    pub const ALL: [HeatScheme; 3] = [
+        HeatScheme::Eq10,
+        HeatScheme::ClearyMonaghan,
+        HeatScheme::SecondOrder,
+    ];
 
     /// Name as used in scene files and the `scheme` column of reports.
     pub fn name(self) -> &'static str {
@@ -82,7 +85,11 @@ pub fn pair_coefficient<const D: usize>(
     let (rho_i, rho_j) = (f.density[i], f.density[j]);
     let v_j = f.mass[j] / rho_j;
     let air_pair = f.kind[i] == Kind::Air && f.kind[j] == Kind::Air;
-    let scheme = if air_pair { scheme } else { HeatScheme::ClearyMonaghan };
+    let scheme = if air_pair {
+        scheme
+    } else {
+        HeatScheme::ClearyMonaghan
+    };
     match scheme {
         HeatScheme::Eq10 => {
             let alpha_i = f.conductivity[i] / (rho_i * f.heat_capacity[i]);
@@ -91,12 +98,20 @@ pub fn pair_coefficient<const D: usize>(
         }
         HeatScheme::ClearyMonaghan => {
             let (k_i, k_j) = (f.conductivity[i], f.conductivity[j]);
-            let k_mean = if k_i + k_j > 0.0 { 4.0 * k_i * k_j / (k_i + k_j) } else { 0.0 };
+            let k_mean = if k_i + k_j > 0.0 {
+                4.0 * k_i * k_j / (k_i + k_j)
+            } else {
+                0.0
+            };
             -v_j * k_mean * pair_weight(nb.kernel, r) / (rho_i * f.heat_capacity[i])
         }
         HeatScheme::SecondOrder => {
             let alpha_i = f.conductivity[i] / (rho_i * f.heat_capacity[i]);
-            if r > 0.0 { alpha_i * v_j * nb.kernel.laplacian(r) } else { 0.0 }
+            if r > 0.0 {
+                alpha_i * v_j * nb.kernel.laplacian(r)
+            } else {
+                0.0
+            }
         }
     }
 }
@@ -130,7 +145,8 @@ pub fn conduction_rate<const D: usize>(
                 if fields.kind[i] == Kind::Air {
                     let g = amb.layer.coupling(&nb.position[i], nb.kernel);
                     if g > 0.0 {
-                        let c_bar = amb.model.conductivity / (fields.density[i] * fields.heat_capacity[i]);
+                        let c_bar =
+                            amb.model.conductivity / (fields.density[i] * fields.heat_capacity[i]);
                         sum += c_bar * g * (amb.model.temperature_at(amb.time_s) - t_i);
                         row += c_bar * g;
                     }

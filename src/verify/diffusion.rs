@@ -275,31 +275,28 @@ impl<const D: usize> DiffusionProblem<D> {
         t_end: f64,
         start: Instant,
     ) -> Outcome {
-        let (lo, hi) = self.temperature_range();
         let steps = (t_end / dt).ceil().max(1.0) as usize;
         let mut t = 0.0;
-        for step in 0..steps {
+        self.march(steps, dt, start, |p| {
             let h = dt.min(t_end - t);
-            let (rate, _) = self.rate(scheme);
-            for (temp, r) in self.particles.temperature.iter_mut().zip(&rate) {
+            let (rate, _) = p.rate(scheme);
+            for (temp, r) in p.particles.temperature.iter_mut().zip(&rate) {
                 *temp += h * r;
             }
             t += h;
+        })
+    }
+
+    /// Takes `steps` steps of `step`, stopping early if the run blows up.
+    fn march(&mut self, steps: usize, dt: f64, start: Instant, mut step: impl FnMut(&mut Self)) -> Outcome {
+        let (lo, hi) = self.temperature_range();
+        for k in 0..steps {
+            step(self);
             if self.blew_up(lo, hi) {
-                return Outcome {
-                    steps: step + 1,
-                    wall_s: start.elapsed().as_secs_f64(),
-                    dt,
-                    status: Status::BlewUp { step: step + 1 },
-                };
+                return Outcome { steps: k + 1, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::BlewUp { step: k + 1 } };
             }
         }
-        Outcome {
-            steps,
-            wall_s: start.elapsed().as_secs_f64(),
-            dt,
-            status: Status::Finished,
-        }
+        Outcome { steps, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::Finished }
     }
 
     /// θ-method with `steps` equal steps to `t_end` (factorised once).
@@ -311,26 +308,9 @@ impl<const D: usize> DiffusionProblem<D> {
         t_end: f64,
     ) -> Outcome {
         let start = Instant::now();
-        let (lo, hi) = self.temperature_range();
         let dt = t_end / steps as f64;
         let stepper = ThetaStepper::new(self.matrix(scheme), dt, theta);
-        for step in 0..steps {
-            stepper.step(&mut self.particles.temperature);
-            if self.blew_up(lo, hi) {
-                return Outcome {
-                    steps: step + 1,
-                    wall_s: start.elapsed().as_secs_f64(),
-                    dt,
-                    status: Status::BlewUp { step: step + 1 },
-                };
-            }
-        }
-        Outcome {
-            steps,
-            wall_s: start.elapsed().as_secs_f64(),
-            dt,
-            status: Status::Finished,
-        }
+        self.march(steps, dt, start, |p| stepper.step(&mut p.particles.temperature))
     }
 
     /// Volume-weighted L2 and max errors against `exact(x)` over the non-fixed particles for which

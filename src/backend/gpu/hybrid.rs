@@ -1,8 +1,8 @@
 //! A back end that runs the density, forces, heat and humidity passes on the GPU and the rest
 //! (neighbour search, integration, the phase transition) with the CPU reference, so that a scene runs
-//! end to end with `--backend gpu`. Particle data is uploaded for each GPU pass and read back after
-//! it; keeping it on the device between steps needs the GPU neighbour search and integration, which
-//! are not written yet. Eq. 11 ambient terms are not on the GPU: scenes with an `[ambient]` table are
+//! end to end with `--backend gpu`. Particles are uploaded once per neighbour pass (the density pass
+//! then updates its buffer in place) and each GPU pass reads its result back; keeping them on the
+//! device across steps needs the GPU neighbour search and integration, which are not written yet. Eq. 11 ambient terms are not on the GPU: scenes with an `[ambient]` table are
 //! rejected.
 
 use super::{GpuContext, GpuError, GpuInputs, Precision};
@@ -15,6 +15,9 @@ use crate::physics::fluid;
 pub struct GpuBackend<const D: usize> {
     cpu: CpuBackend<D>,
     ctx: GpuContext,
+    /// The device copy of the particles, valid until the next neighbour pass (positions and the
+    /// neighbour list change there; the density pass updates its buffer in place).
+    inputs: Option<GpuInputs>,
 }
 
 impl<const D: usize> GpuBackend<D> {
@@ -44,6 +47,7 @@ impl<const D: usize> GpuBackend<D> {
         Ok(GpuBackend {
             cpu: CpuBackend::new(cfg, particles),
             ctx,
+            inputs: None,
         })
     }
 
@@ -52,10 +56,17 @@ impl<const D: usize> GpuBackend<D> {
         &self.ctx.adapter_name
     }
 
-    fn upload(&self) -> GpuInputs {
-        let c = &self.cpu;
-        GpuInputs::upload(
-            &self.ctx,
+    /// Uploads the particles if the device copy is stale (once per neighbour pass).
+    fn ensure_inputs(&mut self) {
+        if self.inputs.is_none() {
+            self.inputs = Some(upload(&self.cpu, &self.ctx));
+        }
+    }
+}
+
+fn upload<const D: usize>(c: &CpuBackend<D>, ctx: &GpuContext) -> GpuInputs {
+    GpuInputs::upload(
+            ctx,
             &c.cfg.domain,
             &c.cfg.kernel,
             &c.p.position,
@@ -66,7 +77,6 @@ impl<const D: usize> GpuBackend<D> {
             c.cfg.momentum.convection.rest_density,
         )
         .expect("checked at construction: cubic spline, sizes within the adapter's limits")
-    }
 }
 
 impl<const D: usize> Backend<D> for GpuBackend<D> {
@@ -76,10 +86,14 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
 
     fn neighbors(&mut self, reorder: bool) {
         self.cpu.neighbors(reorder);
+        self.inputs = None;
     }
 
     fn density(&mut self) {
-        let gpu = self.upload().density(&self.ctx);
+        self.ensure_inputs();
+        let inputs = self.inputs.as_ref().expect("just uploaded");
+        let gpu = inputs.density(&self.ctx);
+        inputs.set_density(&self.ctx, &gpu);
         self.cpu.p.density.copy_from_slice(&gpu);
         let c = &mut self.cpu;
         let mut pressure = std::mem::take(&mut c.p.pressure);
@@ -95,8 +109,11 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
     }
 
     fn forces(&mut self) {
+        self.ensure_inputs();
         let acc = self
-            .upload()
+            .inputs
+            .as_ref()
+            .expect("just uploaded")
             .forces(
                 &self.ctx,
                 &self.cpu.p.velocity,
@@ -123,13 +140,14 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
     }
 
     fn heat(&mut self, time_s: f64) {
+        self.ensure_inputs();
         let c = &self.cpu;
         let active: Vec<bool> =
             c.p.id
                 .iter()
                 .map(|&id| !c.cfg.fixed_temperature[id as usize])
                 .collect();
-        let (rate, row) = match self.upload().heat(
+        let (rate, row) = match self.inputs.as_ref().expect("just uploaded").heat(
             &self.ctx,
             c.cfg.heat,
             &c.p.temperature,
@@ -150,9 +168,12 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
         let Some((scheme, diffusivity)) = self.cpu.cfg.humidity else {
             return;
         };
+        self.ensure_inputs();
         let c = &self.cpu;
         match self
-            .upload()
+            .inputs
+            .as_ref()
+            .expect("just uploaded")
             .humidity(&self.ctx, scheme, &c.p.vapour, &c.p.mass, diffusivity)
         {
             Ok((rate, row)) => {

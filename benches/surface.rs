@@ -52,25 +52,45 @@ fn bench(c: &mut Criterion) {
             },
         );
     }
-    // Part B: many small drops (pinned, merging where they touch) on a 512² map.
+    // Part B on a 512² map, two starts. `part_b_drops_step`: drops on a jittered lattice 1.6 cells
+    // apart, so none touch and the step is the steady one (footprints, resistance, trace, id map,
+    // shapes). `part_b_merging_step`: drops at random, 15 % of which touch and merge in the step
+    // measured. Every sample steps a fresh copy of the start, so each measures exactly `drops` drops
+    // (stepping one state over and over would measure ever fewer drops as they merge).
     for drops in [10_000usize, 100_000] {
-        g.bench_function(BenchmarkId::new("part_b_drops_step", drops), |b| {
-            let mut sim = SurfaceSim::new(params(512));
-            let mut rng = SplitMix(5);
-            for id in 0..drops as u32 {
-                sim.drops.push(SurfaceDrop {
-                    id,
-                    u: rng.uniform() * 0.2,
-                    v: rng.uniform() * 0.2,
-                    vel_u: 0.0,
-                    vel_v: 0.0,
-                    mass: 1e-10 + 1e-9 * rng.uniform(),
-                    residual: false,
-                    since_residual_s: 0.0,
-                });
-            }
-            b.iter(|| sim.step(0.01))
-        });
+        for (name, lattice) in [("part_b_drops_step", true), ("part_b_merging_step", false)] {
+            g.bench_function(BenchmarkId::new(name, drops), |b| {
+                let mut sim = SurfaceSim::new(params(512));
+                let mut rng = SplitMix(5);
+                let side = (drops as f64).sqrt().ceil() as usize;
+                let spacing = 0.2 / side as f64;
+                for id in 0..drops {
+                    let (u, v) = if lattice {
+                        (
+                            ((id % side) as f64 + 0.5 + 0.1 * rng.symmetric()) * spacing,
+                            ((id / side) as f64 + 0.5 + 0.1 * rng.symmetric()) * spacing,
+                        )
+                    } else {
+                        (rng.uniform() * 0.2, rng.uniform() * 0.2)
+                    };
+                    sim.drops.push(SurfaceDrop {
+                        id: id as u32,
+                        u,
+                        v,
+                        vel_u: 0.0,
+                        vel_v: 0.0,
+                        mass: 1e-10 + 1e-9 * rng.uniform(),
+                        residual: false,
+                        since_residual_s: 0.0,
+                    });
+                }
+                b.iter_batched_ref(
+                    || sim.clone(),
+                    |s| s.step(0.01),
+                    criterion::BatchSize::LargeInput,
+                )
+            });
+        }
     }
     g.finish();
 }

@@ -410,3 +410,160 @@ fn smoothing_equals_a_direct_box_average() {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// The disc visits only the rows and columns in reach; it must find exactly the cells a scan
+    /// of the whole map finds (nearest image on a periodic `u`, the row's metric along `u`).
+    #[test]
+    fn disc_finds_exactly_the_cells_a_full_scan_finds(
+        nu in 1usize..24, nv in 1usize..24, periodic in any::<bool>(), sphere_like in any::<bool>(),
+        fu in -0.2f64..1.2, fv in -0.2f64..1.2, r in 0.0f64..0.8,
+    ) {
+        let mut map = dewsph::surface::height_map::HeightMap::new(nu, nv, (1.0, 0.7), periodic, (0.0, 1.0), 1);
+        // A sphere whose map is 2πR × πR.
+        let big_r = 0.7 / std::f64::consts::PI;
+        if sphere_like {
+            map = dewsph::surface::height_map::HeightMap::new(nu, nv, (2.0 * 0.7, 0.7), true, (0.0, 1.0), 1);
+            map.set_sphere(big_r);
+        }
+        let periodic = periodic || sphere_like;
+        let u_len = map.du * nu as f64;
+        let (u, v) = (fu, fv * 0.7);
+        let mut got = Vec::new();
+        map.disc(u, v, r, &mut got);
+        let mut want = Vec::new();
+        for jv in 0..nv {
+            for ju in 0..nu {
+                let (cu, cv) = ((ju as f64 + 0.5) * map.du, (jv as f64 + 0.5) * map.dv);
+                let d = if sphere_like {
+                    // Great circle between the two points, from their 3D positions.
+                    let p = |u: f64, v: f64| {
+                        let (phi, th) = (u / big_r, (v / big_r).clamp(0.0, std::f64::consts::PI));
+                        Vector3::new(th.sin() * phi.cos(), th.sin() * phi.sin(), -th.cos())
+                    };
+                    big_r * p(u, v).dot(&p(cu, cv)).clamp(-1.0, 1.0).acos()
+                } else {
+                    let mut x = cu - u;
+                    if periodic {
+                        x -= u_len * (x / u_len).round();
+                    }
+                    let y = cv - v;
+                    (x * x + y * y).sqrt()
+                };
+                if d <= r {
+                    want.push((map.index(ju, jv), d));
+                }
+            }
+        }
+        got.sort_by_key(|&(c, _)| c);
+        prop_assert_eq!(got.len(), want.len(), "{:?} vs {:?}", got, want);
+        for (a, b) in got.iter().zip(&want) {
+            prop_assert_eq!(a.0, b.0);
+            prop_assert!((a.1 - b.1).abs() < 1e-7 * (1.0 + b.1));
+        }
+    }
+}
+
+fn sphere_params() -> SurfaceParams {
+    let mut p = params(
+        Surface::Sphere {
+            center: Vector3::zeros(),
+            radius: 0.05,
+        },
+        4,
+    );
+    p.resolution = (128, 64);
+    p.mu_range = (0.0, 0.0);
+    p.residual_fraction = 0.0;
+    p
+}
+
+/// On a frictionless sphere a drop released at θ = 60° swings down through the south pole, where
+/// the `(u, v)` chart is singular, and up the other side: it must stay on the map (no run-off), come
+/// out at the opposite longitude, and keep `|v|²/2 + g z` (a drop constrained to the sphere; Euler's
+/// error in it is first order in `dt`).
+#[test]
+fn a_drop_on_a_sphere_swings_through_the_pole_keeping_its_energy() {
+    let p = sphere_params();
+    let surface = p.surface;
+    let mut sim = SurfaceSim::new(p);
+    let r = 0.05;
+    let (u0, v0) = (0.3 * r, r * std::f64::consts::FRAC_PI_3);
+    sim.drops.push(SurfaceDrop {
+        id: 0,
+        u: u0,
+        v: v0,
+        vel_u: 0.0,
+        vel_v: 0.0,
+        mass: 1e-7,
+        residual: false,
+        since_residual_s: 0.0,
+    });
+    let energy = |d: &SurfaceDrop| {
+        0.5 * (d.vel_u * d.vel_u + d.vel_v * d.vel_v) + 9.81 * surface.point(d.u, d.v).z
+    };
+    let e0 = energy(&sim.drops[0]);
+    let (mut min_v, mut crossed, mut max_dev) = (f64::INFINITY, false, 0.0f64);
+    for _ in 0..6000 {
+        sim.step(5e-5);
+        assert_eq!(sim.drops.len(), 1, "the drop must stay on the sphere");
+        let d = &sim.drops[0];
+        min_v = min_v.min(d.v);
+        max_dev = max_dev.max((energy(d) - e0).abs());
+        // Past the pole the longitude has turned by π.
+        let dphi = ((d.u - u0) / r).rem_euclid(std::f64::consts::TAU);
+        if d.v > 0.3 * v0 && min_v < 0.05 * v0 && (dphi - std::f64::consts::PI).abs() < 1e-6 {
+            crossed = true;
+        }
+    }
+    assert!(
+        min_v < 0.05 * v0,
+        "the drop must reach the pole (least v {min_v})"
+    );
+    assert!(
+        crossed,
+        "the drop must come out on the far side of the pole"
+    );
+    // Drop of height r (1 - cos 60°) = 2.5 cm: g Δz = 0.245 J/kg.
+    assert!(
+        max_dev < 0.01 * 9.81 * 0.5 * r,
+        "energy drift {max_dev} J/kg"
+    );
+    assert_eq!(sim.accounting().run_off, 0.0);
+}
+
+/// At a pole a drop covers the whole ring of cells around it, and a drop resting exactly at the
+/// bottom pole feels no tangential gravity and stays.
+#[test]
+fn a_drop_at_the_pole_covers_the_ring_and_rests() {
+    let mut p = sphere_params();
+    p.mu_range = (1.0, 1.0);
+    let mut sim = SurfaceSim::new(p);
+    let mut cells = Vec::new();
+    // A drop of radius 1.2 cells at the south pole reaches the first row in every column.
+    sim.map.disc(0.0, 0.0, 1.2 * sim.map.dv, &mut cells);
+    let ring: std::collections::BTreeSet<usize> = cells
+        .iter()
+        .filter(|&&(c, _)| c < sim.map.nu)
+        .map(|&(c, _)| c)
+        .collect();
+    assert_eq!(ring.len(), sim.map.nu);
+    sim.drops.push(SurfaceDrop {
+        id: 0,
+        u: 0.0,
+        v: 0.0,
+        vel_u: 0.0,
+        vel_v: 0.0,
+        mass: 1e-5,
+        residual: false,
+        since_residual_s: 0.0,
+    });
+    for _ in 0..10 {
+        sim.step(0.01);
+    }
+    assert_eq!((sim.drops[0].u, sim.drops[0].v), (0.0, 0.0));
+    let a = sim.accounting();
+    assert!((a.drops - 1e-5).abs() < 1e-18 && a.run_off == 0.0);
+}

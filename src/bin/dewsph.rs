@@ -88,7 +88,9 @@ fn run(
     precision: PrecisionArg,
 ) -> Result<(), String> {
     if precision == PrecisionArg::F64 && backend == BackendArg::Cpu {
-        return Err("--precision f64 applies to --backend gpu (the CPU back end is always f64)".to_string());
+        return Err(
+            "--precision f64 applies to --backend gpu (the CPU back end is always f64)".to_string(),
+        );
     }
     let scene = load(scene.as_ref())?;
     if steps == Some(0) {

@@ -36,9 +36,10 @@ pub fn segments(radius_cells: f64) -> usize {
     (radius_cells.max(1.0).sqrt().floor() as usize).max(1)
 }
 
-/// Eq. 13: `f_resist = Σ_cells μ_c P S_c`, over the cells the drop covers, `S_c` a cell's area.
-pub fn resistance(mu_covered: impl Iterator<Item = f64>, pressure: f64, cell_area: f64) -> f64 {
-    mu_covered.map(|mu| mu * pressure * cell_area).sum()
+/// Eq. 13: `f_resist = Σ_cells μ_c P S_c`, over the cells the drop covers, given as `(μ_c, S_c)`
+/// with `S_c` the cell's area.
+pub fn resistance(covered: impl Iterator<Item = (f64, f64)>, pressure: f64) -> f64 {
+    covered.map(|(mu, area)| mu * pressure * area).sum()
 }
 
 /// Probability of leaving a residual in a step of `dt` after `tau` since the last one, for a

@@ -27,7 +27,8 @@ pub enum Surface {
         length: f64,
     },
     /// A sphere; `u = R φ` (longitude about `ẑ`), `v = R θ` (θ from the south pole), so the map is
-    /// `2πR × πR`. The frame is singular at the poles (the map's top and bottom rows).
+    /// `2πR × πR`. The height map measures great circles on it, and drops move on the sphere itself ([`Surface::advance`]), so they cross the poles, where the
+    /// `(u, v)` chart is singular, without noticing it.
     Sphere { center: Vector3<f64>, radius: f64 },
 }
 
@@ -131,6 +132,31 @@ impl Surface {
                 );
                 (tu, tv, n)
             }
+        }
+    }
+
+    /// Moves a point at `(u, v)` with velocity `(vel_u, vel_v)` (m/s along `t_u`, `t_v`) for `dt`
+    /// seconds; returns the new `(u, v, vel_u, vel_v)`. On the plane and the cylinder `(u, v)` are
+    /// arc lengths of a flat chart, so the step is a straight line in it (the caller wraps `u`).
+    /// On the sphere the step is taken in the tangent plane in 3D and projected back, and the
+    /// velocity is carried to the new tangent plane keeping its speed, so a drop passes over a pole
+    /// (where `φ` jumps by π and the frame turns) like anywhere else.
+    pub fn advance(&self, u: f64, v: f64, vel_u: f64, vel_v: f64, dt: f64) -> (f64, f64, f64, f64) {
+        match *self {
+            Surface::Sphere { .. } => {
+                let (tu, tv, _) = self.frame(u, v);
+                let w = tu * vel_u + tv * vel_v;
+                let speed = w.norm();
+                let (u1, v1) = self.project(&(self.point(u, v) + w * dt));
+                let (tu1, tv1, n1) = self.frame(u1, v1);
+                let mut w1 = w - n1 * w.dot(&n1);
+                let s1 = w1.norm();
+                if s1 > 0.0 {
+                    w1 *= speed / s1;
+                }
+                (u1, v1, w1.dot(&tu1), w1.dot(&tv1))
+            }
+            _ => (u + vel_u * dt, v + vel_v * dt, vel_u, vel_v),
         }
     }
 

@@ -4,6 +4,14 @@
 
 use crate::rng::SplitMix;
 
+/// `⌊t⌋` for `|t|` well inside `isize` (cell indices). `f64::floor` is a libm call on baseline
+/// x86-64, and the disc below is the surface model's inner loop.
+#[inline]
+fn floor(t: f64) -> isize {
+    let i = t as isize;
+    if (i as f64) > t { i - 1 } else { i }
+}
+
 /// Id-map value of a cell no drop covers.
 pub const NO_DROP: u32 = u32::MAX;
 
@@ -23,6 +31,17 @@ pub struct HeightMap {
     pub id: Vec<u32>,
     /// Rendered height, m (film + drops, smoothed and eroded).
     pub height: Vec<f64>,
+    /// A cell's area over `du dv`, per row: 1 on planes and cylinders; on a sphere the exact area
+    /// of the row's band, which shrinks towards the poles.
+    pub row_scale: Vec<f64>,
+    /// The map's first and last rows are points (a sphere's poles): no `v` is off the map.
+    pub closed_v: bool,
+    /// The radius of the sphere the map lies on (`u = Rφ`, `v = Rθ`), whose distances are great
+    /// circles, so a drop at a pole covers the whole ring of cells around it; `None` on the flat
+    /// charts of the plane and the cylinder.
+    pub sphere: Option<f64>,
+    /// Row sums of the smoothing pass, kept between steps.
+    smooth_scratch: Vec<f64>,
 }
 
 impl HeightMap {
@@ -49,11 +68,28 @@ impl HeightMap {
             mu,
             id: vec![NO_DROP; n],
             height: vec![0.0; n],
+            row_scale: vec![1.0; nv],
+            closed_v: false,
+            sphere: None,
+            smooth_scratch: Vec::new(),
         }
     }
 
-    pub fn cell_area(&self) -> f64 {
-        self.du * self.dv
+    /// Lays the map on a sphere of radius `r` (its extent must be `2πr × πr`): great-circle
+    /// distances, exact band areas, poles as the first and last rows.
+    pub fn set_sphere(&mut self, r: f64) {
+        for (iv, s) in self.row_scale.iter_mut().enumerate() {
+            let (lo, hi) = (iv as f64 * self.dv / r, (iv + 1) as f64 * self.dv / r);
+            *s = r * (lo.cos() - hi.cos()) / self.dv;
+        }
+        self.sphere = Some(r);
+        self.closed_v = true;
+    }
+
+    /// Area of cell `c` on the surface, m².
+    #[inline]
+    pub fn cell_area(&self, c: usize) -> f64 {
+        self.du * self.dv * self.row_scale[c / self.nu]
     }
 
     #[inline]
@@ -64,8 +100,14 @@ impl HeightMap {
     /// The cell of `(u, v)`, or `None` outside the map (in `v`, or in `u` when not periodic).
     pub fn cell_of(&self, u: f64, v: f64) -> Option<(usize, usize)> {
         let fu = (u / self.du).floor();
-        let fv = (v / self.dv).floor();
-        if fv < 0.0 || fv >= self.nv as f64 {
+        let mut fv = (v / self.dv).floor();
+        if !(fu.is_finite() && fv.is_finite()) {
+            return None;
+        }
+        if self.closed_v {
+            fv = fv.clamp(0.0, self.nv as f64 - 1.0);
+        }
+        if !(fv >= 0.0 && fv < self.nv as f64) {
             return None;
         }
         let iu = if self.periodic_u {
@@ -78,30 +120,107 @@ impl HeightMap {
         Some((iu.min(self.nu - 1), fv as usize))
     }
 
-    /// Cells within `radius` metres of `(u, v)`, with their distance, in a fixed order.
+    /// Cells whose centres lie within `radius` metres (on the surface) of `(u, v)`, with their
+    /// distance, row by row in increasing `u`. Only rows and columns whose centres can be in reach
+    /// are visited; on a periodic `u` each cell is visited once, at its nearest image.
     pub fn disc(&self, u: f64, v: f64, radius: f64, out: &mut Vec<(usize, f64)>) {
+        match self.sphere {
+            None => self.scan(
+                u,
+                v,
+                radius,
+                out,
+                |_, _| (radius, ()),
+                |(), x, y| (x * x + y * y).sqrt(),
+            ),
+            Some(r) => {
+                // Haversine: sin²(d/2R) = sin²(Δθ/2) + sin θ₀ sin θ sin²(Δφ/2), θ₀ the centre's.
+                let t0 = (v / r).clamp(0.0, std::f64::consts::PI);
+                let sr = (0.5 * (radius / r).min(std::f64::consts::PI)).sin();
+                let u_len = self.du * self.nu as f64;
+                self.scan(
+                    u,
+                    v,
+                    radius,
+                    out,
+                    |jv, y| {
+                        let t = (jv as f64 + 0.5) * self.dv / r;
+                        let sy = (0.5 * y / r).sin();
+                        let w = t0.sin() * t.sin();
+                        let b = (sr * sr - sy * sy) / w;
+                        let reach = if w > 0.0 && b < 1.0 {
+                            2.0 * r * b.max(0.0).sqrt().asin() * (1.0 + 1e-9)
+                        } else {
+                            u_len
+                        };
+                        (reach, (sy * sy, w))
+                    },
+                    |(sy2, w), x, _| {
+                        let sx = (0.5 * x / r).sin();
+                        2.0 * r * (sy2 + w * sx * sx).min(1.0).sqrt().asin()
+                    },
+                )
+            }
+        }
+    }
+
+    /// The scan behind [`HeightMap::disc`], for a metric given per row: `row(jv, y)` returns how
+    /// far along `u` a centre of row `jv` (at `y` along `v` from the point) can lie, and what
+    /// `dist(that, x, y)` needs to measure a centre at `(x, y)` from it.
+    #[inline]
+    fn scan<R: Copy>(
+        &self,
+        u: f64,
+        v: f64,
+        radius: f64,
+        out: &mut Vec<(usize, f64)>,
+        row: impl Fn(usize, f64) -> (f64, R),
+        dist: impl Fn(R, f64, f64) -> f64,
+    ) {
         out.clear();
-        let ru = (radius / self.du).ceil() as isize + 1;
-        let rv = (radius / self.dv).ceil() as isize + 1;
-        let cu = (u / self.du).floor() as isize;
-        let cv = (v / self.dv).floor() as isize;
-        for jv in (cv - rv)..=(cv + rv) {
-            if jv < 0 || jv >= self.nv as isize {
+        if !(radius >= 0.0) {
+            return;
+        }
+        // Centre (j + 1/2) d within [x - r, x + r]  <=>  j in [(x - r)/d - 1/2, (x + r)/d - 1/2],
+        // widened by 1e-9 of a cell against the rounding of the reciprocal.
+        let span = |x: f64, r: f64, inv_d: f64| {
+            (
+                floor((x - r) * inv_d - 0.5 - 1e-9),
+                -floor(-((x + r) * inv_d - 0.5 + 1e-9)),
+            )
+        };
+        let (inv_du, inv_dv) = (1.0 / self.du, 1.0 / self.dv);
+        // On a sphere nothing lies beyond the poles.
+        let v = if self.closed_v {
+            v.clamp(0.0, self.dv * self.nv as f64)
+        } else {
+            v
+        };
+        let (v_lo, v_hi) = span(v, radius, inv_dv);
+        let (nu, nv) = (self.nu as isize, self.nv as isize);
+        let u_len = self.du * self.nu as f64;
+        for jv in v_lo.max(0)..=v_hi.min(nv - 1) {
+            // Every metric here is at least the distance along `v`.
+            let y = (jv as f64 + 0.5) * self.dv - v;
+            if y.abs() > radius {
                 continue;
             }
-            for ju in (cu - ru)..=(cu + ru) {
+            let (reach_u, this_row) = row(jv as usize, y);
+            let (mut u_lo, mut u_hi) = span(u, reach_u, inv_du);
+            if self.periodic_u {
+                u_hi = u_hi.min(u_lo + nu - 1);
+            } else {
+                (u_lo, u_hi) = (u_lo.max(0), u_hi.min(nu - 1));
+            }
+            for ju in u_lo..=u_hi {
+                let mut x = (ju as f64 + 0.5) * self.du - u;
                 let iu = if self.periodic_u {
-                    ju.rem_euclid(self.nu as isize)
-                } else if ju < 0 || ju >= self.nu as isize {
-                    continue;
+                    x -= u_len * (x / u_len).round();
+                    ju.rem_euclid(nu)
                 } else {
                     ju
                 };
-                let (x, y) = (
-                    (ju as f64 + 0.5) * self.du - u,
-                    (jv as f64 + 0.5) * self.dv - v,
-                );
-                let d = (x * x + y * y).sqrt();
+                let d = dist(this_row, x, y);
                 if d <= radius {
                     out.push((self.index(iu as usize, jv as usize), d));
                 }
@@ -147,9 +266,21 @@ impl HeightMap {
         true
     }
 
+    /// Sets the height field to the film's height, row by row.
+    pub fn film_heights(&mut self) {
+        for iv in 0..self.nv {
+            let per_kg =
+                1.0 / (super::drops::WATER_DENSITY * self.du * self.dv * self.row_scale[iv]);
+            let row = iv * self.nu..(iv + 1) * self.nu;
+            for (h, &m) in self.height[row.clone()].iter_mut().zip(&self.film[row]) {
+                *h = m * per_kg;
+            }
+        }
+    }
+
     /// Film height of cell `c`, m.
     pub fn film_height(&self, c: usize) -> f64 {
-        self.film[c] / (super::drops::WATER_DENSITY * self.cell_area())
+        self.film[c] / (super::drops::WATER_DENSITY * self.cell_area(c))
     }
 
     /// Box smoothing of the height field (one 3×3 pass, as two separable 3-point passes; at the
@@ -158,7 +289,8 @@ impl HeightMap {
     pub fn smooth_and_erode(&mut self, floor: f64) {
         let (nu, nv) = (self.nu, self.nv);
         // Along u: sums of up to three cells and how many there were.
-        let mut row_sum = vec![0.0; nu * nv];
+        let mut row_sum = std::mem::take(&mut self.smooth_scratch);
+        row_sum.resize(nu * nv, 0.0);
         let mut row_n = vec![0.0; nu];
         for iu in 0..nu {
             row_n[iu] = if self.periodic_u || (iu > 0 && iu + 1 < nu) {
@@ -203,5 +335,6 @@ impl HeightMap {
                 self.height[iv * nu + iu] = if v < floor { 0.0 } else { v };
             }
         }
+        self.smooth_scratch = row_sum;
     }
 }

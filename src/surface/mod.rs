@@ -86,6 +86,7 @@ pub struct StepCounters {
 }
 
 /// The surface model's state.
+#[derive(Clone)]
 pub struct SurfaceSim {
     pub params: SurfaceParams,
     pub map: HeightMap,
@@ -96,13 +97,20 @@ pub struct SurfaceSim {
     run_off: f64,
     missed: f64,
     scratch: Vec<(usize, f64)>,
+    /// Each drop's footprint at the start of the step (cells and distances, flattened), the
+    /// drop's range in it, whether the drop still has that footprint (it has not moved or grown),
+    /// and the drop's Eq. 13 resistance.
+    footprint_cells: Vec<(usize, f64)>,
+    footprint: Vec<(usize, usize)>,
+    fresh: Vec<bool>,
+    resist: Vec<f64>,
     pub counters: StepCounters,
 }
 
 impl SurfaceSim {
     pub fn new(params: SurfaceParams) -> Self {
         let (nu, nv) = params.resolution;
-        let map = HeightMap::new(
+        let mut map = HeightMap::new(
             nu,
             nv,
             params.surface.extent(),
@@ -110,6 +118,9 @@ impl SurfaceSim {
             params.mu_range,
             params.seed,
         );
+        if let Surface::Sphere { radius, .. } = params.surface {
+            map.set_sphere(radius);
+        }
         let rng = SplitMix(params.seed ^ 0xD1B5_4A32_D192_ED03);
         SurfaceSim {
             params,
@@ -121,6 +132,10 @@ impl SurfaceSim {
             run_off: 0.0,
             missed: 0.0,
             scratch: Vec::new(),
+            footprint_cells: Vec::new(),
+            footprint: Vec::new(),
+            fresh: Vec::new(),
+            resist: Vec::new(),
             counters: StepCounters::default(),
         }
     }
@@ -161,14 +176,23 @@ impl SurfaceSim {
         }
     }
 
-    fn radius_cells(&self, mass: f64) -> f64 {
-        radius(mass, self.params.hemispheres) / self.map.du.min(self.map.dv)
+    /// The cells drop `d` covers: those whose centres lie within its radius, or, for a drop
+    /// smaller than a cell that reaches no centre, the cell it sits in.
+    fn footprint_of(&self, d: &SurfaceDrop, out: &mut Vec<(usize, f64)>) {
+        self.map
+            .disc(d.u, d.v, radius(d.mass, self.params.hemispheres), out);
+        if out.is_empty() {
+            if let Some((iu, iv)) = self.map.cell_of(d.u, d.v) {
+                out.push((self.map.index(iu, iv), 0.0));
+            }
+        }
     }
 
     /// One step of Algorithm 1 over `dt` seconds.
     pub fn step(&mut self, dt: f64) {
         self.counters = StepCounters::default();
         self.cluster();
+        self.find_footprints();
         self.absorb_film();
         self.move_drops(dt);
         self.paint_and_merge();
@@ -177,12 +201,12 @@ impl SurfaceSim {
 
     /// Lines 3–4: where the film is thicker than the threshold, the film around clusters into a drop.
     fn cluster(&mut self) {
-        let threshold_mass = self.params.film_threshold * WATER_DENSITY * self.map.cell_area();
+        let threshold = self.params.film_threshold * WATER_DENSITY;
         for c in 0..self.map.film.len() {
-            if self.map.film[c] <= threshold_mass {
+            let (iu, iv) = (c % self.map.nu, c / self.map.nu);
+            if self.map.film[c] <= threshold * self.map.du * self.map.dv * self.map.row_scale[iv] {
                 continue;
             }
-            let (iu, iv) = (c % self.map.nu, c / self.map.nu);
             let (u, v) = (
                 (iu as f64 + 0.5) * self.map.du,
                 (iv as f64 + 0.5) * self.map.dv,
@@ -209,18 +233,69 @@ impl SurfaceSim {
         }
     }
 
-    /// Drops keep taking up the film under them (the paper's continuing humidity uptake).
+    /// The cells every drop covers now, found in parallel over blocks of drops and joined in drop
+    /// order, so the result does not depend on the number of threads. Absorption, Eq. 13 and the
+    /// id map of a drop that neither moved nor grew all use these.
+    fn find_footprints(&mut self) {
+        use rayon::prelude::*;
+        let this = &*self;
+        let blocks: Vec<(Vec<(usize, f64)>, Vec<usize>)> = self
+            .drops
+            .par_chunks(2048)
+            .map(|block| {
+                let (mut cells, mut ends, mut scratch) = (Vec::new(), Vec::new(), Vec::new());
+                for d in block {
+                    this.footprint_of(d, &mut scratch);
+                    cells.extend_from_slice(&scratch);
+                    ends.push(cells.len());
+                }
+                (cells, ends)
+            })
+            .collect();
+        self.footprint_cells.clear();
+        self.footprint.clear();
+        for (cells, ends) in blocks {
+            let base = self.footprint_cells.len();
+            let mut start = base;
+            for end in ends {
+                self.footprint.push((start, base + end));
+                start = base + end;
+            }
+            self.footprint_cells.extend_from_slice(&cells);
+        }
+        self.fresh.clear();
+        self.fresh.resize(self.drops.len(), true);
+    }
+
+    /// Drops keep taking up the film under them (the paper's continuing humidity uptake); then
+    /// each drop's Eq. 13 resistance over the cells it covers, with the footprint of its new size
+    /// where it grew.
     fn absorb_film(&mut self) {
+        let p = self.params.resistance_pressure;
+        self.resist.clear();
         for k in 0..self.drops.len() {
-            let r = radius(self.drops[k].mass, self.params.hemispheres);
-            let (u, v) = (self.drops[k].u, self.drops[k].v);
-            self.map.disc(u, v, r, &mut self.scratch);
+            let (a, b) = self.footprint[k];
             let mut gained = 0.0;
-            for &(c, _) in &self.scratch {
+            for &(c, _) in &self.footprint_cells[a..b] {
                 gained += self.map.film[c];
                 self.map.film[c] = 0.0;
             }
-            self.drops[k].mass += gained;
+            let map = &self.map;
+            let covered = |cells: &[(usize, f64)]| {
+                resistance(cells.iter().map(|&(c, _)| (map.mu[c], map.cell_area(c))), p)
+            };
+            let f = if gained > 0.0 {
+                self.drops[k].mass += gained;
+                self.fresh[k] = false;
+                let mut cells = std::mem::take(&mut self.scratch);
+                self.footprint_of(&self.drops[k], &mut cells);
+                let f = covered(&cells);
+                self.scratch = cells;
+                f
+            } else {
+                covered(&self.footprint_cells[a..b])
+            };
+            self.resist.push(f);
         }
     }
 
@@ -259,13 +334,11 @@ impl SurfaceSim {
     /// Lines 5–9: weight along the surface against Eq. 13's resistance (or the baseline's rule),
     /// residuals, leaving the map.
     fn move_drops(&mut self, dt: f64) {
-        let p = self.params.clone();
-        let area = self.map.cell_area();
+        let p = &self.params;
         let mut residuals = Vec::new();
-        let mut k = 0;
-        while k < self.drops.len() {
+        let mut gone = vec![false; self.drops.len()];
+        for k in 0..self.drops.len() {
             if self.drops[k].residual {
-                k += 1;
                 continue;
             }
             let (u, v, m) = (self.drops[k].u, self.drops[k].v, self.drops[k].mass);
@@ -285,28 +358,15 @@ impl SurfaceSim {
                     heavy
                 }
                 MotionModel::Resistance => {
-                    let weight = m * (gu * gu + gv * gv).sqrt();
-                    let r = radius(m, p.hemispheres);
-                    self.map.disc(
-                        u,
-                        v,
-                        r.max(0.5 * self.map.du.min(self.map.dv)),
-                        &mut self.scratch,
-                    );
-                    let f_resist = resistance(
-                        self.scratch.iter().map(|&(c, _)| self.map.mu[c]),
-                        p.resistance_pressure,
-                        area,
-                    );
+                    let g = (gu * gu + gv * gv).sqrt();
+                    let weight = m * g;
+                    let f_resist = self.resist[k];
                     let d = &mut self.drops[k];
                     if weight > f_resist {
                         // Moving: the resistance acts against the motion (along gravity's direction).
                         let a = (weight - f_resist) / m;
-                        let g = (gu * gu + gv * gv).sqrt();
-                        d.vel_u += a * gu / g * dt;
-                        d.vel_v += a * gv / g * dt;
-                        d.u += d.vel_u * dt;
-                        d.v += d.vel_v * dt;
+                        let (vu, vv) = (d.vel_u + a * gu / g * dt, d.vel_v + a * gv / g * dt);
+                        (d.u, d.v, d.vel_u, d.vel_v) = p.surface.advance(u, v, vu, vv, dt);
                         true
                     } else {
                         d.vel_u = 0.0;
@@ -317,6 +377,7 @@ impl SurfaceSim {
             };
             let d = &mut self.drops[k];
             if moving {
+                self.fresh[k] = false;
                 d.since_residual_s += dt;
                 if p.residual_fraction > 0.0
                     && self.rng.uniform()
@@ -340,7 +401,7 @@ impl SurfaceSim {
             // A drop never leaves the map silently: its mass becomes run-off.
             if self.map.cell_of(d.u, d.v).is_none() {
                 self.run_off += d.mass;
-                self.drops.remove(k);
+                gone[k] = true;
                 self.counters.left_map += 1;
                 continue;
             }
@@ -348,13 +409,31 @@ impl SurfaceSim {
                 let (ul, _) = p.surface.extent();
                 d.u = d.u.rem_euclid(ul);
             }
-            k += 1;
+        }
+        if self.counters.left_map > 0 {
+            let mut k = 0;
+            self.drops.retain(|_| {
+                k += 1;
+                !gone[k - 1]
+            });
+            let mut k = 0;
+            self.footprint.retain(|_| {
+                k += 1;
+                !gone[k - 1]
+            });
+            let mut k = 0;
+            self.fresh.retain(|_| {
+                k += 1;
+                !gone[k - 1]
+            });
         }
         for mut r in residuals {
             r.id = self.next_id;
             self.next_id += 1;
             self.counters.residuals += 1;
             self.drops.push(r);
+            self.footprint.push((0, 0));
+            self.fresh.push(false);
         }
     }
 
@@ -364,7 +443,11 @@ impl SurfaceSim {
     /// footprint reaches. Cells of merged drops resolve to their survivor through a union-find, so
     /// one pass over the drops suffices.
     fn paint_and_merge(&mut self) {
-        self.drops.sort_by_key(|d| d.id);
+        if !self.drops.is_sorted_by_key(|d| d.id) {
+            // Only drops placed by hand arrive out of order; their cached footprints are dropped.
+            self.drops.sort_by_key(|d| d.id);
+            self.fresh.iter_mut().for_each(|f| *f = false);
+        }
         self.counters.paint_passes = 1;
         let n = self.drops.len();
         let mut parent: Vec<u32> = (0..n as u32).collect();
@@ -378,19 +461,24 @@ impl SurfaceSim {
             k
         }
         self.map.id.iter_mut().for_each(|c| *c = NO_DROP);
-        let cell = 0.5 * self.map.du.min(self.map.dv);
         let g = self.params.gravity;
+        let mut cells = std::mem::take(&mut self.scratch);
         for start in 0..n {
             if !alive[start] {
                 continue;
             }
             let mut k = start;
+            let mut cached = self.fresh[k];
             loop {
-                let r = radius(self.drops[k].mass, self.params.hemispheres).max(cell);
-                let (u, v) = (self.drops[k].u, self.drops[k].v);
-                self.map.disc(u, v, r, &mut self.scratch);
+                let footprint: &[(usize, f64)] = if cached {
+                    let (a, b) = self.footprint[k];
+                    &self.footprint_cells[a..b]
+                } else {
+                    self.footprint_of(&self.drops[k], &mut cells);
+                    &cells
+                };
                 let mut hit = None;
-                for &(c, _) in &self.scratch {
+                for &(c, _) in footprint {
                     let other = self.map.id[c];
                     if other != NO_DROP {
                         let j = find(&mut parent, other) as usize;
@@ -401,7 +489,7 @@ impl SurfaceSim {
                     }
                 }
                 let Some(j) = hit else {
-                    for &(c, _) in &self.scratch {
+                    for &(c, _) in footprint {
                         self.map.id[c] = k as u32;
                     }
                     break;
@@ -424,37 +512,54 @@ impl SurfaceSim {
                 parent[gone] = keep as u32;
                 self.counters.merges += 1;
                 k = keep;
+                cached = false;
             }
         }
+        self.scratch = cells;
         let mut idx = 0;
         self.drops.retain(|_| {
             idx += 1;
             alive[idx - 1]
         });
-        // The id map now holds indices of the pass; store drop ids for readers.
-        let ids: Vec<u32> = (0..n)
-            .map(|k| {
-                let r = find(&mut parent, k as u32) as usize;
-                r as u32
-            })
-            .collect();
-        let survivors: std::collections::HashMap<u32, u32> = {
-            let mut m = std::collections::HashMap::new();
-            let mut next = 0u32;
-            for (k, &a) in alive.iter().enumerate() {
-                if a {
-                    m.insert(k as u32, next);
-                    next += 1;
-                }
+        // The id map holds indices of this pass; store the surviving drops' ids for readers.
+        let mut survivor_id = vec![NO_DROP; n];
+        let mut next = 0;
+        for k in 0..n {
+            if alive[k] {
+                survivor_id[k] = self.drops[next].id;
+                next += 1;
             }
-            m
-        };
+        }
         for c in self.map.id.iter_mut() {
             if *c != NO_DROP {
-                let root = ids[*c as usize];
-                *c = survivors
-                    .get(&root)
-                    .map_or(NO_DROP, |&pos| self.drops[pos as usize].id);
+                let root = find(&mut parent, *c) as usize;
+                *c = survivor_id[root];
+            }
+        }
+    }
+
+    /// The heights of drop `d`'s `⌊√r⌋` hemispherical segments, appended to `out` (cells where
+    /// the height is positive).
+    fn stamp(&self, d: &SurfaceDrop, scratch: &mut Vec<(usize, f64)>, out: &mut Vec<(usize, f64)>) {
+        let r = radius(d.mass, self.params.hemispheres);
+        let n = segments(r / self.map.du.min(self.map.dv));
+        let rs = r / (n as f64).sqrt();
+        let mut seg_rng =
+            SplitMix(self.params.seed ^ (d.id as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        for s in 0..n {
+            let (ou, ov) = if s == 0 {
+                (0.0, 0.0)
+            } else {
+                (seg_rng.symmetric() * r, seg_rng.symmetric() * r)
+            };
+            let (cu, cv) = (d.u + ou, d.v + ov);
+            // Only cells within the segment's own radius get height.
+            self.map.disc(cu, cv, rs, scratch);
+            for &(c, dist) in scratch.iter() {
+                let h = (rs * rs - dist * dist).max(0.0).sqrt();
+                if h > 0.0 {
+                    out.push((c, h));
+                }
             }
         }
     }
@@ -462,30 +567,26 @@ impl SurfaceSim {
     /// Height field: the film plus each drop drawn as `⌊√r⌋` hemispherical segments scattered along
     /// its motion (seeded), then smoothed and eroded.
     fn draw_height(&mut self) {
-        for c in 0..self.map.height.len() {
-            self.map.height[c] = self.map.film_height(c);
-        }
-        let cell = self.map.du.min(self.map.dv);
-        for k in 0..self.drops.len() {
-            let d = self.drops[k].clone();
-            let r = radius(d.mass, self.params.hemispheres);
-            let n = segments(self.radius_cells(d.mass));
-            let rs = r / (n as f64).sqrt();
-            let mut seg_rng =
-                SplitMix(self.params.seed ^ (d.id as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            for s in 0..n {
-                let (ou, ov) = if s == 0 {
-                    (0.0, 0.0)
-                } else {
-                    (seg_rng.symmetric() * r, seg_rng.symmetric() * r)
-                };
-                let (cu, cv) = (d.u + ou, d.v + ov);
-                self.map.disc(cu, cv, rs.max(0.5 * cell), &mut self.scratch);
-                for &(c, dist) in &self.scratch {
-                    let h = (rs * rs - dist * dist).max(0.0).sqrt();
-                    if h > self.map.height[c] {
-                        self.map.height[c] = h;
-                    }
+        use rayon::prelude::*;
+        self.map.film_heights();
+        // Each drop's stamp (cell, height) is drawn in parallel over blocks of drops; the stamps
+        // are then applied by maximum, which is exact and does not depend on the order.
+        let this = &*self;
+        let stamps: Vec<Vec<(usize, f64)>> = self
+            .drops
+            .par_chunks(2048)
+            .map(|block| {
+                let (mut stamp, mut scratch) = (Vec::new(), Vec::new());
+                for d in block {
+                    this.stamp(d, &mut scratch, &mut stamp);
+                }
+                stamp
+            })
+            .collect();
+        for stamp in stamps {
+            for (c, h) in stamp {
+                if h > self.map.height[c] {
+                    self.map.height[c] = h;
                 }
             }
         }

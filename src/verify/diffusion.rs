@@ -288,15 +288,31 @@ impl<const D: usize> DiffusionProblem<D> {
     }
 
     /// Takes `steps` steps of `step`, stopping early if the run blows up.
-    fn march(&mut self, steps: usize, dt: f64, start: Instant, mut step: impl FnMut(&mut Self)) -> Outcome {
+    fn march(
+        &mut self,
+        steps: usize,
+        dt: f64,
+        start: Instant,
+        mut step: impl FnMut(&mut Self),
+    ) -> Outcome {
         let (lo, hi) = self.temperature_range();
         for k in 0..steps {
             step(self);
             if self.blew_up(lo, hi) {
-                return Outcome { steps: k + 1, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::BlewUp { step: k + 1 } };
+                return Outcome {
+                    steps: k + 1,
+                    wall_s: start.elapsed().as_secs_f64(),
+                    dt,
+                    status: Status::BlewUp { step: k + 1 },
+                };
             }
         }
-        Outcome { steps, wall_s: start.elapsed().as_secs_f64(), dt, status: Status::Finished }
+        Outcome {
+            steps,
+            wall_s: start.elapsed().as_secs_f64(),
+            dt,
+            status: Status::Finished,
+        }
     }
 
     /// θ-method with `steps` equal steps to `t_end` (factorised once).
@@ -310,7 +326,9 @@ impl<const D: usize> DiffusionProblem<D> {
         let start = Instant::now();
         let dt = t_end / steps as f64;
         let stepper = ThetaStepper::new(self.matrix(scheme), dt, theta);
-        self.march(steps, dt, start, |p| stepper.step(&mut p.particles.temperature))
+        self.march(steps, dt, start, |p| {
+            stepper.step(&mut p.particles.temperature)
+        })
     }
 
     /// Volume-weighted L2 and max errors against `exact(x)` over the non-fixed particles for which

@@ -26,7 +26,11 @@ impl<const D: usize> GpuBackend<D> {
     }
 
     /// As [`GpuBackend::new`], with f64 shaders where the adapter offers them.
-    pub fn with_precision(cfg: CpuConfig<D>, particles: Particles<D>, precision: Precision) -> Result<Self, GpuError> {
+    pub fn with_precision(
+        cfg: CpuConfig<D>,
+        particles: Particles<D>,
+        precision: Precision,
+    ) -> Result<Self, GpuError> {
         if cfg.ambient.is_some() {
             return Err(GpuError::Unsupported(
                 "Eq. 11 ambient substitution ([ambient]); use --backend cpu".into(),
@@ -66,17 +70,17 @@ impl<const D: usize> GpuBackend<D> {
 
 fn upload<const D: usize>(c: &CpuBackend<D>, ctx: &GpuContext) -> GpuInputs {
     GpuInputs::upload(
-            ctx,
-            &c.cfg.domain,
-            &c.cfg.kernel,
-            &c.p.position,
-            &c.p.mass,
-            &c.p.kind,
-            &c.p.density,
-            &c.nbrs,
-            c.cfg.momentum.convection.rest_density,
-        )
-        .expect("checked at construction: cubic spline, sizes within the adapter's limits")
+        ctx,
+        &c.cfg.domain,
+        &c.cfg.kernel,
+        &c.p.position,
+        &c.p.mass,
+        &c.p.kind,
+        &c.p.density,
+        &c.nbrs,
+        c.cfg.momentum.convection.rest_density,
+    )
+    .expect("checked at construction: cubic spline, sizes within the adapter's limits")
 }
 
 impl<const D: usize> Backend<D> for GpuBackend<D> {
@@ -170,12 +174,13 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
         };
         self.ensure_inputs();
         let c = &self.cpu;
-        match self
-            .inputs
-            .as_ref()
-            .expect("just uploaded")
-            .humidity(&self.ctx, scheme, &c.p.vapour, &c.p.mass, diffusivity)
-        {
+        match self.inputs.as_ref().expect("just uploaded").humidity(
+            &self.ctx,
+            scheme,
+            &c.p.vapour,
+            &c.p.mass,
+            diffusivity,
+        ) {
             Ok((rate, row)) => {
                 let c = &mut self.cpu;
                 c.vapour_rate.copy_from_slice(&rate);

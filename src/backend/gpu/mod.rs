@@ -300,7 +300,9 @@ impl GpuContext {
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
                 contents,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
             })
     }
 
@@ -478,7 +480,14 @@ impl GpuInputs {
 
     /// The shared particle bindings 1–6 (`common.wgsl`) followed by a pass's own `extra` ones.
     fn bindings<'a>(&'a self, extra: &[(u32, &'a wgpu::Buffer)]) -> Vec<(u32, &'a wgpu::Buffer)> {
-        let mut b = vec![(1, &self.pos), (2, &self.mass), (3, &self.kind), (4, &self.density), (5, &self.offsets), (6, &self.nbr)];
+        let mut b = vec![
+            (1, &self.pos),
+            (2, &self.mass),
+            (3, &self.kind),
+            (4, &self.density),
+            (5, &self.offsets),
+            (6, &self.nbr),
+        ];
         b.extend_from_slice(extra);
         b
     }
@@ -486,7 +495,11 @@ impl GpuInputs {
     /// Replaces the densities on the device (after a density pass), so the passes that follow need
     /// no new upload.
     pub fn set_density(&self, ctx: &GpuContext, density: &[f64]) {
-        ctx.queue.write_buffer(&self.density, 0, &ctx.precision.pack(density.iter().copied()));
+        ctx.queue.write_buffer(
+            &self.density,
+            0,
+            &ctx.precision.pack(density.iter().copied()),
+        );
     }
 
     /// Summation density (the twin of `physics::fluid::summation_density`).
@@ -539,9 +552,7 @@ impl GpuInputs {
         let vel_p = ctx.reals("vel_p", vel_p);
         let temps = ctx.reals("temperature", temperature.iter().copied());
         let flow = ctx.uniform(&flow);
-        let inputs = self.bindings(&[(8, &vel_p),
-            (9, &temps),
-            (10, &flow)]);
+        let inputs = self.bindings(&[(8, &vel_p), (9, &temps), (10, &flow)]);
         let out = ctx.run_wide(&ctx.forces, &self.params, &inputs, 7, self.n, 4);
         Ok(out.chunks_exact(4).map(|c| [c[0], c[1], c[2]]).collect())
     }

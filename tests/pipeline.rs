@@ -246,9 +246,26 @@ fn the_default_scene_accounts_for_every_condensed_kilogram() {
         (v, l)
     };
     let (v0, l0) = total(&mut sim);
-    for _ in 0..120 {
+    // The scene's promise: fog within 20 steps, and within its 400 steps drops that form and run.
+    let (mut fog_at, mut most_running) = (None, 0);
+    for step in 1..=400 {
         sim.advance().unwrap();
+        let s = sim.surface.as_ref().unwrap();
+        if fog_at.is_none() && s.accounting().film > 0.0 {
+            fog_at = Some(step);
+        }
+        let running = s
+            .drops
+            .iter()
+            .filter(|d| !d.residual && (d.vel_u != 0.0 || d.vel_v != 0.0))
+            .count();
+        most_running = most_running.max(running);
     }
+    assert!(fog_at.is_some_and(|s| s <= 20), "fog from step {fog_at:?}");
+    assert!(
+        most_running >= 10,
+        "at most {most_running} drops ran at once"
+    );
     let (v1, l1) = total(&mut sim);
     assert!(((v1 + l1) - (v0 + l0)).abs() < 1e-13 * (v0 + l0));
     let a = sim.surface.as_ref().unwrap().accounting();
@@ -261,6 +278,10 @@ fn the_default_scene_accounts_for_every_condensed_kilogram() {
         "surface received {} of {} condensed",
         a.deposited,
         l1
+    );
+    assert!(
+        a.drops > 0.0 && a.residuals > 0.0,
+        "drops must form and leave residuals: {a:?}"
     );
     let on_surface = a.film + a.drops + a.residuals + a.run_off;
     assert!(

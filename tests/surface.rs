@@ -567,3 +567,44 @@ fn a_drop_at_the_pole_covers_the_ring_and_rests() {
     let a = sim.accounting();
     assert!((a.drops - 1e-5).abs() < 1e-18 && a.run_off == 0.0);
 }
+
+/// Fig. 5's comparison, measured: on the same condensation the affinity rule's paths wriggle and
+/// never stop, every heavy drop at one cell a step, while Eq. 13 gives straight paths, stop-and-go
+/// and speeds that grow with mass. Both keep every kilogram.
+#[test]
+fn fig5_the_affinity_rule_wriggles_and_eq13_stops_and_goes() {
+    let runs = dewsph::surface::fig5::compare(800, 0.01);
+    let (cohesive, resist) = (&runs[0].0, &runs[1].0);
+    assert_eq!((cohesive.model, resist.model), ("cohesive", "resistance"));
+    assert!(
+        cohesive.drops_that_ran > 100 && resist.drops_that_ran > 100,
+        "{cohesive:?} {resist:?}"
+    );
+    assert!(
+        cohesive.wriggle > 0.1,
+        "cohesive wriggle {}",
+        cohesive.wriggle
+    );
+    assert!(
+        resist.wriggle < 0.01 * cohesive.wriggle,
+        "resistance wriggle {}",
+        resist.wriggle
+    );
+    assert!(
+        resist.restarts > 10 * cohesive.restarts.max(1),
+        "{} vs {}",
+        resist.restarts,
+        cohesive.restarts
+    );
+    assert!(
+        resist.speed_spread > 10.0 * cohesive.speed_spread,
+        "{} vs {}",
+        resist.speed_spread,
+        cohesive.speed_spread
+    );
+    for (_, sim) in &runs {
+        let a = sim.accounting();
+        let held = a.film + a.drops + a.residuals + a.run_off;
+        assert!((held - a.deposited).abs() < 1e-12 * a.deposited);
+    }
+}

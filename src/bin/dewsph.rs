@@ -27,6 +27,11 @@ enum PrecisionArg {
     F64,
 }
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum FigureArg {
+    Fig5,
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Runs a scene and writes frames/*.vtu, frames.pvd and diagnostics.csv into the output folder.
@@ -64,6 +69,19 @@ enum Command {
         /// Relative humidity, percent, in (0, 100].
         #[arg(long, allow_negative_numbers = true)]
         rh: f64,
+    },
+    /// Rebuilds a figure of the paper that needs no particle run: `fig5`, the cohesive (affinity)
+    /// drop model against Eq. 13's resistance on the same condensation, as two PNGs and the
+    /// statistics of the drops' paths in `fig5_paths.csv`.
+    Figure {
+        #[arg(value_enum)]
+        name: FigureArg,
+        /// Output folder.
+        #[arg(long, default_value = "paper-figures/fig5")]
+        out: PathBuf,
+        /// Steps of 10 ms.
+        #[arg(long, default_value_t = 3000)]
+        steps: usize,
     },
     /// Validates a scene file and prints what it builds, without running it.
     Check {
@@ -200,6 +218,22 @@ fn dewpoint(t: f64, rh: f64) -> Result<(), String> {
     Ok(())
 }
 
+fn figure(name: FigureArg, out: PathBuf, steps: usize) -> Result<(), String> {
+    match name {
+        FigureArg::Fig5 => {
+            if steps == 0 {
+                return Err("--steps: 0 is not allowed (at least 1)".into());
+            }
+            let written = dewsph::surface::fig5::write(&out, steps, 0.01)
+                .map_err(|e| format!("{}: {e}", out.display()))?;
+            for p in &written {
+                println!("{}", p.display());
+            }
+            Ok(())
+        }
+    }
+}
+
 fn report(dir: PathBuf) -> Result<(), String> {
     if !dir.is_dir() {
         return Err(format!("{}: no such reports folder", dir.display()));
@@ -224,6 +258,7 @@ fn main() -> ExitCode {
             precision,
         } => run(scene, out, steps, threads, backend, precision),
         Command::Check { scene } => check(scene),
+        Command::Figure { name, out, steps } => figure(name, out, steps),
         Command::Report { dir } => report(dir),
         Command::Dewpoint { temperature_c, rh } => dewpoint(temperature_c, rh),
     };

@@ -3,7 +3,7 @@
 //! always be rebuilt from the committed numbers.
 
 mod figures;
-mod plot;
+pub mod plot;
 mod table;
 
 use std::path::{Path, PathBuf};

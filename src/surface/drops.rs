@@ -36,10 +36,21 @@ pub fn segments(radius_cells: f64) -> usize {
     (radius_cells.max(1.0).sqrt().floor() as usize).max(1)
 }
 
-/// Eq. 13: `f_resist = Σ_cells μ_c P S_c`, over the cells the drop covers, given as `(μ_c, S_c)`
-/// with `S_c` the cell's area.
-pub fn resistance(covered: impl Iterator<Item = (f64, f64)>, pressure: f64) -> f64 {
-    covered.map(|(mu, area)| mu * pressure * area).sum()
+/// Eq. 13: `f_resist = Σ_c μ_c P S_c` over the cells `c` the drop covers, given as `(μ_c, A_c)` with
+/// `A_c` the cell's area. `S_c` is the part of the drop's contact area `contact` (`π r²`) over cell
+/// `c`, shared in proportion to the covered cells' areas, so `Σ S_c = π r²` at every resolution: a
+/// drop smaller than a cell resists with its own area, not the cell's.
+pub fn resistance(covered: impl Iterator<Item = (f64, f64)>, pressure: f64, contact: f64) -> f64 {
+    let (mut mu_area, mut area) = (0.0, 0.0);
+    for (mu, a) in covered {
+        mu_area += mu * a;
+        area += a;
+    }
+    if area > 0.0 {
+        pressure * contact * mu_area / area
+    } else {
+        0.0
+    }
 }
 
 /// Probability of leaving a residual in a step of `dt` after `tau` since the last one, for a

@@ -10,6 +10,7 @@
 //! back.
 
 pub mod drops;
+pub mod fig5;
 pub mod geometry;
 pub mod height_map;
 pub mod render;
@@ -281,19 +282,26 @@ impl SurfaceSim {
                 self.map.film[c] = 0.0;
             }
             let map = &self.map;
-            let covered = |cells: &[(usize, f64)]| {
-                resistance(cells.iter().map(|&(c, _)| (map.mu[c], map.cell_area(c))), p)
+            let hemispheres = self.params.hemispheres;
+            let covered = |cells: &[(usize, f64)], mass: f64| {
+                let r = radius(mass, hemispheres);
+                let contact = std::f64::consts::PI * r * r;
+                resistance(
+                    cells.iter().map(|&(c, _)| (map.mu[c], map.cell_area(c))),
+                    p,
+                    contact,
+                )
             };
             let f = if gained > 0.0 {
                 self.drops[k].mass += gained;
                 self.fresh[k] = false;
                 let mut cells = std::mem::take(&mut self.scratch);
                 self.footprint_of(&self.drops[k], &mut cells);
-                let f = covered(&cells);
+                let f = covered(&cells, self.drops[k].mass);
                 self.scratch = cells;
                 f
             } else {
-                covered(&self.footprint_cells[a..b])
+                covered(&self.footprint_cells[a..b], self.drops[k].mass)
             };
             self.resist.push(f);
         }

@@ -36,27 +36,37 @@ fn params(n: usize) -> SurfaceParams {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("surface");
     g.sample_size(10);
-    // Part C: a film of 2000 events per step, no drops yet.
+    // Part C: 2000 events deposited and one step, from the state after 50 such steps (film, a few
+    // drops). Every sample starts from a copy of that state with the same events, so the samples
+    // measure the same work (stepping one map over and over would measure an ever wetter map).
     for n in [256usize, 512] {
         g.bench_function(
             BenchmarkId::new("part_c_height_map_step", format!("{n}x{n}")),
             |b| {
-                let mut sim = SurfaceSim::new(params(n));
-                let mut rng = SplitMix(3);
-                b.iter(|| {
+                let feed = |sim: &mut SurfaceSim, rng: &mut SplitMix| {
                     for _ in 0..2000 {
                         sim.deposit(rng.uniform() * 0.2, rng.uniform() * 0.2, 1e-11);
                     }
                     sim.step(0.01);
-                })
+                };
+                let mut sim = SurfaceSim::new(params(n));
+                let mut rng = SplitMix(3);
+                for _ in 0..50 {
+                    feed(&mut sim, &mut rng);
+                }
+                b.iter_batched_ref(
+                    || (sim.clone(), rng.clone()),
+                    |(s, r)| feed(s, r),
+                    criterion::BatchSize::LargeInput,
+                )
             },
         );
     }
     // Part B on a 512² map, two starts. `part_b_drops_step`: drops on a jittered lattice 1.6 cells
     // apart, so none touch and the step is the steady one (footprints, resistance, trace, id map,
     // shapes). `part_b_merging_step`: drops at random, 15 % of which touch and merge in the step
-    // measured. Every sample steps a fresh copy of the start, so each measures exactly `drops` drops
-    // (stepping one state over and over would measure ever fewer drops as they merge).
+    // measured; every sample steps a fresh copy of that start, so each measures exactly `drops`
+    // drops (stepping one state over and over would measure ever fewer drops as they merge).
     for drops in [10_000usize, 100_000] {
         for (name, lattice) in [("part_b_drops_step", true), ("part_b_merging_step", false)] {
             g.bench_function(BenchmarkId::new(name, drops), |b| {
@@ -84,11 +94,18 @@ fn bench(c: &mut Criterion) {
                         since_residual_s: 0.0,
                     });
                 }
-                b.iter_batched_ref(
-                    || sim.clone(),
-                    |s| s.step(0.01),
-                    criterion::BatchSize::LargeInput,
-                )
+                if lattice {
+                    // Pinned and apart, the drops do not change: the same state is stepped again,
+                    // with its buffers warm, as in a run.
+                    sim.step(0.01);
+                    b.iter(|| sim.step(0.01))
+                } else {
+                    b.iter_batched_ref(
+                        || sim.clone(),
+                        |s| s.step(0.01),
+                        criterion::BatchSize::LargeInput,
+                    )
+                }
             });
         }
     }

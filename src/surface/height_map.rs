@@ -2,6 +2,8 @@
 //! condensed vapour film (kg per cell), the per-cell resistance `μ ∈ [0, 1]` of Eq. 13, the drop
 //! id map, and the height field drawn from film and drops for rendering.
 
+use rayon::prelude::*;
+
 use crate::rng::SplitMix;
 
 /// `⌊t⌋` for `|t|` well inside `isize` (cell indices). `f64::floor` is a libm call on baseline
@@ -164,6 +166,17 @@ impl HeightMap {
         }
     }
 
+    /// The cells a drop of radius `r` at `(u, v)` covers: those whose centres it reaches, or, for a
+    /// drop smaller than a cell that reaches none, the cell it sits in.
+    pub fn footprint(&self, u: f64, v: f64, r: f64, out: &mut Vec<(usize, f64)>) {
+        self.disc(u, v, r, out);
+        if out.is_empty() {
+            if let Some((iu, iv)) = self.cell_of(u, v) {
+                out.push((self.index(iu, iv), 0.0));
+            }
+        }
+    }
+
     /// The scan behind [`HeightMap::disc`], for a metric given per row: `row(jv, y)` returns how
     /// far along `u` a centre of row `jv` (at `y` along `v` from the point) can lie, and what
     /// `dist(that, x, y)` needs to measure a centre at `(x, y)` from it.
@@ -301,40 +314,42 @@ impl HeightMap {
                 2.0
             };
         }
-        for iv in 0..nv {
-            let r = &self.height[iv * nu..(iv + 1) * nu];
-            let out = &mut row_sum[iv * nu..(iv + 1) * nu];
-            for iu in 0..nu {
-                let left = if iu > 0 {
-                    r[iu - 1]
-                } else if self.periodic_u {
-                    r[nu - 1]
-                } else {
-                    0.0
-                };
-                let right = if iu + 1 < nu {
-                    r[iu + 1]
-                } else if self.periodic_u {
-                    r[0]
-                } else {
-                    0.0
-                };
-                out[iu] = left + r[iu] + right;
-            }
-        }
-        // Along v, then normalise by the box's cell count.
-        for iv in 0..nv {
-            let (v0, v1) = (iv.saturating_sub(1), (iv + 1).min(nv - 1));
-            let nvc = (v1 - v0 + 1) as f64;
-            for iu in 0..nu {
-                let mut s = 0.0;
-                for jv in v0..=v1 {
-                    s += row_sum[jv * nu + iu];
+        // Rows are independent in each pass, so both run in parallel over rows, with the same
+        // arithmetic per cell as in one thread.
+        let periodic = self.periodic_u;
+        row_sum
+            .par_chunks_mut(nu)
+            .zip(self.height.par_chunks(nu))
+            .for_each(|(out, r)| {
+                for ((o, w), _) in out[1..].iter_mut().zip(r.windows(3)).zip(1..nu - 1) {
+                    *o = w[0] + w[1] + w[2];
                 }
-                let v = s / (nvc * row_n[iu]);
-                self.height[iv * nu + iu] = if v < floor { 0.0 } else { v };
-            }
-        }
+                let wrap = |k: usize| if periodic { r[k] } else { 0.0 };
+                if nu == 1 {
+                    out[0] = r[0];
+                    return;
+                }
+                out[0] = wrap(nu - 1) + r[0] + r[1];
+                out[nu - 1] = r[nu - 2] + r[nu - 1] + wrap(0);
+            });
+        // Along v, then normalise by the box's cell count.
+        let sums = &row_sum;
+        self.height
+            .par_chunks_mut(nu)
+            .enumerate()
+            .for_each(|(iv, out)| {
+                let (v0, v1) = (iv.saturating_sub(1), (iv + 1).min(nv - 1));
+                let nvc = (v1 - v0 + 1) as f64;
+                let rows: Vec<&[f64]> = (v0..=v1).map(|jv| &sums[jv * nu..(jv + 1) * nu]).collect();
+                for iu in 0..nu {
+                    let mut s = 0.0;
+                    for r in &rows {
+                        s += r[iu];
+                    }
+                    let v = s / (nvc * row_n[iu]);
+                    out[iu] = if v < floor { 0.0 } else { v };
+                }
+            });
         self.smooth_scratch = row_sum;
     }
 }

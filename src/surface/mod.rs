@@ -86,6 +86,19 @@ pub struct StepCounters {
     pub paint_passes: usize,
 }
 
+/// What a step knows of one drop, so that no pass repeats another's work.
+#[derive(Clone, Copy, Debug)]
+struct DropCache {
+    /// Its range in `footprint_cells`.
+    cells: (usize, usize),
+    /// Whether it still has that footprint (it has neither moved nor changed mass).
+    fresh: bool,
+    /// `radius(mass)`, kept equal to it whenever the mass changes.
+    radius: f64,
+    /// Eq. 13's resistance.
+    resist: f64,
+}
+
 /// The surface model's state.
 #[derive(Clone)]
 pub struct SurfaceSim {
@@ -98,13 +111,10 @@ pub struct SurfaceSim {
     run_off: f64,
     missed: f64,
     scratch: Vec<(usize, f64)>,
-    /// Each drop's footprint at the start of the step (cells and distances, flattened), the
-    /// drop's range in it, whether the drop still has that footprint (it has not moved or grown),
-    /// and the drop's Eq. 13 resistance.
+    /// The footprints found at the start of the step (cells and distances, flattened).
     footprint_cells: Vec<(usize, f64)>,
-    footprint: Vec<(usize, usize)>,
-    fresh: Vec<bool>,
-    resist: Vec<f64>,
+    /// Per drop, in the order of `drops` (kept in step with it through the step).
+    cache: Vec<DropCache>,
     pub counters: StepCounters,
 }
 
@@ -134,9 +144,7 @@ impl SurfaceSim {
             missed: 0.0,
             scratch: Vec::new(),
             footprint_cells: Vec::new(),
-            footprint: Vec::new(),
-            fresh: Vec::new(),
-            resist: Vec::new(),
+            cache: Vec::new(),
             counters: StepCounters::default(),
         }
     }
@@ -174,18 +182,6 @@ impl SurfaceSim {
             residuals,
             run_off: self.run_off + self.missed,
             missed: self.missed,
-        }
-    }
-
-    /// The cells drop `d` covers: those whose centres lie within its radius, or, for a drop
-    /// smaller than a cell that reaches no centre, the cell it sits in.
-    fn footprint_of(&self, d: &SurfaceDrop, out: &mut Vec<(usize, f64)>) {
-        self.map
-            .disc(d.u, d.v, radius(d.mass, self.params.hemispheres), out);
-        if out.is_empty() {
-            if let Some((iu, iv)) = self.map.cell_of(d.u, d.v) {
-                out.push((self.map.index(iu, iv), 0.0));
-            }
         }
     }
 
@@ -240,32 +236,36 @@ impl SurfaceSim {
     fn find_footprints(&mut self) {
         use rayon::prelude::*;
         let this = &*self;
-        let blocks: Vec<(Vec<(usize, f64)>, Vec<usize>)> = self
+        let blocks: Vec<(Vec<(usize, f64)>, Vec<(usize, f64)>)> = self
             .drops
             .par_chunks(2048)
             .map(|block| {
                 let (mut cells, mut ends, mut scratch) = (Vec::new(), Vec::new(), Vec::new());
                 for d in block {
-                    this.footprint_of(d, &mut scratch);
+                    let r = radius(d.mass, this.params.hemispheres);
+                    this.map.footprint(d.u, d.v, r, &mut scratch);
                     cells.extend_from_slice(&scratch);
-                    ends.push(cells.len());
+                    ends.push((cells.len(), r));
                 }
                 (cells, ends)
             })
             .collect();
         self.footprint_cells.clear();
-        self.footprint.clear();
+        self.cache.clear();
         for (cells, ends) in blocks {
             let base = self.footprint_cells.len();
             let mut start = base;
-            for end in ends {
-                self.footprint.push((start, base + end));
+            for (end, radius) in ends {
+                self.cache.push(DropCache {
+                    cells: (start, base + end),
+                    fresh: true,
+                    radius,
+                    resist: 0.0,
+                });
                 start = base + end;
             }
             self.footprint_cells.extend_from_slice(&cells);
         }
-        self.fresh.clear();
-        self.fresh.resize(self.drops.len(), true);
     }
 
     /// Drops keep taking up the film under them (the paper's continuing humidity uptake); then
@@ -273,18 +273,15 @@ impl SurfaceSim {
     /// where it grew.
     fn absorb_film(&mut self) {
         let p = self.params.resistance_pressure;
-        self.resist.clear();
         for k in 0..self.drops.len() {
-            let (a, b) = self.footprint[k];
+            let (a, b) = self.cache[k].cells;
             let mut gained = 0.0;
             for &(c, _) in &self.footprint_cells[a..b] {
                 gained += self.map.film[c];
                 self.map.film[c] = 0.0;
             }
             let map = &self.map;
-            let hemispheres = self.params.hemispheres;
-            let covered = |cells: &[(usize, f64)], mass: f64| {
-                let r = radius(mass, hemispheres);
+            let covered = |cells: &[(usize, f64)], r: f64| {
                 let contact = std::f64::consts::PI * r * r;
                 resistance(
                     cells.iter().map(|&(c, _)| (map.mu[c], map.cell_area(c))),
@@ -292,18 +289,20 @@ impl SurfaceSim {
                     contact,
                 )
             };
-            let f = if gained > 0.0 {
-                self.drops[k].mass += gained;
-                self.fresh[k] = false;
+            let e = &mut self.cache[k];
+            e.resist = if gained > 0.0 {
+                let d = &mut self.drops[k];
+                d.mass += gained;
+                e.fresh = false;
+                e.radius = radius(d.mass, self.params.hemispheres);
                 let mut cells = std::mem::take(&mut self.scratch);
-                self.footprint_of(&self.drops[k], &mut cells);
-                let f = covered(&cells, self.drops[k].mass);
+                map.footprint(d.u, d.v, e.radius, &mut cells);
+                let f = covered(&cells, e.radius);
                 self.scratch = cells;
                 f
             } else {
-                covered(&self.footprint_cells[a..b], self.drops[k].mass)
+                covered(&self.footprint_cells[a..b], e.radius)
             };
-            self.resist.push(f);
         }
     }
 
@@ -368,7 +367,7 @@ impl SurfaceSim {
                 MotionModel::Resistance => {
                     let g = (gu * gu + gv * gv).sqrt();
                     let weight = m * g;
-                    let f_resist = self.resist[k];
+                    let f_resist = self.cache[k].resist;
                     let d = &mut self.drops[k];
                     if weight > f_resist {
                         // Moving: the resistance acts against the motion (along gravity's direction).
@@ -385,7 +384,7 @@ impl SurfaceSim {
             };
             let d = &mut self.drops[k];
             if moving {
-                self.fresh[k] = false;
+                self.cache[k].fresh = false;
                 d.since_residual_s += dt;
                 if p.residual_fraction > 0.0
                     && self.rng.uniform()
@@ -393,6 +392,7 @@ impl SurfaceSim {
                 {
                     let left = d.mass * p.residual_fraction;
                     d.mass -= left;
+                    self.cache[k].radius = radius(d.mass, p.hemispheres);
                     d.since_residual_s = 0.0;
                     residuals.push(SurfaceDrop {
                         id: 0,
@@ -425,12 +425,7 @@ impl SurfaceSim {
                 !gone[k - 1]
             });
             let mut k = 0;
-            self.footprint.retain(|_| {
-                k += 1;
-                !gone[k - 1]
-            });
-            let mut k = 0;
-            self.fresh.retain(|_| {
+            self.cache.retain(|_| {
                 k += 1;
                 !gone[k - 1]
             });
@@ -439,9 +434,13 @@ impl SurfaceSim {
             r.id = self.next_id;
             self.next_id += 1;
             self.counters.residuals += 1;
+            self.cache.push(DropCache {
+                cells: (0, 0),
+                fresh: false,
+                radius: radius(r.mass, self.params.hemispheres),
+                resist: 0.0,
+            });
             self.drops.push(r);
-            self.footprint.push((0, 0));
-            self.fresh.push(false);
         }
     }
 
@@ -453,8 +452,16 @@ impl SurfaceSim {
     fn paint_and_merge(&mut self) {
         if !self.drops.is_sorted_by_key(|d| d.id) {
             // Only drops placed by hand arrive out of order; their cached footprints are dropped.
-            self.drops.sort_by_key(|d| d.id);
-            self.fresh.iter_mut().for_each(|f| *f = false);
+            let mut order: Vec<usize> = (0..self.drops.len()).collect();
+            order.sort_by_key(|&k| self.drops[k].id);
+            self.drops = order.iter().map(|&k| self.drops[k].clone()).collect();
+            self.cache = order
+                .iter()
+                .map(|&k| DropCache {
+                    fresh: false,
+                    ..self.cache[k]
+                })
+                .collect();
         }
         self.counters.paint_passes = 1;
         let n = self.drops.len();
@@ -476,13 +483,15 @@ impl SurfaceSim {
                 continue;
             }
             let mut k = start;
-            let mut cached = self.fresh[k];
+            let mut cached = self.cache[k].fresh;
             loop {
                 let footprint: &[(usize, f64)] = if cached {
-                    let (a, b) = self.footprint[k];
+                    let (a, b) = self.cache[k].cells;
                     &self.footprint_cells[a..b]
                 } else {
-                    self.footprint_of(&self.drops[k], &mut cells);
+                    let d = &self.drops[k];
+                    self.map
+                        .footprint(d.u, d.v, self.cache[k].radius, &mut cells);
                     &cells
                 };
                 let mut hit = None;
@@ -514,6 +523,7 @@ impl SurfaceSim {
                 kd.vel_u = (kd.mass * kd.vel_u + gone_drop.mass * gone_drop.vel_u) / m;
                 kd.vel_v = (kd.mass * kd.vel_v + gone_drop.mass * gone_drop.vel_v) / m;
                 kd.mass = m;
+                self.cache[keep].radius = radius(m, self.params.hemispheres);
                 // A residual hit by a running drop joins it and runs.
                 kd.residual = kd.residual && gone_drop.residual;
                 alive[gone] = false;
@@ -526,6 +536,11 @@ impl SurfaceSim {
         self.scratch = cells;
         let mut idx = 0;
         self.drops.retain(|_| {
+            idx += 1;
+            alive[idx - 1]
+        });
+        let mut idx = 0;
+        self.cache.retain(|_| {
             idx += 1;
             alive[idx - 1]
         });
@@ -548,8 +563,13 @@ impl SurfaceSim {
 
     /// The heights of drop `d`'s `⌊√r⌋` hemispherical segments, appended to `out` (cells where
     /// the height is positive).
-    fn stamp(&self, d: &SurfaceDrop, scratch: &mut Vec<(usize, f64)>, out: &mut Vec<(usize, f64)>) {
-        let r = radius(d.mass, self.params.hemispheres);
+    fn stamp(
+        &self,
+        d: &SurfaceDrop,
+        r: f64,
+        scratch: &mut Vec<(usize, f64)>,
+        out: &mut Vec<(usize, f64)>,
+    ) {
         let n = segments(r / self.map.du.min(self.map.dv));
         let rs = r / (n as f64).sqrt();
         let mut seg_rng =
@@ -583,10 +603,12 @@ impl SurfaceSim {
         let stamps: Vec<Vec<(usize, f64)>> = self
             .drops
             .par_chunks(2048)
-            .map(|block| {
+            .zip(self.cache.par_chunks(2048))
+            .map(|(block, cache)| {
                 let (mut stamp, mut scratch) = (Vec::new(), Vec::new());
-                for d in block {
-                    this.stamp(d, &mut scratch, &mut stamp);
+                for (d, e) in block.iter().zip(cache) {
+                    debug_assert_eq!(e.radius, radius(d.mass, this.params.hemispheres));
+                    this.stamp(d, e.radius, &mut scratch, &mut stamp);
                 }
                 stamp
             })

@@ -9,7 +9,7 @@
 
 use std::sync::Mutex;
 
-use dewsph::backend::gpu::{GpuContext, GpuInputs, Precision};
+use dewsph::backend::gpu::{GpuContext, GpuInputs, GridShape, Precision};
 use dewsph::domain::Domain;
 use dewsph::kernel::{Kernel, KernelKind};
 use dewsph::neighbor::{NeighborList, UniformGrid};
@@ -280,6 +280,186 @@ fn a_slightly_wrong_gpu_pass_falls_outside_the_tolerance() {
         worst > 1.0,
         "a 0.1 % error in h went unnoticed ({worst} of the tolerance)"
     );
+}
+
+/// A periodic box only 2.2 supports wide (two cells per axis, where the steps -1 and +1 reach the
+/// same cell), with a few particles pushed outside on the one open axis (clamped into the border
+/// cells).
+fn two_cell_box() -> Cloud {
+    let mut rng = SplitMix(17);
+    let h = 0.004;
+    let l = 2.2 * 2.0 * h;
+    let n = 400;
+    let mut pos: Vec<Vector<3>> = (0..n)
+        .map(|_| Vector::<3>::new(rng.uniform() * l, rng.uniform() * l, rng.uniform() * l))
+        .collect();
+    for x in pos.iter_mut().take(5) {
+        x[2] = -0.3 * h;
+    }
+    let domain = Domain::new(
+        Vector::<3>::zeros(),
+        Vector::<3>::repeat(l),
+        [true, true, false],
+    );
+    let dx = l / (n as f64).cbrt();
+    finish(
+        pos,
+        vec![Kind::Air; n],
+        vec![1.2 * dx * dx * dx; n],
+        vec![1.2; n],
+        vec![20.0; n],
+        vec![1005.0; n],
+        vec![0.0262; n],
+        domain,
+        h,
+        "two_cell_box",
+    )
+}
+
+#[derive(Serialize)]
+struct NeighborAgreement {
+    precision: String,
+    case: String,
+    particles: usize,
+    cpu_pairs: usize,
+    gpu_pairs: usize,
+    /// Particles binned in a different cell: only where a coordinate lies on a cell face to within
+    /// the precision's rounding.
+    cells_differing_on_faces: usize,
+    /// Pairs in one list only: only where `|r - 2h|` is within the rounding of `r`.
+    pairs_differing_at_support: usize,
+    /// Particles whose list is not in the CPU's order (expected only where the sets differ, or on a
+    /// periodic axis of two cells, whose one cell the CPU visits as two images).
+    lists_in_other_order: usize,
+    adapter: String,
+}
+
+/// The device's neighbour search against the CPU grid: the same cells, each cell's run in
+/// particle order (a stable sort), and the same neighbour sets, except where rounding decides: a
+/// coordinate on a cell face, or a pair at the support's edge, within `64 u` of it.
+#[test]
+fn neighbors_should_match_reference() {
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let mut rows = Vec::new();
+    for ctx in contexts() {
+        let u = ctx.precision.unit_roundoff();
+        for c in [lattice_with_wall(), random_cloud(), two_cell_box()] {
+            let mut grid = UniformGrid::new(c.domain, c.kernel.support_radius());
+            grid.bin(&c.pos);
+            let shape = GridShape::of(&grid);
+            let inputs = GpuInputs::upload_and_search(
+                &ctx, &c.domain, &c.kernel, &shape, &c.pos, &c.mass, &c.kind, &c.density, 1.2,
+            )
+            .unwrap();
+            let (sorted, cell_start) = inputs.cell_order(&ctx).unwrap();
+            assert_eq!(sorted.len(), c.pos.len());
+            // Every cell's run is in particle order, and holds the particles the CPU puts there.
+            let (cells, width) = (grid.cells(), grid.cell_width());
+            let mut on_faces = 0;
+            for cell in 0..cell_start.len() - 1 {
+                let run = &sorted[cell_start[cell] as usize..cell_start[cell + 1] as usize];
+                assert!(
+                    run.windows(2).all(|w| w[0] < w[1]),
+                    "{}: cell {cell} not in particle order",
+                    c.name
+                );
+                for &i in run {
+                    let x = c.pos[i as usize];
+                    let mut cpu_cell = 0;
+                    let mut near_face = false;
+                    for k in (0..3).rev() {
+                        let t = (x[k] - c.domain.min[k]) / width[k];
+                        near_face |= (t - t.round()).abs() < 64.0 * u * (1.0 + t.abs());
+                        let n = cells[k] as f64;
+                        let ck = if c.domain.periodic[k] {
+                            t.floor().rem_euclid(n).min(n - 1.0)
+                        } else {
+                            t.floor().clamp(0.0, n - 1.0)
+                        };
+                        cpu_cell = cpu_cell * cells[k] + ck as usize;
+                    }
+                    if cpu_cell != cell {
+                        assert!(
+                            near_face,
+                            "{}: particle {i} in cell {cell}, the CPU's is {cpu_cell}",
+                            c.name
+                        );
+                        on_faces += 1;
+                    }
+                }
+            }
+            let gpu = inputs.neighbor_list(&ctx);
+            let s = c.kernel.support_radius();
+            let (mut at_support, mut other_order) = (0, 0);
+            for i in 0..c.pos.len() {
+                let (a, b) = (c.nbrs.of(i), gpu.of(i));
+                if a != b {
+                    other_order += 1;
+                }
+                let (mut a, mut b) = (a.to_vec(), b.to_vec());
+                a.sort_unstable();
+                b.sort_unstable();
+                for j in a
+                    .iter()
+                    .filter(|j| b.binary_search(j).is_err())
+                    .chain(b.iter().filter(|j| a.binary_search(j).is_err()))
+                {
+                    let mut d = c.pos[i] - c.pos[*j as usize];
+                    for k in 0..3 {
+                        if c.domain.periodic[k] {
+                            let l = c.domain.extent()[k];
+                            d[k] -= l * (d[k] / l).round();
+                        }
+                    }
+                    let r = d.norm();
+                    assert!(
+                        (r - s).abs() < 64.0 * u * (s + c.domain.extent().max()),
+                        "{}: pair ({i}, {j}) at r = {r} (support {s}) listed by one back end only",
+                        c.name
+                    );
+                    at_support += 1;
+                }
+            }
+            if ctx.precision == Precision::F64 && c.name != "two_cell_box" {
+                assert_eq!(
+                    other_order, 0,
+                    "{}: f64 lists must be in the CPU's order",
+                    c.name
+                );
+            }
+            rows.push(NeighborAgreement {
+                precision: format!("{:?}", ctx.precision).to_lowercase(),
+                case: c.name.into(),
+                particles: c.pos.len(),
+                cpu_pairs: c.nbrs.pairs(),
+                gpu_pairs: gpu.pairs(),
+                cells_differing_on_faces: on_faces,
+                pairs_differing_at_support: at_support,
+                lists_in_other_order: other_order,
+                adapter: ctx.adapter_name.clone(),
+            });
+        }
+    }
+    for r in &rows {
+        eprintln!(
+            "neighbours {} {}: {} pairs (CPU {}), {} on faces, {} at the support, {} lists in another order",
+            r.precision,
+            r.case,
+            r.gpu_pairs,
+            r.cpu_pairs,
+            r.cells_differing_on_faces,
+            r.pairs_differing_at_support,
+            r.lists_in_other_order
+        );
+    }
+    if !rows.is_empty() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/gpu");
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut w = csv::Writer::from_path(dir.join("agreement_neighbors.csv")).unwrap();
+        for r in &rows {
+            w.serialize(r).unwrap();
+        }
+    }
 }
 
 #[test]

@@ -79,6 +79,11 @@ impl<const D: usize> UniformGrid<D> {
         self.cells
     }
 
+    /// Width of the cells along each axis (at least the support).
+    pub fn cell_width(&self) -> Vector<D> {
+        self.cell_width
+    }
+
     /// Integer cell coordinates of a position: positions outside an open axis are clamped to the
     /// border cell, which keeps the search exact (clamping never separates two close points by more
     /// than one cell).

@@ -15,8 +15,10 @@
 //! also covers the rounding of the temperatures themselves, for forces the sum of the magnitudes of
 //! every pair term and body force (per component the error is bounded by the vector's).
 
+mod grid;
 mod hybrid;
 
+pub use grid::{DeviceNeighbors, GridShape};
 pub use hybrid::GpuBackend;
 
 use std::borrow::Cow;
@@ -35,6 +37,7 @@ const DENSITY: &str = include_str!("density.wgsl");
 const HEAT: &str = include_str!("heat.wgsl");
 const FORCES: &str = include_str!("forces.wgsl");
 const HUMIDITY: &str = include_str!("humidity.wgsl");
+const GRID: &str = include_str!("grid.wgsl");
 
 /// Why the GPU back end cannot run.
 #[derive(Debug, Clone, PartialEq)]
@@ -178,6 +181,7 @@ pub struct GpuContext {
     heat: wgpu::ComputePipeline,
     forces: wgpu::ComputePipeline,
     humidity: wgpu::ComputePipeline,
+    grid: grid::GridPipelines,
     max_storage: u64,
     /// The precision the shaders were compiled for.
     pub precision: Precision,
@@ -220,7 +224,10 @@ impl GpuContext {
         }))
         .map_err(|e| GpuError::Device(e.to_string()))?;
         let max_storage = device.limits().max_storage_buffer_binding_size as u64;
-        let compile = |name: &'static str, body: &str| -> Result<wgpu::ComputePipeline, GpuError> {
+        let compile = |name: &'static str,
+                       body: &str,
+                       entries: &[&str]|
+         -> Result<Vec<wgpu::ComputePipeline>, GpuError> {
             let guard = device.push_error_scope(wgpu::ErrorFilter::Validation);
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(name),
@@ -233,26 +240,37 @@ impl GpuContext {
                     }
                 ))),
             });
-            let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(name),
-                layout: None,
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            let pipelines = entries
+                .iter()
+                .map(|&entry| {
+                    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                        label: Some(name),
+                        layout: None,
+                        module: &module,
+                        entry_point: Some(entry),
+                        compilation_options: Default::default(),
+                        cache: None,
+                    })
+                })
+                .collect();
             match pollster::block_on(guard.pop()) {
                 Some(e) => Err(GpuError::Shader {
                     name,
                     message: e.to_string(),
                 }),
-                None => Ok(pipeline),
+                None => Ok(pipelines),
             }
         };
-        let density = compile("density.wgsl", DENSITY)?;
-        let heat = compile("heat.wgsl", HEAT)?;
-        let forces = compile("forces.wgsl", FORCES)?;
-        let humidity = compile("humidity.wgsl", HUMIDITY)?;
+        let main = |name, body| compile(name, body, &["main"]).map(|mut p| p.remove(0));
+        let density = main("density.wgsl", DENSITY)?;
+        let heat = main("heat.wgsl", HEAT)?;
+        let forces = main("forces.wgsl", FORCES)?;
+        let humidity = main("humidity.wgsl", HUMIDITY)?;
+        let grid = grid::GridPipelines::from(compile(
+            "grid.wgsl",
+            GRID,
+            &grid::GridPipelines::ENTRY_POINTS,
+        )?);
         Ok(GpuContext {
             device,
             queue,
@@ -261,6 +279,7 @@ impl GpuContext {
             heat,
             forces,
             humidity,
+            grid,
             max_storage,
             precision,
         })
@@ -326,6 +345,65 @@ impl GpuContext {
         n: usize,
     ) -> Vec<f64> {
         self.run_wide(pipeline, params, inputs, out_binding, n, 1)
+    }
+
+    /// Records one dispatch of `groups` workgroups of `pipeline` with `entries` bound.
+    fn dispatch(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        pipeline: &wgpu::ComputePipeline,
+        entries: &[(u32, &wgpu::Buffer)],
+        groups: u32,
+    ) {
+        let entries: Vec<wgpu::BindGroupEntry> = entries
+            .iter()
+            .map(|(b, buf)| wgpu::BindGroupEntry {
+                binding: *b,
+                resource: buf.as_entire_binding(),
+            })
+            .collect();
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: None,
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(groups, 1, 1);
+    }
+
+    /// Copies `count` bytes of `buffer` from `offset` back to the host (waits for the device).
+    fn read_bytes(&self, buffer: &wgpu::Buffer, offset: u64, count: u64) -> Vec<u8> {
+        let size = count.max(4).div_ceil(4) * 4;
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("staging"),
+            size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        enc.copy_buffer_to_buffer(buffer, offset, &staging, 0, size);
+        self.queue.submit([enc.finish()]);
+        staging.map_async(wgpu::MapMode::Read, .., |r| {
+            r.expect("mapping the result buffer")
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .expect("device poll");
+        let bytes =
+            staging.get_mapped_range(..).expect("the mapped result")[..count as usize].to_vec();
+        staging.unmap();
+        bytes
+    }
+
+    /// `count` u32 values of `buffer` from index `first`.
+    fn read_u32(&self, buffer: &wgpu::Buffer, first: usize, count: usize) -> Vec<u32> {
+        let bytes = self.read_bytes(buffer, 4 * first as u64, 4 * count as u64);
+        bytemuck::pod_collect_to_vec(&bytes)
     }
 
     fn run_wide(
@@ -412,6 +490,16 @@ pub struct GpuInputs {
     density: wgpu::Buffer,
     offsets: wgpu::Buffer,
     nbr: wgpu::Buffer,
+    /// The sort behind the list, where the device built it.
+    searched: Option<DeviceNeighbors>,
+}
+
+/// Where the neighbour list of an upload comes from.
+enum ListSource<'a> {
+    /// Built on the host (the CPU grid).
+    Host(&'a NeighborList),
+    /// Built on the device, over these cells.
+    Device(&'a GridShape),
 }
 
 impl GpuInputs {
@@ -429,6 +517,58 @@ impl GpuInputs {
         neighbors: &NeighborList,
         rest_density: f64,
     ) -> Result<GpuInputs, GpuError> {
+        Self::upload_with(
+            ctx,
+            domain,
+            kernel,
+            position,
+            mass,
+            kind,
+            density,
+            ListSource::Host(neighbors),
+            rest_density,
+        )
+    }
+
+    /// As [`GpuInputs::upload`], with the neighbour list built on the device over `cells` (the
+    /// CPU grid's, [`GridShape::of`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn upload_and_search<const D: usize>(
+        ctx: &GpuContext,
+        domain: &Domain<D>,
+        kernel: &Kernel<D>,
+        cells: &GridShape,
+        position: &[Vector<D>],
+        mass: &[f64],
+        kind: &[Kind],
+        density: &[f64],
+        rest_density: f64,
+    ) -> Result<GpuInputs, GpuError> {
+        Self::upload_with(
+            ctx,
+            domain,
+            kernel,
+            position,
+            mass,
+            kind,
+            density,
+            ListSource::Device(cells),
+            rest_density,
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn upload_with<const D: usize>(
+        ctx: &GpuContext,
+        domain: &Domain<D>,
+        kernel: &Kernel<D>,
+        position: &[Vector<D>],
+        mass: &[f64],
+        kind: &[Kind],
+        density: &[f64],
+        list: ListSource,
+        rest_density: f64,
+    ) -> Result<GpuInputs, GpuError> {
         if kernel.kind() != KernelKind::CubicSpline {
             return Err(GpuError::Unsupported(format!(
                 "kernel {}",
@@ -437,7 +577,9 @@ impl GpuInputs {
         }
         let n = position.len();
         ctx.check_size((n * 4 * ctx.precision.bytes()) as u64, n)?;
-        ctx.check_size((neighbors.indices.len() * 4) as u64, n)?;
+        if let ListSource::Host(neighbors) = list {
+            ctx.check_size((neighbors.indices.len() * 4) as u64, n)?;
+        }
         let pos = position.iter().flat_map(|x| {
             let mut p = [0.0f64; 4];
             for k in 0..D {
@@ -465,16 +607,59 @@ impl GpuInputs {
             eta2: ETA2_OVER_H2 * h * h,
         };
         let kinds: Vec<u32> = kind.iter().map(|&k| k as u32).collect();
-        let offsets: Vec<u32> = neighbors.offsets.iter().map(|&o| o as u32).collect();
+        let pos = ctx.reals("pos", pos);
+        let (offsets, nbr, searched) = match list {
+            ListSource::Host(neighbors) => {
+                let offsets: Vec<u32> = neighbors.offsets.iter().map(|&o| o as u32).collect();
+                (
+                    ctx.storage("offsets", &offsets),
+                    ctx.storage("nbr", &neighbors.indices),
+                    None,
+                )
+            }
+            ListSource::Device(cells) => {
+                let found = ctx.search(&params, cells, &pos, n)?;
+                (found.offsets.clone(), found.nbr.clone(), Some(found))
+            }
+        };
         Ok(GpuInputs {
             n,
             params,
-            pos: ctx.reals("pos", pos),
+            pos,
             mass: ctx.reals("mass", mass.iter().copied()),
             kind: ctx.storage("kind", &kinds),
             density: ctx.reals("density", density.iter().copied()),
-            offsets: ctx.storage("offsets", &offsets),
-            nbr: ctx.storage("nbr", &neighbors.indices),
+            offsets,
+            nbr,
+            searched,
+        })
+    }
+
+    /// The neighbour list on the device, copied back.
+    pub fn neighbor_list(&self, ctx: &GpuContext) -> NeighborList {
+        let offsets: Vec<usize> = ctx
+            .read_u32(&self.offsets, 0, self.n + 1)
+            .into_iter()
+            .map(|o| o as usize)
+            .collect();
+        let pairs = offsets[self.n];
+        NeighborList {
+            indices: if pairs == 0 {
+                Vec::new()
+            } else {
+                ctx.read_u32(&self.nbr, 0, pairs)
+            },
+            offsets,
+        }
+    }
+
+    /// Where the device built the list: the particles in cell order and each cell's start.
+    pub fn cell_order(&self, ctx: &GpuContext) -> Option<(Vec<u32>, Vec<u32>)> {
+        self.searched.as_ref().map(|s| {
+            (
+                ctx.read_u32(&s.sorted, 0, self.n),
+                ctx.read_u32(&s.cell_start, 0, s.cells + 1),
+            )
         })
     }
 

@@ -775,7 +775,7 @@ fn heat_should_match_reference() {
 }
 
 /// Multi-step runs are chaotic in detail, so the GPU back end is compared with the CPU on invariants
-/// after 60 steps of the default scene (flow, heat, humidity, condensation): total mass exactly,
+/// after 60 steps of the default scene (flow, heat, humidity, condensation): total mass to 1e-12,
 /// thermal energy and vapour + liquid to 1e-6, kinetic energy to 1e-3, and the air's centre of mass
 /// to 1e-6 of the domain.
 #[test]
@@ -814,7 +814,9 @@ fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
         ),
         rel(a.kinetic_energy_j, b.kinetic_energy_j)
     );
-    assert_eq!(a.total_mass_kg, b.total_mass_kg);
+    // Masses never change; the sums differ in the last bits only because the CPU reorders its
+    // particles by cell every few steps and the device keeps them in place.
+    assert!(rel(a.total_mass_kg, b.total_mass_kg) < 1e-12);
     assert!(rel(a.thermal_energy_j, b.thermal_energy_j) < 1e-6);
     assert!(
         rel(

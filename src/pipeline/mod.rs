@@ -290,7 +290,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             limit,
         };
         self.last = Some(info);
-        check_state(self.backend.particles(), &self.convection, self.step)?;
+        self.backend.check(&self.convection, self.step)?;
         Ok(info)
     }
 

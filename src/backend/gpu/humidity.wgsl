@@ -3,8 +3,9 @@
 
 // x: dm_v/dt, y: the Gershgorin row sum of dq/dt.
 @group(0) @binding(7) var<storage, read_write> rate: array<vec2<real>>;
-// x: specific humidity q = m_v/m, y: vapour diffusivity D (same for all).
-@group(0) @binding(8) var<storage, read> vapour: array<vec2<real>>;
+// x: specific humidity q = m_v/m, y: vapour diffusivity D (same for all), z: vapour mass m_v (which
+// the integration advances, so that Σ m_v is kept as on the CPU), w: unused.
+@group(0) @binding(8) var<storage, read> vapour: array<vec4<real>>;
 
 fn cubic_d2f(q: real) -> real {
     if (q < 1.0) {

@@ -16,10 +16,10 @@
 //! every pair term and body force (per component the error is bounded by the vector's).
 
 mod grid;
-mod hybrid;
+mod resident;
 
 pub use grid::{DeviceNeighbors, GridShape};
-pub use hybrid::GpuBackend;
+pub use resident::{GpuBackend, Transfers};
 
 use std::borrow::Cow;
 
@@ -38,6 +38,7 @@ const HEAT: &str = include_str!("heat.wgsl");
 const FORCES: &str = include_str!("forces.wgsl");
 const HUMIDITY: &str = include_str!("humidity.wgsl");
 const GRID: &str = include_str!("grid.wgsl");
+const RESIDENT: &str = include_str!("resident.wgsl");
 
 /// Why the GPU back end cannot run.
 #[derive(Debug, Clone, PartialEq)]
@@ -153,6 +154,33 @@ struct Params {
 }
 
 impl Params {
+    fn new<const D: usize>(
+        domain: &Domain<D>,
+        kernel: &Kernel<D>,
+        n: usize,
+        rest_density: f64,
+    ) -> Params {
+        let mut extent = [0.0f64; 4];
+        let mut periodic = [0u32; 4];
+        for k in 0..D {
+            extent[k] = domain.max[k] - domain.min[k];
+            periodic[k] = domain.periodic[k] as u32;
+        }
+        // The fourth slot carries the dimension (the ∇²W of the humidity pass needs it).
+        periodic[3] = D as u32;
+        let h = kernel.smoothing_length();
+        Params {
+            n: n as u32,
+            scheme: 0,
+            h,
+            sigma: kernel.w(0.0),
+            extent,
+            periodic,
+            rest_density,
+            eta2: ETA2_OVER_H2 * h * h,
+        }
+    }
+
     fn bytes(&self, p: Precision) -> Vec<u8> {
         let r = p.bytes();
         let mut b = Vec::new();
@@ -182,6 +210,7 @@ pub struct GpuContext {
     forces: wgpu::ComputePipeline,
     humidity: wgpu::ComputePipeline,
     grid: grid::GridPipelines,
+    resident: resident::ResidentPipelines,
     max_storage: u64,
     /// The precision the shaders were compiled for.
     pub precision: Precision,
@@ -271,6 +300,11 @@ impl GpuContext {
             GRID,
             &grid::GridPipelines::ENTRY_POINTS,
         )?);
+        let resident = resident::ResidentPipelines::from(compile(
+            "resident.wgsl",
+            RESIDENT,
+            &resident::ResidentPipelines::ENTRY_POINTS,
+        )?);
         Ok(GpuContext {
             device,
             queue,
@@ -280,6 +314,7 @@ impl GpuContext {
             forces,
             humidity,
             grid,
+            resident,
             max_storage,
             precision,
         })
@@ -398,6 +433,24 @@ impl GpuContext {
             staging.get_mapped_range(..).expect("the mapped result")[..count as usize].to_vec();
         staging.unmap();
         bytes
+    }
+
+    /// A CSR neighbour list of `n` particles on the device, copied back.
+    fn read_list(&self, offsets: &wgpu::Buffer, nbr: &wgpu::Buffer, n: usize) -> NeighborList {
+        let offsets: Vec<usize> = self
+            .read_u32(offsets, 0, n + 1)
+            .into_iter()
+            .map(|o| o as usize)
+            .collect();
+        let pairs = offsets[n];
+        NeighborList {
+            indices: if pairs == 0 {
+                Vec::new()
+            } else {
+                self.read_u32(nbr, 0, pairs)
+            },
+            offsets,
+        }
     }
 
     /// `count` u32 values of `buffer` from index `first`.
@@ -587,25 +640,7 @@ impl GpuInputs {
             }
             p
         });
-        let mut extent = [0.0f64; 4];
-        let mut periodic = [0u32; 4];
-        for k in 0..D {
-            extent[k] = domain.max[k] - domain.min[k];
-            periodic[k] = domain.periodic[k] as u32;
-        }
-        // The fourth slot carries the dimension (the ∇²W of the humidity pass needs it).
-        periodic[3] = D as u32;
-        let h = kernel.smoothing_length();
-        let params = Params {
-            n: n as u32,
-            scheme: 0,
-            h,
-            sigma: kernel.w(0.0),
-            extent,
-            periodic,
-            rest_density,
-            eta2: ETA2_OVER_H2 * h * h,
-        };
+        let params = Params::new(domain, kernel, n, rest_density);
         let kinds: Vec<u32> = kind.iter().map(|&k| k as u32).collect();
         let pos = ctx.reals("pos", pos);
         let (offsets, nbr, searched) = match list {
@@ -637,20 +672,7 @@ impl GpuInputs {
 
     /// The neighbour list on the device, copied back.
     pub fn neighbor_list(&self, ctx: &GpuContext) -> NeighborList {
-        let offsets: Vec<usize> = ctx
-            .read_u32(&self.offsets, 0, self.n + 1)
-            .into_iter()
-            .map(|o| o as usize)
-            .collect();
-        let pairs = offsets[self.n];
-        NeighborList {
-            indices: if pairs == 0 {
-                Vec::new()
-            } else {
-                ctx.read_u32(&self.nbr, 0, pairs)
-            },
-            offsets,
-        }
+        ctx.read_list(&self.offsets, &self.nbr, self.n)
     }
 
     /// Where the device built the list: the particles in cell order and each cell's start.
@@ -766,7 +788,7 @@ impl GpuInputs {
         };
         let data = ctx.reals(
             "vapour",
-            (0..self.n).flat_map(|i| [vapour[i] / mass[i], diffusivity]),
+            (0..self.n).flat_map(|i| [vapour[i] / mass[i], diffusivity, vapour[i], 0.0]),
         );
         let params = Params {
             scheme: code,

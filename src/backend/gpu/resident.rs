@@ -1,0 +1,630 @@
+//! The GPU back end: the particle state lives on the device for the whole run. Every pass of the
+//! paper's Part A runs there — neighbour search (`grid.wgsl`), density and the equation of state,
+//! forces, heat, humidity and the integration (`resident.wgsl`) — and per step only the four maxima
+//! the time-step limiter reads and one health flag come back (two small reads). The particles are
+//! copied back for output ([`Backend::particles`]) and, in scenes that condense, around the phase
+//! pass, which runs on the CPU reference (it changes few particles but needs the neighbour list):
+//! such a scene pays one round trip a step.
+//!
+//! Not on the device yet, and rejected at construction with a message naming them: the Eq. 11
+//! ambient, kernels other than the cubic spline, the second-order heat form, the Wendland and Müller
+//! humidity kernels, and a non-integer Tait exponent. Particles are not reordered by cell on the
+//! device (the CPU reference reorders every few steps for its caches; the device gathers anyway).
+
+use std::cell::Cell;
+
+use super::grid::{DeviceNeighbors, GridShape};
+use super::{GpuContext, GpuError, Params, Precision};
+use crate::backend::cpu::{CpuBackend, CpuConfig};
+use crate::backend::{Backend, Rates};
+use crate::kernel::KernelKind;
+use crate::particles::{CondensationEvent, Drop, Particles, Vector};
+use crate::physics::convection::ConvectionModel;
+use crate::physics::heat::HeatScheme;
+use crate::physics::humidity::HumidityScheme;
+use crate::pipeline::RunError;
+
+/// The pipelines of `resident.wgsl`.
+pub(crate) struct ResidentPipelines {
+    pub eos: wgpu::ComputePipeline,
+    pub integrate: wgpu::ComputePipeline,
+    pub reduce_blocks: wgpu::ComputePipeline,
+    pub reduce_final: wgpu::ComputePipeline,
+}
+
+impl ResidentPipelines {
+    pub const ENTRY_POINTS: [&'static str; 4] =
+        ["eos", "integrate", "reduce_blocks", "reduce_final"];
+
+    pub fn from(mut p: Vec<wgpu::ComputePipeline>) -> ResidentPipelines {
+        let mut next = || p.remove(0);
+        ResidentPipelines {
+            eos: next(),
+            integrate: next(),
+            reduce_blocks: next(),
+            reduce_final: next(),
+        }
+    }
+}
+
+/// Host–device traffic, counted so that tests can hold the back end to "read back only for output".
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Transfers {
+    /// Whole-state copies to the host (output, and the phase pass).
+    pub downloads: usize,
+    /// Whole-state copies to the device (start, and after the phase pass).
+    pub uploads: usize,
+    /// Reads of a few numbers (the limiter's maxima, the health flag, the list's length).
+    pub small_reads: usize,
+}
+
+/// The device buffers of the particle state (the layouts the shaders read).
+struct DeviceState {
+    n: usize,
+    params: Params,
+    shape: GridShape,
+    /// `Params` with the heat and the humidity pass's scheme codes.
+    uniform: wgpu::Buffer,
+    uniform_heat: wgpu::Buffer,
+    uniform_humidity: wgpu::Buffer,
+    flow: wgpu::Buffer,
+    pos: wgpu::Buffer,
+    mass: wgpu::Buffer,
+    kind: wgpu::Buffer,
+    density: wgpu::Buffer,
+    density_out: wgpu::Buffer,
+    vel_p: wgpu::Buffer,
+    acc: wgpu::Buffer,
+    thermal: wgpu::Buffer,
+    temperature: wgpu::Buffer,
+    heat_rate: wgpu::Buffer,
+    vapour: wgpu::Buffer,
+    vapour_rate: wgpu::Buffer,
+    partial: wgpu::Buffer,
+    list: Option<DeviceNeighbors>,
+}
+
+/// The GPU back end.
+pub struct GpuBackend<const D: usize> {
+    /// Configuration, the host copy of the particles (valid when `host_current`), the phase pass
+    /// and the drops.
+    cpu: CpuBackend<D>,
+    ctx: GpuContext,
+    dev: DeviceState,
+    host_current: bool,
+    /// Tait exponent (an integer) and Eq. 1–2 constants for `resident.wgsl`.
+    gamma: u32,
+    /// The limiter's maxima, reduced on demand once per step.
+    rates: Cell<Option<Rates>>,
+    transfers: Cell<Transfers>,
+    humidity: Option<(u32, f64)>,
+}
+
+fn vec4<const D: usize>(x: &Vector<D>) -> [f64; 4] {
+    let mut v = [0.0; 4];
+    for k in 0..D {
+        v[k] = x[k];
+    }
+    v
+}
+
+impl<const D: usize> GpuBackend<D> {
+    pub fn new(cfg: CpuConfig<D>, particles: Particles<D>) -> Result<Self, GpuError> {
+        Self::with_precision(cfg, particles, Precision::F32)
+    }
+
+    /// As [`GpuBackend::new`], with f64 shaders where the adapter offers them.
+    pub fn with_precision(
+        cfg: CpuConfig<D>,
+        particles: Particles<D>,
+        precision: Precision,
+    ) -> Result<Self, GpuError> {
+        if cfg.ambient.is_some() {
+            return Err(GpuError::Unsupported(
+                "Eq. 11 ambient substitution ([ambient]); use --backend cpu".into(),
+            ));
+        }
+        if cfg.kernel.kind() != KernelKind::CubicSpline {
+            return Err(GpuError::Unsupported(format!(
+                "kernel {}; use --backend cpu",
+                cfg.kernel.kind().name()
+            )));
+        }
+        let heat_scheme = match cfg.heat {
+            HeatScheme::Eq10 => 0,
+            HeatScheme::ClearyMonaghan => 1,
+            HeatScheme::SecondOrder => {
+                return Err(GpuError::Unsupported(
+                    "the second-order heat form; use --backend cpu".into(),
+                ));
+            }
+        };
+        let humidity = match cfg.humidity {
+            None => None,
+            Some((HumidityScheme::Brookshaw, d)) => Some((0, d)),
+            Some((HumidityScheme::Eq12(KernelKind::CubicSpline), d)) => Some((1, d)),
+            Some((other, _)) => {
+                return Err(GpuError::Unsupported(format!(
+                    "humidity scheme {}; use --backend cpu",
+                    other.name()
+                )));
+            }
+        };
+        let gamma = cfg.eos.exponent;
+        if !(gamma >= 1.0 && gamma <= 64.0 && gamma.fract() == 0.0) {
+            return Err(GpuError::Unsupported(format!(
+                "a Tait exponent of {gamma} (the GPU takes integers 1 to 64); use --backend cpu"
+            )));
+        }
+        let ctx = GpuContext::with_precision(precision)?;
+        let n = particles.len();
+        // The largest buffers: positions and velocities (4 reals a particle) and the neighbour
+        // list, estimated at 64 neighbours a particle (3D, h/Δx up to 1.3).
+        ctx.check_size((n * 4 * ctx.precision.bytes()) as u64, n)?;
+        ctx.check_size((n * 64 * 4) as u64, n)?;
+        let cpu = CpuBackend::new(cfg, particles);
+        let dev = DeviceState::upload(&ctx, &cpu, heat_scheme, humidity);
+        let b = GpuBackend {
+            cpu,
+            ctx,
+            dev,
+            host_current: true,
+            gamma: gamma as u32,
+            rates: Cell::new(None),
+            transfers: Cell::new(Transfers {
+                uploads: 1,
+                ..Transfers::default()
+            }),
+            humidity,
+        };
+        Ok(b)
+    }
+
+    /// The adapter's name.
+    pub fn adapter(&self) -> &str {
+        &self.ctx.adapter_name
+    }
+
+    /// Host–device traffic so far.
+    pub fn transfers(&self) -> Transfers {
+        self.transfers.get()
+    }
+
+    fn count(&self, f: impl FnOnce(&mut Transfers)) {
+        let mut t = self.transfers.get();
+        f(&mut t);
+        self.transfers.set(t);
+    }
+
+    fn step_uniform(&self, dt: f64, mode: u32) -> wgpu::Buffer {
+        let c = &self.cpu.cfg;
+        let conv: &ConvectionModel = &c.momentum.convection;
+        let p = self.ctx.precision;
+        let finite_max = match p {
+            Precision::F32 => f32::MAX as f64,
+            Precision::F64 => f64::MAX,
+        };
+        let mut b = p.pack([
+            dt,
+            c.eos.sound_speed * c.eos.sound_speed / c.eos.exponent,
+            conv.density_coefficient,
+            conv.buoyancy_coefficient,
+            conv.max_temperature,
+            finite_max,
+            0.0,
+            0.0,
+        ]);
+        let blocks = self.dev.n.div_ceil(256).max(1) as u32;
+        for v in [
+            self.gamma,
+            c.moving as u32,
+            self.humidity.is_some() as u32,
+            blocks,
+            mode,
+            0,
+            0,
+            0,
+        ] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        self.ctx.uniform(&b)
+    }
+
+    /// Runs the two-pass reduction in `mode` (0: the limiter's maxima, 1: the health flag) and
+    /// reads the result.
+    fn reduce(&self, mode: u32) -> [f64; 4] {
+        let d = &self.dev;
+        let step = self.step_uniform(0.0, mode);
+        let blocks = d.n.div_ceil(256).max(1) as u32;
+        let r = &self.ctx.resident;
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        // Both modes' code is in the entry point, so its layout holds every buffer either reads.
+        let entries = [
+            (0, &d.uniform),
+            (3, &d.kind),
+            (4, &d.density),
+            (20, &d.pos),
+            (21, &d.vel_p),
+            (22, &d.acc),
+            (23, &d.thermal),
+            (24, &d.heat_rate),
+            (26, &d.vapour_rate),
+            (28, &step),
+            (29, &d.partial),
+        ];
+        self.ctx
+            .dispatch(&mut enc, &r.reduce_blocks, &entries, blocks);
+        self.ctx.dispatch(
+            &mut enc,
+            &r.reduce_final,
+            &[(28, &step), (29, &d.partial)],
+            1,
+        );
+        self.ctx.queue.submit([enc.finish()]);
+        self.count(|t| t.small_reads += 1);
+        let bytes = self
+            .ctx
+            .read_bytes(&d.partial, 0, 4 * p_bytes(self.ctx.precision));
+        let v = self.ctx.precision.unpack(&bytes);
+        [v[0], v[1], v[2], v[3]]
+    }
+
+    /// Copies the device state into the host particles (if the device is ahead).
+    fn download(&mut self) {
+        if self.host_current {
+            return;
+        }
+        let d = &self.dev;
+        let ctx = &self.ctx;
+        let n = d.n;
+        let read = |b: &wgpu::Buffer, width: usize| {
+            ctx.precision
+                .unpack(&ctx.read_bytes(b, 0, (n * width) as u64 * p_bytes(ctx.precision)))
+        };
+        let (pos, vel_p, density, thermal, vapour) = (
+            read(&d.pos, 4),
+            read(&d.vel_p, 4),
+            read(&d.density, 1),
+            read(&d.thermal, 4),
+            read(&d.vapour, 4),
+        );
+        let p = &mut self.cpu.p;
+        let min = self.cpu.cfg.domain.min;
+        for i in 0..n {
+            for k in 0..D {
+                p.position[i][k] = pos[4 * i + k] + min[k];
+                p.velocity[i][k] = vel_p[4 * i + k];
+            }
+            p.pressure[i] = vel_p[4 * i + 3];
+            p.density[i] = density[i];
+            p.temperature[i] = thermal[4 * i];
+            if self.humidity.is_some() {
+                p.vapour[i] = vapour[4 * i + 2];
+            }
+        }
+        self.host_current = true;
+        self.count(|t| t.downloads += 1);
+    }
+}
+
+fn p_bytes(p: Precision) -> u64 {
+    match p {
+        Precision::F32 => 4,
+        Precision::F64 => 8,
+    }
+}
+
+impl DeviceState {
+    fn upload<const D: usize>(
+        ctx: &GpuContext,
+        cpu: &CpuBackend<D>,
+        heat_scheme: u32,
+        humidity: Option<(u32, f64)>,
+    ) -> DeviceState {
+        let c = &cpu.cfg;
+        let p = &cpu.p;
+        let n = p.len();
+        let params = Params::new(&c.domain, &c.kernel, n, c.momentum.convection.rest_density);
+        let pr = ctx.precision;
+        let with_scheme = |s: u32| {
+            ctx.uniform(
+                &Params {
+                    scheme: s,
+                    ..params
+                }
+                .bytes(pr),
+            )
+        };
+        let m = &c.momentum;
+        let flow = super::flow_bytes(
+            pr,
+            vec4(&m.gravity),
+            vec4(&m.up),
+            [
+                m.viscosity,
+                m.artificial_viscosity * m.sound_speed * m.smoothing_length,
+                m.convection.buoyancy_coefficient,
+                m.convection.max_temperature,
+            ],
+        );
+        let zeros = |width: usize| ctx.reals("rates", std::iter::repeat_n(0.0, n * width));
+        let active = |i: usize| !c.fixed_temperature[p.id[i] as usize];
+        let diffusivity = humidity.map_or(0.0, |(_, d)| d);
+        let kinds: Vec<u32> = p.kind.iter().map(|&k| k as u32).collect();
+        let grid = crate::neighbor::UniformGrid::new(c.domain, c.kernel.support_radius());
+        DeviceState {
+            n,
+            params,
+            shape: GridShape::of(&grid),
+            uniform: with_scheme(0),
+            uniform_heat: with_scheme(heat_scheme),
+            uniform_humidity: with_scheme(humidity.map_or(0, |(s, _)| s)),
+            flow: ctx.uniform(&flow),
+            pos: ctx.reals(
+                "pos",
+                p.position.iter().flat_map(|x| {
+                    let mut v = vec4(x);
+                    for k in 0..D {
+                        v[k] -= c.domain.min[k];
+                    }
+                    v
+                }),
+            ),
+            mass: ctx.reals("mass", p.mass.iter().copied()),
+            kind: ctx.storage("kind", &kinds),
+            density: ctx.reals("density", p.density.iter().copied()),
+            density_out: zeros(1),
+            vel_p: ctx.reals(
+                "vel_p",
+                (0..n).flat_map(|i| {
+                    let mut v = vec4(&p.velocity[i]);
+                    v[3] = p.pressure[i];
+                    v
+                }),
+            ),
+            acc: zeros(4),
+            thermal: ctx.reals(
+                "thermal",
+                (0..n).flat_map(|i| {
+                    [
+                        p.temperature[i],
+                        p.heat_capacity[i],
+                        p.conductivity[i],
+                        if active(i) { 1.0 } else { 0.0 },
+                    ]
+                }),
+            ),
+            temperature: ctx.reals("temperature", p.temperature.iter().copied()),
+            heat_rate: zeros(2),
+            vapour: ctx.reals(
+                "vapour",
+                (0..n).flat_map(|i| [p.vapour[i] / p.mass[i], diffusivity, p.vapour[i], 0.0]),
+            ),
+            vapour_rate: zeros(2),
+            partial: ctx.reals(
+                "partial",
+                std::iter::repeat_n(0.0, 4 * n.div_ceil(256).max(1)),
+            ),
+            list: None,
+        }
+    }
+
+    /// The bindings 1–6 every particle pass shares (`common.wgsl`), then the pass's own.
+    fn shared<'a>(&'a self, extra: &[(u32, &'a wgpu::Buffer)]) -> Vec<(u32, &'a wgpu::Buffer)> {
+        let list = self.list.as_ref().expect("a neighbour pass runs first");
+        let mut b = vec![
+            (1, &self.pos),
+            (2, &self.mass),
+            (3, &self.kind),
+            (4, &self.density),
+            (5, &list.offsets),
+            (6, &list.nbr),
+        ];
+        b.extend_from_slice(extra);
+        b
+    }
+}
+
+impl<const D: usize> GpuBackend<D> {
+    fn groups(&self) -> u32 {
+        (self.dev.n as u32).div_ceil(64).max(1)
+    }
+
+    fn submit(&self, record: impl FnOnce(&mut wgpu::CommandEncoder)) {
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        record(&mut enc);
+        self.ctx.queue.submit([enc.finish()]);
+    }
+
+    /// After a change on the host (the phase pass): temperatures and vapour to the device.
+    fn upload_thermal(&mut self) {
+        let p = &self.cpu.p;
+        let c = &self.cpu.cfg;
+        let pr = self.ctx.precision;
+        let d = &self.dev;
+        let diffusivity = self.humidity.map_or(0.0, |(_, d)| d);
+        let active = |i: usize| !c.fixed_temperature[p.id[i] as usize];
+        let thermal = pr.pack((0..d.n).flat_map(|i| {
+            [
+                p.temperature[i],
+                p.heat_capacity[i],
+                p.conductivity[i],
+                if active(i) { 1.0 } else { 0.0 },
+            ]
+        }));
+        self.ctx.queue.write_buffer(&d.thermal, 0, &thermal);
+        self.ctx
+            .queue
+            .write_buffer(&d.temperature, 0, &pr.pack(p.temperature.iter().copied()));
+        let vapour = pr
+            .pack((0..d.n).flat_map(|i| [p.vapour[i] / p.mass[i], diffusivity, p.vapour[i], 0.0]));
+        self.ctx.queue.write_buffer(&d.vapour, 0, &vapour);
+        self.count(|t| t.uploads += 1);
+    }
+}
+
+impl<const D: usize> Backend<D> for GpuBackend<D> {
+    fn name(&self) -> &'static str {
+        "gpu"
+    }
+
+    fn neighbors(&mut self, _reorder: bool) {
+        let d = &mut self.dev;
+        let found = self
+            .ctx
+            .search(&d.params, &d.shape, &d.pos, d.n)
+            .expect("sizes checked at construction");
+        d.list = Some(found);
+        self.count(|t| t.small_reads += 1);
+    }
+
+    fn density(&mut self) {
+        let d = &self.dev;
+        let step = self.step_uniform(0.0, 0);
+        let g = self.groups();
+        let inputs = d.shared(&[(0, &d.uniform), (7, &d.density_out)]);
+        self.submit(|enc| {
+            self.ctx.dispatch(enc, &self.ctx.density, &inputs, g);
+            enc.copy_buffer_to_buffer(&d.density_out, 0, &d.density, 0, d.density.size());
+            self.ctx.dispatch(
+                enc,
+                &self.ctx.resident.eos,
+                &[
+                    (0, &d.uniform),
+                    (3, &d.kind),
+                    (4, &d.density),
+                    (21, &d.vel_p),
+                    (27, &d.temperature),
+                    (28, &step),
+                ],
+                g,
+            );
+        });
+        self.host_current = false;
+    }
+
+    fn forces(&mut self) {
+        let d = &self.dev;
+        let inputs = d.shared(&[
+            (0, &d.uniform),
+            (7, &d.acc),
+            (8, &d.vel_p),
+            (9, &d.temperature),
+            (10, &d.flow),
+        ]);
+        self.submit(|enc| {
+            self.ctx
+                .dispatch(enc, &self.ctx.forces, &inputs, self.groups())
+        });
+        self.rates.set(None);
+    }
+
+    fn heat(&mut self, _time_s: f64) {
+        let d = &self.dev;
+        let inputs = d.shared(&[(0, &d.uniform_heat), (7, &d.heat_rate), (8, &d.thermal)]);
+        self.submit(|enc| {
+            self.ctx
+                .dispatch(enc, &self.ctx.heat, &inputs, self.groups())
+        });
+        self.rates.set(None);
+    }
+
+    fn humidity(&mut self) {
+        if self.humidity.is_none() {
+            return;
+        }
+        let d = &self.dev;
+        let inputs = d.shared(&[
+            (0, &d.uniform_humidity),
+            (7, &d.vapour_rate),
+            (8, &d.vapour),
+        ]);
+        self.submit(|enc| {
+            self.ctx
+                .dispatch(enc, &self.ctx.humidity, &inputs, self.groups())
+        });
+        self.rates.set(None);
+    }
+
+    fn integrate(&mut self, dt: f64) {
+        let d = &self.dev;
+        let step = self.step_uniform(dt, 0);
+        let entries = [
+            (0, &d.uniform),
+            (2, &d.mass),
+            (3, &d.kind),
+            (20, &d.pos),
+            (21, &d.vel_p),
+            (22, &d.acc),
+            (23, &d.thermal),
+            (24, &d.heat_rate),
+            (25, &d.vapour),
+            (26, &d.vapour_rate),
+            (27, &d.temperature),
+            (28, &step),
+        ];
+        self.submit(|enc| {
+            self.ctx
+                .dispatch(enc, &self.ctx.resident.integrate, &entries, self.groups())
+        });
+        self.host_current = false;
+    }
+
+    fn phase(&mut self, time_s: f64) {
+        // On the CPU reference, with the device's neighbour list.
+        self.download();
+        let list = self.dev.list.as_ref().expect("a neighbour pass runs first");
+        self.cpu.nbrs = self.ctx.read_list(&list.offsets, &list.nbr, self.dev.n);
+        self.cpu.phase(time_s);
+        self.upload_thermal();
+    }
+
+    fn drops(&self) -> &[Drop<D>] {
+        self.cpu.drops()
+    }
+
+    fn drain_events(&mut self) -> Vec<CondensationEvent<D>> {
+        self.cpu.drain_events()
+    }
+
+    fn latent_heat_released_j(&self) -> f64 {
+        self.cpu.latent_heat_released_j()
+    }
+
+    fn rates(&self) -> Rates {
+        if let Some(r) = self.rates.get() {
+            return r;
+        }
+        let [
+            max_speed,
+            max_acceleration,
+            conduction_stiffness,
+            diffusion_stiffness,
+        ] = self.reduce(0);
+        let r = Rates {
+            max_speed,
+            max_acceleration,
+            conduction_stiffness,
+            diffusion_stiffness,
+        };
+        self.rates.set(Some(r));
+        r
+    }
+
+    fn particles(&mut self) -> &Particles<D> {
+        self.download();
+        self.cpu.particles()
+    }
+
+    fn pairs(&self) -> usize {
+        self.dev.list.as_ref().map_or(0, |l| l.pairs)
+    }
+
+    fn check(&mut self, conv: &ConvectionModel, step: u64) -> Result<(), RunError> {
+        if self.reduce(1)[0] == 0.0 {
+            return Ok(());
+        }
+        // Something is wrong: the CPU check names the particle and the quantity.
+        crate::pipeline::check_state(self.particles(), conv, step)
+    }
+}

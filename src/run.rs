@@ -22,7 +22,7 @@ pub enum BackendChoice {
     /// The f64 reference.
     #[default]
     Cpu,
-    /// Density, forces, heat and humidity on the GPU (feature `gpu`), the rest on the CPU.
+    /// The particles on the GPU for the whole run (feature `gpu`); the phase pass on the CPU.
     Gpu,
 }
 

@@ -841,3 +841,120 @@ fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
         "centre of mass moved apart by {shift} m"
     );
 }
+
+/// The default scene without humidity and surface: flow and heat only, so no pass needs the host.
+fn flow_and_heat_scene() -> dewsph::scene::Scene {
+    let text = include_str!("../scenes/mirror.toml");
+    let text = &text[..text.find("# The mirror's face").unwrap()];
+    let text = text
+        .replace(
+            "[humidity]\nscheme = \"brookshaw\"\ndiffusivity_m2_per_s = 2.5e-3\n",
+            "",
+        )
+        .replace("steps = 400", "steps = 40");
+    dewsph::scene::Scene::from_str(&text, "flow_and_heat").unwrap()
+}
+
+/// A run stays on the device: over 40 steps of flow and heat nothing is copied back but the
+/// limiter's maxima, the health flag and the list's length (three small reads a step), nothing is
+/// copied up after the start, and the invariants agree with the CPU reference (tighter in f64).
+#[test]
+fn a_run_stays_on_the_device_between_outputs() {
+    use dewsph::backend::cpu::CpuBackend;
+    use dewsph::backend::gpu::{GpuBackend, Transfers};
+    use dewsph::pipeline::Simulation;
+    use dewsph::run::{cpu_config, diagnostics};
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let precisions: Vec<Precision> = contexts().iter().map(|c| c.precision).collect();
+    let sc = flow_and_heat_scene();
+    assert!(
+        !dewsph::pipeline::Plan::for_scene(&sc)
+            .step
+            .contains(&dewsph::pipeline::Pass::Phase)
+    );
+    let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
+    for _ in 0..40 {
+        cpu.advance().unwrap();
+    }
+    let t = cpu.time_s;
+    let a = diagnostics(&mut cpu, 40, t, 0.0, "");
+    for precision in precisions {
+        let backend =
+            GpuBackend::with_precision(cpu_config::<3>(&sc), sc.build::<3>(), precision).unwrap();
+        let mut gpu = Simulation::new(&sc, backend);
+        let start = gpu.backend.transfers();
+        for _ in 0..40 {
+            gpu.advance().unwrap();
+        }
+        let during = gpu.backend.transfers();
+        assert_eq!(
+            (during.downloads, during.uploads),
+            (start.downloads, start.uploads),
+            "{precision:?}: the state must stay on the device ({start:?} then {during:?})"
+        );
+        assert!(
+            during.small_reads - start.small_reads <= 3 * 40,
+            "{precision:?}: {during:?}"
+        );
+        let t = gpu.time_s;
+        let b = diagnostics(&mut gpu, 40, t, 0.0, "");
+        let after: Transfers = gpu.backend.transfers();
+        assert_eq!(
+            after.downloads,
+            during.downloads + 1,
+            "output copies the state back once"
+        );
+        let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
+        let (th, ke) = (
+            rel(a.thermal_energy_j, b.thermal_energy_j),
+            rel(a.kinetic_energy_j, b.kinetic_energy_j),
+        );
+        eprintln!(
+            "resident {precision:?}, 40 steps: thermal {th:.2e}, kinetic {ke:.2e} relative differences, {during:?}"
+        );
+        let (th_tol, ke_tol) = match precision {
+            Precision::F32 => (1e-6, 1e-3),
+            Precision::F64 => (1e-12, 1e-12),
+        };
+        assert!(
+            th < th_tol && ke < ke_tol,
+            "{precision:?}: thermal {th:e}, kinetic {ke:e}"
+        );
+    }
+}
+
+/// A state that goes non-finite on the device stops the run at once, naming the step, the particle
+/// and the quantity, as on the CPU (the device flags it; the host names it).
+#[test]
+fn a_non_finite_state_on_the_device_stops_the_run() {
+    use dewsph::backend::gpu::GpuBackend;
+    use dewsph::pipeline::{RunError, Simulation};
+    use dewsph::run::cpu_config;
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    if context().is_none() {
+        return;
+    }
+    let sc = flow_and_heat_scene();
+    let mut p = sc.build::<3>();
+    let victim = p.kind.iter().position(|&k| k == Kind::Air).unwrap();
+    p.velocity[victim][2] = f64::INFINITY;
+    let id = p.id[victim];
+    let mut gpu = Simulation::new(&sc, GpuBackend::new(cpu_config::<3>(&sc), p).unwrap());
+    match gpu.advance() {
+        Err(RunError::NonFinite {
+            step,
+            particle,
+            quantity,
+            ..
+        }) => {
+            assert_eq!(step, 1);
+            assert!(
+                ["velocity", "position", "density", "pressure", "temperature"].contains(&quantity)
+            );
+            eprintln!(
+                "stopped at step {step}: particle {particle} (injected into {id}), {quantity}"
+            );
+        }
+        other => panic!("expected a non-finite stop, got {other:?}"),
+    }
+}

@@ -47,8 +47,8 @@ enum Command {
         /// Worker threads (results are bit-identical for any count). Default: all cores.
         #[arg(long)]
         threads: Option<usize>,
-        /// Back end of the particle passes: `cpu` (the f64 reference) or `gpu` (density, forces,
-        /// heat and humidity in f32 on the GPU, the rest on the CPU).
+        /// Back end of the particle passes: `cpu` (the f64 reference) or `gpu` (the particles stay
+        /// on the GPU; the phase pass of condensing scenes runs on the CPU).
         #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
         backend: BackendArg,
         /// Precision of the GPU shaders: `f32`, or `f64` where the adapter offers it.

@@ -1,9 +1,11 @@
 //! The wgpu back end (feature `gpu`): particle passes as WGSL compute shaders, each `.wgsl` beside
 //! this file, checked against the CPU reference (`tests/gpu.rs`).
 //!
-//! So far the density, forces (pressure, viscosity, walls, gravity, Eq. 2), heat (Eq. 10,
-//! Cleary–Monaghan) and humidity (Brookshaw, Eq. 12 with the cubic spline) passes run on the device,
-//! on neighbour lists built by the CPU grid; neighbour search and integration are still to come.
+//! The neighbour search (`grid.rs`), density, forces (pressure, viscosity, walls, gravity, Eq. 2),
+//! heat (Eq. 10, Cleary–Monaghan), humidity (Brookshaw, Eq. 12 with the cubic spline), the equation
+//! of state and the integration (`resident.rs`) run on the device; [`GpuBackend`] keeps the state
+//! there between steps. [`GpuInputs`] runs single passes on uploaded data, for the cross-backend
+//! tests.
 //!
 //! Precision: f32 by default, f64 where the adapter offers `SHADER_F64` ([`Precision`]; the shaders
 //! are written in an alias `real`). Positions are stored relative to the domain's minimum corner so

@@ -185,6 +185,14 @@ impl<const D: usize> GpuBackend<D> {
         &self.ctx.adapter_name
     }
 
+    /// Waits until the device has finished everything submitted (for timings).
+    pub fn synchronise(&self) {
+        self.ctx
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .expect("device poll");
+    }
+
     /// Host–device traffic so far.
     pub fn transfers(&self) -> Transfers {
         self.transfers.get()

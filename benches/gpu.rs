@@ -110,6 +110,7 @@ fn bench(c: &mut Criterion) {
                     &cp,
                     &k,
                     &active,
+                    None,
                 )
             })
         });

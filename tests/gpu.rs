@@ -747,6 +747,7 @@ fn heat_should_match_reference() {
                         &c.heat_capacity,
                         &c.conductivity,
                         &active,
+                        None,
                     )
                     .unwrap();
                 rows.push(compare(
@@ -772,6 +773,129 @@ fn heat_should_match_reference() {
         );
     }
     write(&rows, "agreement_heat.csv");
+}
+
+/// Eq. 11 on the device: the lattice over its wall, simulated only below z = 5 cm, with the ideal
+/// lattice above standing in for the rest at a time-varying `T_env`; the ambient term is added to
+/// the heat pass's output and compared like it, its terms `c̄ g (|T_env| + |T_i|)` in the bound.
+#[test]
+fn ambient_should_match_reference() {
+    use dewsph::backend::gpu::DeviceLayer;
+    use dewsph::physics::heat::ambient::{AmbientLayer, AmbientModel, AmbientTerm};
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let mut rows = Vec::new();
+    for ctx in contexts() {
+        let c = lattice_with_wall();
+        let dx = 0.004;
+        let (lo, hi) = (
+            Vector::<3>::new(0.0, 0.0, -0.012),
+            Vector::<3>::new(0.08, 0.08, 0.05),
+        );
+        let s = c.kernel.support_radius();
+        let mut points = Vec::new();
+        for iz in 0..4 {
+            for iy in 0..20 {
+                for ix in 0..20 {
+                    let z = 0.05 + (iz as f64 + 0.5) * dx;
+                    if z < 0.05 + s {
+                        points.push(Vector::<3>::new(
+                            (ix as f64 + 0.5) * dx,
+                            (iy as f64 + 0.5) * dx,
+                            z,
+                        ));
+                    }
+                }
+            }
+        }
+        let layer = AmbientLayer::new(lo, hi, points, dx * dx * dx, s);
+        let model = AmbientModel {
+            temperature: 30.0,
+            amplitude: 2.0,
+            period_s: 10.0,
+            conductivity: 0.0262,
+        };
+        let time_s = 1.3;
+        let fields = ThermalFields {
+            kind: &c.kind,
+            mass: &c.mass,
+            density: &c.density,
+            heat_capacity: &c.heat_capacity,
+            conductivity: &c.conductivity,
+            temperature: &c.temperature,
+        };
+        let scheme = HeatScheme::ClearyMonaghan;
+        let term = AmbientTerm {
+            model: &model,
+            layer: &layer,
+            time_s,
+        };
+        let mut cpu = vec![0.0; c.pos.len()];
+        heat::conduction_rate(scheme, &nb(&c), &fields, |_| true, Some(&term), &mut cpu);
+        let t_env = model.temperature_at(time_s);
+        let mut coupled = 0;
+        let bound: Vec<f64> = (0..c.pos.len())
+            .map(|i| {
+                let mut b = 0.0;
+                nb(&c).for_each(i, |j, _, r| {
+                    b += pair_coefficient(scheme, &nb(&c), &fields, i, j, r).abs()
+                        * (c.temperature[i].abs() + c.temperature[j].abs());
+                });
+                if c.kind[i] == Kind::Air {
+                    let g = layer.coupling(&c.pos[i], &c.kernel);
+                    if g > 0.0 {
+                        coupled += 1;
+                        b += model.conductivity / (c.density[i] * c.heat_capacity[i])
+                            * g
+                            * (t_env.abs() + c.temperature[i].abs());
+                    }
+                }
+                b
+            })
+            .collect();
+        assert!(coupled > 800, "only {coupled} particles feel the ambient");
+        let mut grid = UniformGrid::new(c.domain, s);
+        grid.bin(&c.pos);
+        let device_layer = DeviceLayer::upload(&ctx, &c.domain, &grid, model, &layer);
+        let inputs = GpuInputs::upload(
+            &ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
+        )
+        .unwrap();
+        let active = vec![true; c.pos.len()];
+        let (gpu, _) = inputs
+            .heat(
+                &ctx,
+                scheme,
+                &c.temperature,
+                &c.heat_capacity,
+                &c.conductivity,
+                &active,
+                Some((&device_layer, time_s)),
+            )
+            .unwrap();
+        // The ambient matters here: without it the rates differ far beyond the tolerance.
+        let mut plain = vec![0.0; c.pos.len()];
+        heat::conduction_rate(scheme, &nb(&c), &fields, |_| true, None, &mut plain);
+        let moved = (0..cpu.len())
+            .filter(|&i| (cpu[i] - plain[i]).abs() > 1e3 * (gpu[i] - cpu[i]).abs().max(1e-30))
+            .count();
+        assert!(
+            moved > 800,
+            "the ambient term must dominate the GPU error where it acts ({moved})"
+        );
+        rows.push(compare("heat_ambient_eq11", &c, &cpu, &gpu, &bound, &ctx));
+    }
+    for r in &rows {
+        eprintln!(
+            "{} {} {}: max error {:.3e} K/s, {:.3} of the tolerance (median {:.3})",
+            r.pass,
+            r.precision,
+            r.case,
+            r.max_abs_error,
+            r.max_error_over_tolerance,
+            r.median_error_over_tolerance
+        );
+    }
+    write(&rows, "agreement_ambient.csv");
 }
 
 /// Multi-step runs are chaotic in detail, so the GPU back end is compared with the CPU on invariants
@@ -956,5 +1080,62 @@ fn a_non_finite_state_on_the_device_stops_the_run() {
             );
         }
         other => panic!("expected a non-finite stop, got {other:?}"),
+    }
+}
+
+/// A 2D scene with an Eq. 11 ambient (flow, heat, a conducting wall) runs on the device. In f64 the
+/// heat it exchanges agrees with the CPU's to 1e-10. In f32 the thermal energy agrees to the
+/// rounding of the total, `4 u Σ m c T`, but not the exchange itself: a step raises a wall
+/// particle's temperature (5 °C, whose last place in f32 is 4.8e-7 K) by about 1.2e-6 K, and
+/// round-to-nearest of a near-constant increment is biased, so about a fifth of the heat entering
+/// the wall is lost in 30 steps (measured, printed, and the reason `--precision f64` exists).
+#[test]
+fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
+    use dewsph::backend::cpu::CpuBackend;
+    use dewsph::backend::gpu::GpuBackend;
+    use dewsph::pipeline::Simulation;
+    use dewsph::run::{cpu_config, diagnostics};
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let precisions: Vec<Precision> = contexts().iter().map(|c| c.precision).collect();
+    let text = include_str!("scenes/bad/ambient_negative_conductivity.toml").replace(
+        "conductivity_w_per_m_k = -1.0",
+        "conductivity_w_per_m_k = 0.0262",
+    );
+    let sc = dewsph::scene::Scene::from_str(&text, "ambient_2d").unwrap();
+    assert!(sc.ambient.is_some());
+    let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<2>(&sc), sc.build::<2>()));
+    let e0 = diagnostics(&mut cpu, 0, 0.0, 0.0, "").thermal_energy_j;
+    for _ in 0..30 {
+        cpu.advance().unwrap();
+    }
+    let t = cpu.time_s;
+    let a = diagnostics(&mut cpu, 30, t, 0.0, "");
+    let exchanged = (a.thermal_energy_j - e0).abs();
+    assert!(
+        exchanged > 1e-2,
+        "the ambient and the wall must exchange heat ({exchanged} J)"
+    );
+    for precision in precisions {
+        let b =
+            GpuBackend::with_precision(cpu_config::<2>(&sc), sc.build::<2>(), precision).unwrap();
+        let mut gpu = Simulation::new(&sc, b);
+        for _ in 0..30 {
+            gpu.advance().unwrap();
+        }
+        let t = gpu.time_s;
+        let b = diagnostics(&mut gpu, 30, t, 0.0, "");
+        let diff = (a.thermal_energy_j - b.thermal_energy_j).abs();
+        eprintln!(
+            "ambient 2D {precision:?}: thermal energy differs by {diff:.3e} J: {:.2e} of the total, {:.2e} of the {exchanged:.3e} J exchanged",
+            diff / a.thermal_energy_j,
+            diff / exchanged
+        );
+        match precision {
+            Precision::F64 => assert!(diff < 1e-10 * exchanged, "{diff:e} J"),
+            Precision::F32 => assert!(
+                diff < 4.0 * precision.unit_roundoff() * a.thermal_energy_j,
+                "{diff:e} J"
+            ),
+        }
     }
 }

@@ -145,6 +145,11 @@ impl<const D: usize> UniformGrid<D> {
             .collect();
     }
 
+    /// Where each cell's run starts in [`UniformGrid::cell_order`] (`cells + 1` entries).
+    pub fn cell_starts(&self) -> &[usize] {
+        &self.cell_start
+    }
+
     /// Particle indices in cell order (after [`UniformGrid::bin`]): a permutation that puts
     /// particles close in space close in memory.
     pub fn cell_order(&self) -> Vec<usize> {

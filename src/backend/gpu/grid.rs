@@ -83,6 +83,26 @@ const SCAN_BLOCK: u32 = 256;
 const GROUP: u32 = 64;
 
 impl GpuContext {
+    /// The `Grid` uniform of `common.wgsl`.
+    pub(super) fn grid_bytes(&self, shape: &GridShape) -> Vec<u8> {
+        let mut b = Vec::new();
+        for v in [
+            shape.cells[0],
+            shape.cells[1],
+            shape.cells[2],
+            shape.count(),
+        ] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        // `width: vec4<real>` is aligned to its own size (16 or 32 bytes).
+        b.resize(4 * self.precision.bytes(), 0);
+        b.extend(
+            self.precision
+                .pack([shape.width[0], shape.width[1], shape.width[2], 1.0]),
+        );
+        b
+    }
+
     fn u32_buffer(&self, label: &str, count: usize) -> wgpu::Buffer {
         self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
@@ -145,19 +165,7 @@ impl GpuContext {
         }
         self.check_size(4 * (cells as u64 + 1), n)?;
         let uniform = self.uniform(&params.bytes(self.precision));
-        let mut grid_bytes = Vec::new();
-        for v in [shape.cells[0], shape.cells[1], shape.cells[2], cells as u32] {
-            grid_bytes.extend_from_slice(&v.to_le_bytes());
-        }
-        // `width: vec4<real>` is aligned to its own size (16 or 32 bytes).
-        grid_bytes.resize(4 * self.precision.bytes(), 0);
-        grid_bytes.extend(self.precision.pack([
-            shape.width[0],
-            shape.width[1],
-            shape.width[2],
-            1.0,
-        ]));
-        let grid = self.uniform(&grid_bytes);
+        let grid = self.uniform(&self.grid_bytes(shape));
         let cell_of = self.u32_buffer("cell_of", n);
         let cell_count = self.u32_buffer("cell_count", cells + 1);
         let cell_start = self.u32_buffer("cell_start", cells + 1);

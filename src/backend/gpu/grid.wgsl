@@ -8,12 +8,6 @@
 //   count      neighbours of each particle, then scan_* again: the list's offsets;
 //   fill       the neighbours, in the CPU grid's order (cells by axis 2, 1, 0, then index).
 
-struct Grid {
-    // xyz: cells along each axis; w: the number of cells.
-    cells: vec4<u32>,
-    width: vec4<real>,
-};
-
 struct Scan {
     count: u32,
     blocks: u32,
@@ -32,24 +26,12 @@ struct Scan {
 @group(0) @binding(15) var<uniform> scan: Scan;
 @group(0) @binding(16) var<storage, read_write> scan_data: array<u32>;
 
-// Integer cell coordinates, as `UniformGrid::coords`: wrapped on periodic axes, clamped to the
-// border cell on open ones.
 fn coords(p: vec3<real>) -> vec3<i32> {
-    var c = vec3<i32>(0, 0, 0);
-    for (var k = 0u; k < 3u; k = k + 1u) {
-        let n = i32(grid.cells[k]);
-        let t = i32(clamp(floor(p[k] / grid.width[k]), -1.0e9, 1.0e9));
-        if (params.periodic[k] != 0u) {
-            c[k] = min(((t % n) + n) % n, n - 1);
-        } else {
-            c[k] = clamp(t, 0, n - 1);
-        }
-    }
-    return c;
+    return grid_coords(p, grid);
 }
 
 fn linear(c: vec3<i32>) -> u32 {
-    return u32(c.x) + grid.cells.x * (u32(c.y) + grid.cells.y * u32(c.z));
+    return grid_linear(c, grid);
 }
 
 @compute @workgroup_size(64)
@@ -178,25 +160,10 @@ fn visit(i: u32, write: bool, start: u32) -> u32 {
     for (var s2k = -1; s2k <= 1; s2k = s2k + 1) {
         for (var s1k = -1; s1k <= 1; s1k = s1k + 1) {
             for (var s0k = -1; s0k <= 1; s0k = s0k + 1) {
-                let step = vec3<i32>(s0k, s1k, s2k);
+                // On a periodic axis of two cells the steps -1 and +1 reach the same cell; it is
+                // visited once (the minimum image picks the near copy).
                 var cell = vec3<i32>(0, 0, 0);
-                var skip = false;
-                for (var k = 0u; k < 3u; k = k + 1u) {
-                    let n = i32(grid.cells[k]);
-                    var v = c[k] + step[k];
-                    if (params.periodic[k] != 0u) {
-                        // On a periodic axis of two cells the steps -1 and +1 reach the same
-                        // cell; it is visited once (the minimum image picks the near copy).
-                        if (n == 2 && step[k] == 1) {
-                            skip = true;
-                        }
-                        v = ((v % n) + n) % n;
-                    } else if (v < 0 || v >= n) {
-                        skip = true;
-                    }
-                    cell[k] = v;
-                }
-                if (skip) {
+                if (!grid_step(c, vec3<i32>(s0k, s1k, s2k), grid, &cell)) {
                     continue;
                 }
                 let lc = linear(cell);

@@ -17,9 +17,11 @@
 //! also covers the rounding of the temperatures themselves, for forces the sum of the magnitudes of
 //! every pair term and body force (per component the error is bounded by the vector's).
 
+mod ambient;
 mod grid;
 mod resident;
 
+pub use ambient::DeviceLayer;
 pub use grid::{DeviceNeighbors, GridShape};
 pub use resident::{GpuBackend, Transfers};
 
@@ -41,6 +43,7 @@ const FORCES: &str = include_str!("forces.wgsl");
 const HUMIDITY: &str = include_str!("humidity.wgsl");
 const GRID: &str = include_str!("grid.wgsl");
 const RESIDENT: &str = include_str!("resident.wgsl");
+const AMBIENT: &str = include_str!("ambient.wgsl");
 
 /// Why the GPU back end cannot run.
 #[derive(Debug, Clone, PartialEq)]
@@ -213,6 +216,7 @@ pub struct GpuContext {
     humidity: wgpu::ComputePipeline,
     grid: grid::GridPipelines,
     resident: resident::ResidentPipelines,
+    ambient: wgpu::ComputePipeline,
     max_storage: u64,
     /// The precision the shaders were compiled for.
     pub precision: Precision,
@@ -302,6 +306,7 @@ impl GpuContext {
             GRID,
             &grid::GridPipelines::ENTRY_POINTS,
         )?);
+        let ambient = main("ambient.wgsl", AMBIENT)?;
         let resident = resident::ResidentPipelines::from(compile(
             "resident.wgsl",
             RESIDENT,
@@ -317,6 +322,7 @@ impl GpuContext {
             humidity,
             grid,
             resident,
+            ambient,
             max_storage,
             precision,
         })
@@ -807,8 +813,9 @@ impl GpuInputs {
         )))
     }
 
-    /// Conduction rates (the twin of `physics::heat::conduction_rate`, without the ambient term).
-    /// Returns the rates and the largest Gershgorin row sum.
+    /// Conduction rates (the twin of `physics::heat::conduction_rate`), with the Eq. 11 ambient of
+    /// `ambient` at `time_s` where given. Returns the rates and the largest Gershgorin row sum.
+    #[allow(clippy::too_many_arguments)]
     pub fn heat(
         &self,
         ctx: &GpuContext,
@@ -817,6 +824,7 @@ impl GpuInputs {
         heat_capacity: &[f64],
         conductivity: &[f64],
         active: &[bool],
+        ambient: Option<(&DeviceLayer, f64)>,
     ) -> Result<(Vec<f64>, f64), GpuError> {
         let code = match scheme {
             HeatScheme::Eq10 => 0,
@@ -836,14 +844,37 @@ impl GpuInputs {
                 ]
             }),
         );
-        let params = Params {
-            scheme: code,
-            ..self.params
-        };
-        let inputs = self.bindings(&[(8, &thermal)]);
-        Ok(split_rate_row(
-            ctx.run_wide(&ctx.heat, &params, &inputs, 7, self.n, 2),
-        ))
+        let params = ctx.uniform(
+            &Params {
+                scheme: code,
+                ..self.params
+            }
+            .bytes(ctx.precision),
+        );
+        let rate = ctx.reals("rate", std::iter::repeat_n(0.0, 2 * self.n));
+        let inputs = self.bindings(&[(0, &params), (7, &rate), (8, &thermal)]);
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        ctx.dispatch(
+            &mut enc,
+            &ctx.heat,
+            &inputs,
+            (self.n as u32).div_ceil(64).max(1),
+        );
+        if let Some((layer, time_s)) = ambient {
+            layer.record(
+                ctx,
+                &mut enc,
+                &params,
+                [&self.pos, &self.kind, &self.density],
+                &rate,
+                &thermal,
+                time_s,
+                self.n,
+            );
+        }
+        ctx.queue.submit([enc.finish()]);
+        let bytes = ctx.read_bytes(&rate, 0, (2 * self.n * ctx.precision.bytes()) as u64);
+        Ok(split_rate_row(ctx.precision.unpack(&bytes)))
     }
 }
 

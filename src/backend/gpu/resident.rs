@@ -6,15 +6,15 @@
 //! pass, which runs on the CPU reference (it changes few particles but needs the neighbour list):
 //! such a scene pays one round trip a step.
 //!
-//! Not on the device yet, and rejected at construction with a message naming them: the Eq. 11
-//! ambient, kernels other than the cubic spline, the second-order heat form, the Wendland and Müller
+//! Not on the device yet, and rejected at construction with a message naming them: kernels other
+//! than the cubic spline, the second-order heat form, the Wendland and Müller
 //! humidity kernels, and a non-integer Tait exponent. Particles are not reordered by cell on the
 //! device (the CPU reference reorders every few steps for its caches; the device gathers anyway).
 
 use std::cell::Cell;
 
 use super::grid::{DeviceNeighbors, GridShape};
-use super::{GpuContext, GpuError, Params, Precision};
+use super::{DeviceLayer, GpuContext, GpuError, Params, Precision};
 use crate::backend::cpu::{CpuBackend, CpuConfig};
 use crate::backend::{Backend, Rates};
 use crate::kernel::KernelKind;
@@ -63,6 +63,8 @@ struct DeviceState {
     n: usize,
     params: Params,
     shape: GridShape,
+    /// Eq. 11's layer, where the scene has an ambient.
+    layer: Option<DeviceLayer>,
     /// `Params` with the heat and the humidity pass's scheme codes.
     uniform: wgpu::Buffer,
     uniform_heat: wgpu::Buffer,
@@ -119,11 +121,6 @@ impl<const D: usize> GpuBackend<D> {
         particles: Particles<D>,
         precision: Precision,
     ) -> Result<Self, GpuError> {
-        if cfg.ambient.is_some() {
-            return Err(GpuError::Unsupported(
-                "Eq. 11 ambient substitution ([ambient]); use --backend cpu".into(),
-            ));
-        }
         if cfg.kernel.kind() != KernelKind::CubicSpline {
             return Err(GpuError::Unsupported(format!(
                 "kernel {}; use --backend cpu",
@@ -360,10 +357,15 @@ impl DeviceState {
         let diffusivity = humidity.map_or(0.0, |(_, d)| d);
         let kinds: Vec<u32> = p.kind.iter().map(|&k| k as u32).collect();
         let grid = crate::neighbor::UniformGrid::new(c.domain, c.kernel.support_radius());
+        let layer = c
+            .ambient
+            .as_ref()
+            .map(|(model, layer)| DeviceLayer::upload(ctx, &c.domain, &grid, *model, layer));
         DeviceState {
             n,
             params,
             shape: GridShape::of(&grid),
+            layer,
             uniform: with_scheme(0),
             uniform_heat: with_scheme(heat_scheme),
             uniform_humidity: with_scheme(humidity.map_or(0, |(s, _)| s)),
@@ -527,12 +529,24 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
         self.rates.set(None);
     }
 
-    fn heat(&mut self, _time_s: f64) {
+    fn heat(&mut self, time_s: f64) {
         let d = &self.dev;
         let inputs = d.shared(&[(0, &d.uniform_heat), (7, &d.heat_rate), (8, &d.thermal)]);
         self.submit(|enc| {
             self.ctx
-                .dispatch(enc, &self.ctx.heat, &inputs, self.groups())
+                .dispatch(enc, &self.ctx.heat, &inputs, self.groups());
+            if let Some(layer) = &d.layer {
+                layer.record(
+                    &self.ctx,
+                    enc,
+                    &d.uniform_heat,
+                    [&d.pos, &d.kind, &d.density],
+                    &d.heat_rate,
+                    &d.thermal,
+                    time_s,
+                    d.n,
+                );
+            }
         });
         self.rates.set(None);
     }

@@ -91,6 +91,16 @@ impl<const D: usize> AmbientLayer<D> {
         self.points.len()
     }
 
+    /// The low-region lattice points, and the volume each stands for.
+    pub fn points(&self) -> (&[Vector<D>], f64) {
+        (&self.points, self.volume)
+    }
+
+    /// The high region, `[min, max]`.
+    pub fn high_region(&self) -> (Vector<D>, Vector<D>) {
+        (self.high_min, self.high_max)
+    }
+
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
     }

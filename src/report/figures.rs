@@ -520,6 +520,7 @@ pub fn gpu(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError
         "agreement_forces.csv",
         "agreement_heat.csv",
         "agreement_humidity.csv",
+        "agreement_ambient.csv",
     ] {
         if let Some(t) = Table::read(&dir.join(file))? {
             for r in &t.rows {

@@ -36,18 +36,20 @@ pub(crate) struct GridPipelines {
     pub scan_add: wgpu::ComputePipeline,
     pub scatter: wgpu::ComputePipeline,
     pub sort_cells: wgpu::ComputePipeline,
+    pub gather: wgpu::ComputePipeline,
     pub count: wgpu::ComputePipeline,
     pub fill: wgpu::ComputePipeline,
 }
 
 impl GridPipelines {
-    pub const ENTRY_POINTS: [&'static str; 8] = [
+    pub const ENTRY_POINTS: [&'static str; 9] = [
         "keys",
         "scan_blocks",
         "scan_totals",
         "scan_add",
         "scatter",
         "sort_cells",
+        "gather",
         "count",
         "fill",
     ];
@@ -61,6 +63,7 @@ impl GridPipelines {
             scan_add: next(),
             scatter: next(),
             sort_cells: next(),
+            gather: next(),
             count: next(),
             fill: next(),
         }
@@ -210,12 +213,20 @@ impl GpuContext {
             &[(7, &grid), (10, &cell_start), (11, &sorted)],
             groups(cells),
         );
+        // One vec4<real> a particle.
+        let sorted_pos = self.u32_buffer("sorted_pos", n * self.precision.bytes());
+        self.dispatch(
+            &mut enc,
+            &g.gather,
+            &[(0, &uniform), (1, pos), (11, &sorted), (17, &sorted_pos)],
+            groups(n),
+        );
         fn list<'a>(
-            shared: [&'a wgpu::Buffer; 5],
+            shared: [&'a wgpu::Buffer; 6],
             nbr_count: &'a wgpu::Buffer,
             nbr_out: &'a wgpu::Buffer,
-        ) -> [(u32, &'a wgpu::Buffer); 7] {
-            let [uniform, pos, grid, cell_start, sorted] = shared;
+        ) -> [(u32, &'a wgpu::Buffer); 8] {
+            let [uniform, pos, grid, cell_start, sorted, sorted_pos] = shared;
             [
                 (0, uniform),
                 (1, pos),
@@ -224,9 +235,10 @@ impl GpuContext {
                 (11, sorted),
                 (12, nbr_count),
                 (13, nbr_out),
+                (17, sorted_pos),
             ]
         }
-        let shared = [&uniform, pos, &grid, &cell_start, &sorted];
+        let shared = [&uniform, pos, &grid, &cell_start, &sorted, &sorted_pos];
         self.dispatch(
             &mut enc,
             &g.count,

@@ -5,6 +5,7 @@
 //   scan_*     exclusive prefix sum of the counts: cell_start (three passes, any length);
 //   scatter    each particle into a free slot of its cell's range (slots taken in any order);
 //   sort_cells each cell's range sorted by particle index: the order of a stable counting sort;
+//   gather     positions in that order;
 //   count      neighbours of each particle, then scan_* again: the list's offsets;
 //   fill       the neighbours, in the CPU grid's order (cells by axis 2, 1, 0, then index).
 
@@ -25,6 +26,8 @@ struct Scan {
 @group(0) @binding(14) var<storage, read_write> totals: array<u32>;
 @group(0) @binding(15) var<uniform> scan: Scan;
 @group(0) @binding(16) var<storage, read_write> scan_data: array<u32>;
+// Positions in cell order: the candidates of a cell are one contiguous run, as on the CPU.
+@group(0) @binding(17) var<storage, read_write> sorted_pos: array<vec4<real>>;
 
 fn coords(p: vec3<real>) -> vec3<i32> {
     return grid_coords(p, grid);
@@ -150,6 +153,15 @@ fn sort_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
+@compute @workgroup_size(64)
+fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let a = gid.x;
+    if (a >= params.n) {
+        return;
+    }
+    sorted_pos[a] = pos[sorted[a]];
+}
+
 // Visits the neighbours of particle `i` in the CPU grid's order; writes them from `start` when
 // `write` is set; returns how many there are.
 fn visit(i: u32, write: bool, start: u32) -> u32 {
@@ -168,9 +180,9 @@ fn visit(i: u32, write: bool, start: u32) -> u32 {
                 }
                 let lc = linear(cell);
                 for (var a = cell_start[lc]; a < cell_start[lc + 1u]; a = a + 1u) {
+                    let d = min_image(xi - sorted_pos[a].xyz, params);
                     let j = sorted[a];
-                    let d = min_image(xi - pos[j].xyz, params);
-                    if (j != i && dot(d, d) < s2) {
+                    if (dot(d, d) < s2 && j != i) {
                         if (write) {
                             nbr_out[start + found] = j;
                         }

@@ -419,7 +419,7 @@ proptest! {
     #[test]
     fn disc_finds_exactly_the_cells_a_full_scan_finds(
         nu in 1usize..24, nv in 1usize..24, periodic in any::<bool>(), sphere_like in any::<bool>(),
-        fu in -0.2f64..1.2, fv in -0.2f64..1.2, r in 0.0f64..0.8,
+        fu in -0.2f64..1.2, fv in -0.2f64..1.2, r in 0.0f64..0.8, small in any::<bool>(),
     ) {
         let mut map = dewsph::surface::height_map::HeightMap::new(nu, nv, (1.0, 0.7), periodic, (0.0, 1.0), 1);
         // A sphere whose map is 2πR × πR.
@@ -431,6 +431,8 @@ proptest! {
         let periodic = periodic || sphere_like;
         let u_len = map.du * nu as f64;
         let (u, v) = (fu, fv * 0.7);
+        // Half the cases under half a cell, where the disc takes its four-centre path.
+        let r = if small { r / 0.8 * 0.5 * map.du.min(map.dv) } else { r };
         let mut got = Vec::new();
         map.disc(u, v, r, &mut got);
         let mut want = Vec::new();

@@ -44,6 +44,9 @@ pub struct HeightMap {
     pub sphere: Option<f64>,
     /// Row sums of the smoothing pass, kept between steps.
     smooth_scratch: Vec<f64>,
+    /// `1/du`, `1/dv`: cell lookups multiply (a division costs as much as the rest of a lookup).
+    inv_du: f64,
+    inv_dv: f64,
 }
 
 impl HeightMap {
@@ -74,6 +77,8 @@ impl HeightMap {
             closed_v: false,
             sphere: None,
             smooth_scratch: Vec::new(),
+            inv_du: nu as f64 / extent.0,
+            inv_dv: nv as f64 / extent.1,
         }
     }
 
@@ -101,11 +106,13 @@ impl HeightMap {
 
     /// The cell of `(u, v)`, or `None` outside the map (in `v`, or in `u` when not periodic).
     pub fn cell_of(&self, u: f64, v: f64) -> Option<(usize, usize)> {
-        let fu = (u / self.du).floor();
-        let mut fv = (v / self.dv).floor();
-        if !(fu.is_finite() && fv.is_finite()) {
+        let (tu, tv) = (u * self.inv_du, v * self.inv_dv);
+        // Far outside (or not a number): off the map, whatever the axis.
+        const FAR: f64 = 1e15;
+        if !(tu.abs() < FAR && tv.abs() < FAR) {
             return None;
         }
+        let (fu, mut fv) = (floor(tu) as f64, floor(tv) as f64);
         if self.closed_v {
             fv = fv.clamp(0.0, self.nv as f64 - 1.0);
         }
@@ -127,6 +134,9 @@ impl HeightMap {
     /// are visited; on a periodic `u` each cell is visited once, at its nearest image.
     pub fn disc(&self, u: f64, v: f64, radius: f64, out: &mut Vec<(usize, f64)>) {
         match self.sphere {
+            None if self.nu >= 2 && radius >= 0.0 && radius < 0.5 * self.du.min(self.dv) => {
+                self.small_disc(u, v, radius, out)
+            }
             None => self.scan(
                 u,
                 v,
@@ -162,6 +172,42 @@ impl HeightMap {
                         2.0 * r * (sy2 + w * sx * sx).min(1.0).sqrt().asin()
                     },
                 )
+            }
+        }
+    }
+
+    /// [`HeightMap::disc`] on a flat map for a radius under half a cell, which reaches at most the
+    /// four centres around the point: the same cells, distances and order as the scan, without
+    /// its setup (most drops are smaller than a cell).
+    fn small_disc(&self, u: f64, v: f64, radius: f64, out: &mut Vec<(usize, f64)>) {
+        out.clear();
+        let (nu, nv) = (self.nu as isize, self.nv as isize);
+        let u_len = self.du * self.nu as f64;
+        // Rounding of the reciprocal can only shift the pair where the point is on a centre, and
+        // then the other centre is a whole cell away, out of reach.
+        let (iu0, iv0) = (floor(u * self.inv_du - 0.5), floor(v * self.inv_dv - 0.5));
+        for jv in iv0..=iv0 + 1 {
+            if jv < 0 || jv >= nv {
+                continue;
+            }
+            let y = (jv as f64 + 0.5) * self.dv - v;
+            if y.abs() > radius {
+                continue;
+            }
+            for ju in iu0..=iu0 + 1 {
+                let mut x = (ju as f64 + 0.5) * self.du - u;
+                let iu = if self.periodic_u {
+                    x -= u_len * (x / u_len).round();
+                    ju.rem_euclid(nu)
+                } else if ju < 0 || ju >= nu {
+                    continue;
+                } else {
+                    ju
+                };
+                let d = (x * x + y * y).sqrt();
+                if d <= radius {
+                    out.push((self.index(iu as usize, jv as usize), d));
+                }
             }
         }
     }
@@ -202,7 +248,7 @@ impl HeightMap {
                 -floor(-((x + r) * inv_d - 0.5 + 1e-9)),
             )
         };
-        let (inv_du, inv_dv) = (1.0 / self.du, 1.0 / self.dv);
+        let (inv_du, inv_dv) = (self.inv_du, self.inv_dv);
         // On a sphere nothing lies beyond the poles.
         let v = if self.closed_v {
             v.clamp(0.0, self.dv * self.nv as f64)
@@ -256,39 +302,46 @@ impl HeightMap {
             return false;
         };
         self.disc(u, v, radius, scratch);
-        let h = 0.5 * radius.max(1e-300);
-        let w = |d: f64| {
-            let q = d / h;
-            if q < 1.0 {
+        let inv_h = 1.0 / (0.5 * radius.max(1e-300));
+        // Each cell's weight replaces its distance, so the kernel is evaluated once a cell.
+        let mut total = 0.0;
+        for (_, d) in scratch.iter_mut() {
+            let q = *d * inv_h;
+            *d = if q < 1.0 {
                 1.0 - 1.5 * q * q + 0.75 * q * q * q
             } else if q < 2.0 {
                 0.25 * (2.0 - q).powi(3)
             } else {
                 0.0
-            }
-        };
-        let total: f64 = scratch.iter().map(|&(_, d)| w(d)).sum();
+            };
+            total += *d;
+        }
         if total <= 0.0 {
             let c = self.index(iu, iv);
             self.film[c] += mass;
             return true;
         }
-        for &(c, d) in scratch.iter() {
-            self.film[c] += mass * w(d) / total;
+        let per_weight = mass / total;
+        for &(c, w) in scratch.iter() {
+            self.film[c] += per_weight * w;
         }
         true
     }
 
     /// Sets the height field to the film's height, row by row.
     pub fn film_heights(&mut self) {
-        for iv in 0..self.nv {
-            let per_kg =
-                1.0 / (super::drops::WATER_DENSITY * self.du * self.dv * self.row_scale[iv]);
-            let row = iv * self.nu..(iv + 1) * self.nu;
-            for (h, &m) in self.height[row.clone()].iter_mut().zip(&self.film[row]) {
-                *h = m * per_kg;
-            }
-        }
+        let (du, dv) = (self.du, self.dv);
+        let scale = &self.row_scale;
+        self.height
+            .par_chunks_mut(self.nu)
+            .zip(self.film.par_chunks(self.nu))
+            .enumerate()
+            .for_each(|(iv, (h, m))| {
+                let per_kg = 1.0 / (super::drops::WATER_DENSITY * du * dv * scale[iv]);
+                for (h, &m) in h.iter_mut().zip(m) {
+                    *h = m * per_kg;
+                }
+            });
     }
 
     /// Film height of cell `c`, m.

@@ -93,8 +93,10 @@ struct DropCache {
     cells: (usize, usize),
     /// Whether it still has that footprint (it has neither moved nor changed mass).
     fresh: bool,
-    /// `radius(mass)`, kept equal to it whenever the mass changes.
+    /// `radius(mass)`, kept equal to it whenever the mass changes, and the mass it is of (so the
+    /// next step reuses it where the mass is the same: most drops, most steps).
     radius: f64,
+    mass: f64,
     /// Eq. 13's resistance.
     resist: f64,
 }
@@ -106,7 +108,9 @@ pub struct SurfaceSim {
     pub map: HeightMap,
     pub drops: Vec<SurfaceDrop>,
     next_id: u32,
-    rng: SplitMix,
+    /// Steps taken: with the seed and a drop's id it seeds that drop's residual draw, so drops
+    /// move in parallel and the same seed still gives the same drops.
+    steps: u64,
     deposited: f64,
     run_off: f64,
     missed: f64,
@@ -132,13 +136,12 @@ impl SurfaceSim {
         if let Surface::Sphere { radius, .. } = params.surface {
             map.set_sphere(radius);
         }
-        let rng = SplitMix(params.seed ^ 0xD1B5_4A32_D192_ED03);
         SurfaceSim {
             params,
             map,
             drops: Vec::new(),
             next_id: 0,
-            rng,
+            steps: 0,
             deposited: 0.0,
             run_off: 0.0,
             missed: 0.0,
@@ -187,20 +190,30 @@ impl SurfaceSim {
 
     /// One step of Algorithm 1 over `dt` seconds.
     pub fn step(&mut self, dt: f64) {
-        self.counters = StepCounters::default();
-        self.cluster();
-        self.find_footprints();
-        self.absorb_film();
-        self.move_drops(dt);
-        self.paint_and_merge();
-        self.draw_height();
+        // The whole step runs on one of the pool's threads, so its parallel passes start there
+        // instead of each being handed over from outside the pool (tens of microseconds apiece,
+        // which a 256² map notices). From inside the pool this runs in place.
+        rayon::scope(|_| {
+            self.counters = StepCounters::default();
+            self.cluster();
+            self.find_footprints();
+            self.absorb_film();
+            self.move_drops(dt);
+            self.paint_and_merge();
+            self.draw_height();
+        })
     }
 
     /// Lines 3–4: where the film is thicker than the threshold, the film around clusters into a drop.
     fn cluster(&mut self) {
         let threshold = self.params.film_threshold * WATER_DENSITY;
+        let nu = self.map.nu;
         for c in 0..self.map.film.len() {
-            let (iu, iv) = (c % self.map.nu, c / self.map.nu);
+            // Most cells are dry: the row's threshold is only looked up for wet ones.
+            if self.map.film[c] == 0.0 {
+                continue;
+            }
+            let (iu, iv) = (c % nu, c / nu);
             if self.map.film[c] <= threshold * self.map.du * self.map.dv * self.map.row_scale[iv] {
                 continue;
             }
@@ -235,14 +248,21 @@ impl SurfaceSim {
     /// id map of a drop that neither moved nor grew all use these.
     fn find_footprints(&mut self) {
         use rayon::prelude::*;
+        const BLOCK: usize = 2048;
         let this = &*self;
         let blocks: Vec<(Vec<(usize, f64)>, Vec<(usize, f64)>)> = self
             .drops
-            .par_chunks(2048)
-            .map(|block| {
+            .par_chunks(BLOCK)
+            .enumerate()
+            .map(|(b, block)| {
                 let (mut cells, mut ends, mut scratch) = (Vec::new(), Vec::new(), Vec::new());
-                for d in block {
-                    let r = radius(d.mass, this.params.hemispheres);
+                for (j, d) in block.iter().enumerate() {
+                    // The last step's cache is in step with the drops it ended with; drops added
+                    // since (new ones, residuals) come after them.
+                    let r = match this.cache.get(b * BLOCK + j) {
+                        Some(e) if e.mass == d.mass => e.radius,
+                        _ => radius(d.mass, this.params.hemispheres),
+                    };
                     this.map.footprint(d.u, d.v, r, &mut scratch);
                     cells.extend_from_slice(&scratch);
                     ends.push((cells.len(), r));
@@ -256,10 +276,12 @@ impl SurfaceSim {
             let base = self.footprint_cells.len();
             let mut start = base;
             for (end, radius) in ends {
+                let mass = self.drops[self.cache.len()].mass;
                 self.cache.push(DropCache {
                     cells: (start, base + end),
                     fresh: true,
                     radius,
+                    mass,
                     resist: 0.0,
                 });
                 start = base + end;
@@ -294,7 +316,7 @@ impl SurfaceSim {
                 let d = &mut self.drops[k];
                 d.mass += gained;
                 e.fresh = false;
-                e.radius = radius(d.mass, self.params.hemispheres);
+                (e.radius, e.mass) = (radius(d.mass, self.params.hemispheres), d.mass);
                 let mut cells = std::mem::take(&mut self.scratch);
                 map.footprint(d.u, d.v, e.radius, &mut cells);
                 let f = covered(&cells, e.radius);
@@ -308,7 +330,7 @@ impl SurfaceSim {
 
     /// The baseline's move (Chen, Chen & Wong 2013): one cell towards the wettest of the three cells
     /// below, then the highest affinity. Returns the displacement `(du, dv)` in metres.
-    fn affinity_step(&self, u: f64, v: f64, gu: f64, gv: f64) -> (f64, f64) {
+    fn affinity_step(map: &HeightMap, u: f64, v: f64, gu: f64, gv: f64) -> (f64, f64) {
         let g = (gu * gu + gv * gv).sqrt();
         if g == 0.0 {
             return (0.0, 0.0);
@@ -321,13 +343,10 @@ impl SurfaceSim {
             std::f64::consts::FRAC_PI_4,
         ] {
             let (s, c) = angle.sin_cos();
-            let (su, sv) = (
-                (du * c - dv * s) * self.map.du,
-                (du * s + dv * c) * self.map.dv,
-            );
-            let water_affinity = self.map.cell_of(u + su, v + sv).map(|(iu, iv)| {
-                let cidx = self.map.index(iu, iv);
-                (self.map.height[cidx], self.map.mu[cidx])
+            let (su, sv) = ((du * c - dv * s) * map.du, (du * s + dv * c) * map.dv);
+            let water_affinity = map.cell_of(u + su, v + sv).map(|(iu, iv)| {
+                let cidx = map.index(iu, iv);
+                (map.height[cidx], map.mu[cidx])
             });
             // Off the map counts as the driest, least affine choice (the drop may still leave).
             let (w, a) = water_affinity.unwrap_or((-1.0, -1.0));
@@ -341,93 +360,114 @@ impl SurfaceSim {
     /// Lines 5–9: weight along the surface against Eq. 13's resistance (or the baseline's rule),
     /// residuals, leaving the map.
     fn move_drops(&mut self, dt: f64) {
-        let p = &self.params;
-        let mut residuals = Vec::new();
-        let mut gone = vec![false; self.drops.len()];
-        for k in 0..self.drops.len() {
-            if self.drops[k].residual {
-                continue;
-            }
-            let (u, v, m) = (self.drops[k].u, self.drops[k].v, self.drops[k].mass);
-            let (gu, gv) = p.surface.tangential_gravity(u, v, &p.gravity);
-            let moving = match p.motion {
-                MotionModel::Affinity { static_mass } => {
-                    let heavy = m > static_mass;
-                    let (su, sv) = if heavy {
-                        self.affinity_step(u, v, gu, gv)
-                    } else {
-                        (0.0, 0.0)
-                    };
-                    let d = &mut self.drops[k];
-                    d.u += su;
-                    d.v += sv;
-                    (d.vel_u, d.vel_v) = (su / dt, sv / dt);
-                    heavy
+        use rayon::prelude::*;
+        let (p, map) = (&self.params, &self.map);
+        let step = self.steps;
+        self.steps += 1;
+        // On a plane gravity's tangential part is the same everywhere.
+        let flat_g = matches!(p.surface, Surface::Plane { .. })
+            .then(|| p.surface.tangential_gravity(0.0, 0.0, &p.gravity));
+        // Each drop moves on its own (in parallel); what it leaves behind and whether it left the
+        // map are applied after, in drop order.
+        let outcomes: Vec<(Option<[f64; 3]>, bool)> = self
+            .drops
+            .par_iter_mut()
+            .zip(self.cache.par_iter_mut())
+            .map(|(d, e)| {
+                if d.residual {
+                    return (None, false);
                 }
-                MotionModel::Resistance => {
-                    let g = (gu * gu + gv * gv).sqrt();
-                    let weight = m * g;
-                    let f_resist = self.cache[k].resist;
-                    let d = &mut self.drops[k];
-                    if weight > f_resist {
-                        // Moving: the resistance acts against the motion (along gravity's direction).
-                        let a = (weight - f_resist) / m;
-                        let (vu, vv) = (d.vel_u + a * gu / g * dt, d.vel_v + a * gv / g * dt);
-                        (d.u, d.v, d.vel_u, d.vel_v) = p.surface.advance(u, v, vu, vv, dt);
-                        true
-                    } else {
-                        d.vel_u = 0.0;
-                        d.vel_v = 0.0;
-                        false
+                let (u, v, m) = (d.u, d.v, d.mass);
+                let (gu, gv) =
+                    flat_g.unwrap_or_else(|| p.surface.tangential_gravity(u, v, &p.gravity));
+                let moving = match p.motion {
+                    MotionModel::Affinity { static_mass } => {
+                        let heavy = m > static_mass;
+                        let (su, sv) = if heavy {
+                            Self::affinity_step(map, u, v, gu, gv)
+                        } else {
+                            (0.0, 0.0)
+                        };
+                        d.u += su;
+                        d.v += sv;
+                        (d.vel_u, d.vel_v) = (su / dt, sv / dt);
+                        heavy
+                    }
+                    MotionModel::Resistance => {
+                        let g = (gu * gu + gv * gv).sqrt();
+                        if m * g > e.resist {
+                            // Moving: the resistance acts against the motion (along gravity).
+                            let a = (m * g - e.resist) / m;
+                            let (vu, vv) = (d.vel_u + a * gu / g * dt, d.vel_v + a * gv / g * dt);
+                            (d.u, d.v, d.vel_u, d.vel_v) = p.surface.advance(u, v, vu, vv, dt);
+                            true
+                        } else {
+                            d.vel_u = 0.0;
+                            d.vel_v = 0.0;
+                            false
+                        }
+                    }
+                };
+                let mut left = None;
+                if moving {
+                    e.fresh = false;
+                    d.since_residual_s += dt;
+                    let draw = SplitMix(
+                        p.seed
+                            ^ 0xD1B5_4A32_D192_ED03
+                            ^ (d.id as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                            ^ step.wrapping_mul(0xE703_7ED1_A0B4_28DB),
+                    )
+                    .uniform();
+                    if p.residual_fraction > 0.0
+                        && draw
+                            < residual_probability(d.since_residual_s, dt, p.residual_max_interval)
+                    {
+                        // Left where the drop was before this step's move.
+                        let l = d.mass * p.residual_fraction;
+                        d.mass -= l;
+                        (e.radius, e.mass) = (radius(d.mass, p.hemispheres), d.mass);
+                        d.since_residual_s = 0.0;
+                        left = Some([u, v, l]);
                     }
                 }
-            };
-            let d = &mut self.drops[k];
-            if moving {
-                self.cache[k].fresh = false;
-                d.since_residual_s += dt;
-                if p.residual_fraction > 0.0
-                    && self.rng.uniform()
-                        < residual_probability(d.since_residual_s, dt, p.residual_max_interval)
-                {
-                    let left = d.mass * p.residual_fraction;
-                    d.mass -= left;
-                    self.cache[k].radius = radius(d.mass, p.hemispheres);
-                    d.since_residual_s = 0.0;
-                    residuals.push(SurfaceDrop {
-                        id: 0,
-                        u,
-                        v,
-                        vel_u: 0.0,
-                        vel_v: 0.0,
-                        mass: left,
-                        residual: true,
-                        since_residual_s: 0.0,
-                    });
+                // A drop never leaves the map silently: its mass becomes run-off.
+                let gone = map.cell_of(d.u, d.v).is_none();
+                if !gone && p.surface.periodic_u() {
+                    d.u = d.u.rem_euclid(p.surface.extent().0);
                 }
+                (left, gone)
+            })
+            .collect();
+        let mut residuals = Vec::new();
+        for (k, &(left, gone)) in outcomes.iter().enumerate() {
+            if let Some([u, v, mass]) = left {
+                residuals.push(SurfaceDrop {
+                    id: 0,
+                    u,
+                    v,
+                    vel_u: 0.0,
+                    vel_v: 0.0,
+                    mass,
+                    residual: true,
+                    since_residual_s: 0.0,
+                });
             }
-            // A drop never leaves the map silently: its mass becomes run-off.
-            if self.map.cell_of(d.u, d.v).is_none() {
-                self.run_off += d.mass;
-                gone[k] = true;
+            if gone {
+                self.run_off += self.drops[k].mass;
                 self.counters.left_map += 1;
-                continue;
-            }
-            if p.surface.periodic_u() {
-                let (ul, _) = p.surface.extent();
-                d.u = d.u.rem_euclid(ul);
             }
         }
         if self.counters.left_map > 0 {
             let mut k = 0;
             self.drops.retain(|_| {
                 k += 1;
-                !gone[k - 1]
+                !outcomes[k - 1].1
             });
             let mut k = 0;
             self.cache.retain(|_| {
                 k += 1;
-                !gone[k - 1]
+                !outcomes[k - 1].1
             });
         }
         for mut r in residuals {
@@ -438,6 +478,7 @@ impl SurfaceSim {
                 cells: (0, 0),
                 fresh: false,
                 radius: radius(r.mass, self.params.hemispheres),
+                mass: r.mass,
                 resist: 0.0,
             });
             self.drops.push(r);
@@ -475,7 +516,7 @@ impl SurfaceSim {
             }
             k
         }
-        self.map.id.iter_mut().for_each(|c| *c = NO_DROP);
+        self.map.id.fill(NO_DROP);
         let g = self.params.gravity;
         let mut cells = std::mem::take(&mut self.scratch);
         for start in 0..n {
@@ -524,6 +565,7 @@ impl SurfaceSim {
                 kd.vel_v = (kd.mass * kd.vel_v + gone_drop.mass * gone_drop.vel_v) / m;
                 kd.mass = m;
                 self.cache[keep].radius = radius(m, self.params.hemispheres);
+                self.cache[keep].mass = m;
                 // A residual hit by a running drop joins it and runs.
                 kd.residual = kd.residual && gone_drop.residual;
                 alive[gone] = false;
@@ -534,17 +576,20 @@ impl SurfaceSim {
             }
         }
         self.scratch = cells;
-        let mut idx = 0;
-        self.drops.retain(|_| {
-            idx += 1;
-            alive[idx - 1]
-        });
-        let mut idx = 0;
-        self.cache.retain(|_| {
-            idx += 1;
-            alive[idx - 1]
-        });
-        // The id map holds indices of this pass; store the surviving drops' ids for readers.
+        if self.counters.merges > 0 {
+            let mut idx = 0;
+            self.drops.retain(|_| {
+                idx += 1;
+                alive[idx - 1]
+            });
+            let mut idx = 0;
+            self.cache.retain(|_| {
+                idx += 1;
+                alive[idx - 1]
+            });
+        }
+        // The id map holds indices of this pass; store the surviving drops' ids for readers: each
+        // index's survivor first (serially, through the union-find), then the map in parallel.
         let mut survivor_id = vec![NO_DROP; n];
         let mut next = 0;
         for k in 0..n {
@@ -553,12 +598,15 @@ impl SurfaceSim {
                 next += 1;
             }
         }
-        for c in self.map.id.iter_mut() {
+        let id_of: Vec<u32> = (0..n as u32)
+            .map(|k| survivor_id[find(&mut parent, k) as usize])
+            .collect();
+        use rayon::prelude::*;
+        self.map.id.par_iter_mut().for_each(|c| {
             if *c != NO_DROP {
-                let root = find(&mut parent, *c) as usize;
-                *c = survivor_id[root];
+                *c = id_of[*c as usize];
             }
-        }
+        });
     }
 
     /// The heights of drop `d`'s `⌊√r⌋` hemispherical segments, appended to `out` (cells where

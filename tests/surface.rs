@@ -610,3 +610,38 @@ fn fig5_the_affinity_rule_wriggles_and_eq13_stops_and_goes() {
         assert!((held - a.deposited).abs() < 1e-12 * a.deposited);
     }
 }
+
+/// Drops placed by hand do not advance the id counter; the drops the model makes afterwards (new
+/// ones, residuals) must still get ids no other drop has.
+#[test]
+fn ids_stay_unique_after_drops_placed_by_hand() {
+    let mut p = params(tilted_plane(0.0), 9);
+    p.mu_range = (0.0, 0.0);
+    let mut sim = SurfaceSim::new(p);
+    for id in 0..20u32 {
+        sim.drops.push(SurfaceDrop {
+            id,
+            u: 0.002 + 0.0024 * id as f64,
+            v: 0.045,
+            vel_u: 0.0,
+            vel_v: 0.0,
+            mass: 2e-6,
+            residual: false,
+            since_residual_s: 0.0,
+        });
+    }
+    let mut rng = SplitMix(2);
+    for _ in 0..30 {
+        feed(&mut sim, &mut rng, 40);
+        sim.step(0.01);
+        let mut ids: Vec<u32> = sim.drops.iter().map(|d| d.id).collect();
+        let n = ids.len();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), n, "duplicate drop ids");
+    }
+    assert!(
+        sim.drops.iter().any(|d| d.id >= 20),
+        "the model must have made drops of its own"
+    );
+}

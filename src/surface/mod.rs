@@ -86,11 +86,25 @@ pub struct StepCounters {
     pub paint_passes: usize,
 }
 
+/// Drops per block of the parallel footprint pass.
+const FOOTPRINT_BLOCK: usize = 2048;
+
+/// Eq. 13's resistance of a drop of radius `r` over the `cells` it covers.
+fn covered_resistance(map: &HeightMap, cells: &[(usize, f64)], r: f64, pressure: f64) -> f64 {
+    let contact = std::f64::consts::PI * r * r;
+    resistance(
+        cells.iter().map(|&(c, _)| (map.mu[c], map.cell_area(c))),
+        pressure,
+        contact,
+    )
+}
+
 /// What a step knows of one drop, so that no pass repeats another's work.
 #[derive(Clone, Copy, Debug)]
 struct DropCache {
-    /// Its range in `footprint_cells`.
-    cells: (usize, usize),
+    /// Its footprint: `footprint_cells[block][start..end]`.
+    block: u32,
+    cells: (u32, u32),
     /// Whether it still has that footprint (it has neither moved nor changed mass).
     fresh: bool,
     /// `radius(mass)`, kept equal to it whenever the mass changes, and the mass it is of (so the
@@ -115,10 +129,13 @@ pub struct SurfaceSim {
     run_off: f64,
     missed: f64,
     scratch: Vec<(usize, f64)>,
-    /// The footprints found at the start of the step (cells and distances, flattened).
-    footprint_cells: Vec<(usize, f64)>,
+    /// The footprints found at the start of the step (cells and distances), one buffer per block
+    /// of drops, kept between steps.
+    footprint_cells: Vec<Vec<(usize, f64)>>,
     /// Per drop, in the order of `drops` (kept in step with it through the step).
     cache: Vec<DropCache>,
+    /// Whether `drops` were in id order at the footprint pass.
+    in_id_order: bool,
     pub counters: StepCounters,
 }
 
@@ -148,6 +165,7 @@ impl SurfaceSim {
             scratch: Vec::new(),
             footprint_cells: Vec::new(),
             cache: Vec::new(),
+            in_id_order: true,
             counters: StepCounters::default(),
         }
     }
@@ -208,6 +226,7 @@ impl SurfaceSim {
     fn cluster(&mut self) {
         let threshold = self.params.film_threshold * WATER_DENSITY;
         let nu = self.map.nu;
+        let mut ids_checked = false;
         for c in 0..self.map.film.len() {
             // Most cells are dry: the row's threshold is only looked up for wet ones.
             if self.map.film[c] == 0.0 {
@@ -227,6 +246,12 @@ impl SurfaceSim {
             for &(k, _) in &self.scratch {
                 mass += self.map.film[k];
                 self.map.film[k] = 0.0;
+            }
+            if !ids_checked {
+                // Drops placed by hand do not move `next_id`: new ids must still be new.
+                let max = self.drops.iter().map(|d| d.id).max();
+                self.next_id = self.next_id.max(max.map_or(0, |m| m + 1));
+                ids_checked = true;
             }
             self.drops.push(SurfaceDrop {
                 id: self.next_id,
@@ -248,83 +273,94 @@ impl SurfaceSim {
     /// id map of a drop that neither moved nor grew all use these.
     fn find_footprints(&mut self) {
         use rayon::prelude::*;
-        const BLOCK: usize = 2048;
-        let this = &*self;
-        let blocks: Vec<(Vec<(usize, f64)>, Vec<(usize, f64)>)> = self
+        let n = self.drops.len();
+        // The last step's cache is in step with the drops it ended with; drops added since (new
+        // ones, residuals) come after them and have no entry yet.
+        self.cache.truncate(n);
+        self.cache.resize(
+            n,
+            DropCache {
+                block: 0,
+                cells: (0, 0),
+                fresh: false,
+                radius: f64::NAN,
+                mass: f64::NAN,
+                resist: 0.0,
+            },
+        );
+        self.footprint_cells
+            .resize_with(n.div_ceil(FOOTPRINT_BLOCK), Vec::new);
+        let (map, p) = (&self.map, &self.params);
+        // Whether the drops are in id order is found on the way (the paint needs it; drops added
+        // after this pass get ever larger ids, so only drops placed by hand can break it), and
+        // the largest id, so that ids given from here on are new even after drops placed by hand.
+        let (in_order, max_id) = self
             .drops
-            .par_chunks(BLOCK)
+            .par_chunks(FOOTPRINT_BLOCK)
+            .zip(self.cache.par_chunks_mut(FOOTPRINT_BLOCK))
+            .zip(self.footprint_cells.par_iter_mut())
             .enumerate()
-            .map(|(b, block)| {
-                let (mut cells, mut ends, mut scratch) = (Vec::new(), Vec::new(), Vec::new());
-                for (j, d) in block.iter().enumerate() {
-                    // The last step's cache is in step with the drops it ended with; drops added
-                    // since (new ones, residuals) come after them.
-                    let r = match this.cache.get(b * BLOCK + j) {
-                        Some(e) if e.mass == d.mass => e.radius,
-                        _ => radius(d.mass, this.params.hemispheres),
+            .map(|(block, ((drops, cache), cells))| {
+                cells.clear();
+                let mut scratch = Vec::new();
+                for (d, e) in drops.iter().zip(cache.iter_mut()) {
+                    let r = if e.mass == d.mass {
+                        e.radius
+                    } else {
+                        radius(d.mass, p.hemispheres)
                     };
-                    this.map.footprint(d.u, d.v, r, &mut scratch);
+                    map.footprint(d.u, d.v, r, &mut scratch);
+                    let start = cells.len() as u32;
                     cells.extend_from_slice(&scratch);
-                    ends.push((cells.len(), r));
+                    *e = DropCache {
+                        block: block as u32,
+                        cells: (start, cells.len() as u32),
+                        fresh: true,
+                        radius: r,
+                        mass: d.mass,
+                        resist: covered_resistance(map, &scratch, r, p.resistance_pressure),
+                    };
                 }
-                (cells, ends)
+                (
+                    drops.windows(2).all(|w| w[0].id < w[1].id),
+                    drops.iter().map(|d| d.id).max(),
+                )
             })
-            .collect();
-        self.footprint_cells.clear();
-        self.cache.clear();
-        for (cells, ends) in blocks {
-            let base = self.footprint_cells.len();
-            let mut start = base;
-            for (end, radius) in ends {
-                let mass = self.drops[self.cache.len()].mass;
-                self.cache.push(DropCache {
-                    cells: (start, base + end),
-                    fresh: true,
-                    radius,
-                    mass,
-                    resist: 0.0,
-                });
-                start = base + end;
-            }
-            self.footprint_cells.extend_from_slice(&cells);
+            .reduce(|| (true, None), |a, b| (a.0 && b.0, a.1.max(b.1)));
+        if let Some(m) = max_id {
+            self.next_id = self.next_id.max(m + 1);
         }
+        self.in_id_order = in_order
+            && (FOOTPRINT_BLOCK..n)
+                .step_by(FOOTPRINT_BLOCK)
+                .all(|k| self.drops[k - 1].id < self.drops[k].id);
     }
 
     /// Drops keep taking up the film under them (the paper's continuing humidity uptake); then
     /// each drop's Eq. 13 resistance over the cells it covers, with the footprint of its new size
     /// where it grew.
     fn absorb_film(&mut self) {
-        let p = self.params.resistance_pressure;
         for k in 0..self.drops.len() {
-            let (a, b) = self.cache[k].cells;
+            let e = &mut self.cache[k];
+            let (a, b) = e.cells;
             let mut gained = 0.0;
-            for &(c, _) in &self.footprint_cells[a..b] {
+            for &(c, _) in &self.footprint_cells[e.block as usize][a as usize..b as usize] {
                 gained += self.map.film[c];
                 self.map.film[c] = 0.0;
             }
-            let map = &self.map;
-            let covered = |cells: &[(usize, f64)], r: f64| {
-                let contact = std::f64::consts::PI * r * r;
-                resistance(
-                    cells.iter().map(|&(c, _)| (map.mu[c], map.cell_area(c))),
-                    p,
-                    contact,
-                )
-            };
-            let e = &mut self.cache[k];
-            e.resist = if gained > 0.0 {
+            if gained > 0.0 {
                 let d = &mut self.drops[k];
                 d.mass += gained;
                 e.fresh = false;
                 (e.radius, e.mass) = (radius(d.mass, self.params.hemispheres), d.mass);
-                let mut cells = std::mem::take(&mut self.scratch);
-                map.footprint(d.u, d.v, e.radius, &mut cells);
-                let f = covered(&cells, e.radius);
-                self.scratch = cells;
-                f
-            } else {
-                covered(&self.footprint_cells[a..b], e.radius)
-            };
+                self.map.footprint(d.u, d.v, e.radius, &mut self.scratch);
+                e.resist = covered_resistance(
+                    &self.map,
+                    &self.scratch,
+                    e.radius,
+                    self.params.resistance_pressure,
+                );
+            }
         }
     }
 
@@ -475,6 +511,7 @@ impl SurfaceSim {
             self.next_id += 1;
             self.counters.residuals += 1;
             self.cache.push(DropCache {
+                block: 0,
                 cells: (0, 0),
                 fresh: false,
                 radius: radius(r.mass, self.params.hemispheres),
@@ -491,7 +528,7 @@ impl SurfaceSim {
     /// footprint reaches. Cells of merged drops resolve to their survivor through a union-find, so
     /// one pass over the drops suffices.
     fn paint_and_merge(&mut self) {
-        if !self.drops.is_sorted_by_key(|d| d.id) {
+        if !self.in_id_order {
             // Only drops placed by hand arrive out of order; their cached footprints are dropped.
             let mut order: Vec<usize> = (0..self.drops.len()).collect();
             order.sort_by_key(|&k| self.drops[k].id);
@@ -527,8 +564,8 @@ impl SurfaceSim {
             let mut cached = self.cache[k].fresh;
             loop {
                 let footprint: &[(usize, f64)] = if cached {
-                    let (a, b) = self.cache[k].cells;
-                    &self.footprint_cells[a..b]
+                    let e = &self.cache[k];
+                    &self.footprint_cells[e.block as usize][e.cells.0 as usize..e.cells.1 as usize]
                 } else {
                     let d = &self.drops[k];
                     self.map
@@ -647,27 +684,30 @@ impl SurfaceSim {
         self.map.film_heights();
         // Each drop's stamp (cell, height) is drawn in parallel over blocks of drops; the stamps
         // are then applied by maximum, which is exact and does not depend on the order.
+        // The footprints are spent by now: their buffers take the stamps.
+        let mut stamps = std::mem::take(&mut self.footprint_cells);
+        stamps.resize_with(self.drops.len().div_ceil(FOOTPRINT_BLOCK), Vec::new);
         let this = &*self;
-        let stamps: Vec<Vec<(usize, f64)>> = self
-            .drops
-            .par_chunks(2048)
-            .zip(self.cache.par_chunks(2048))
-            .map(|(block, cache)| {
-                let (mut stamp, mut scratch) = (Vec::new(), Vec::new());
+        self.drops
+            .par_chunks(FOOTPRINT_BLOCK)
+            .zip(self.cache.par_chunks(FOOTPRINT_BLOCK))
+            .zip(stamps.par_iter_mut())
+            .for_each(|((block, cache), stamp)| {
+                stamp.clear();
+                let mut scratch = Vec::new();
                 for (d, e) in block.iter().zip(cache) {
                     debug_assert_eq!(e.radius, radius(d.mass, this.params.hemispheres));
-                    this.stamp(d, e.radius, &mut scratch, &mut stamp);
+                    this.stamp(d, e.radius, &mut scratch, stamp);
                 }
-                stamp
-            })
-            .collect();
-        for stamp in stamps {
-            for (c, h) in stamp {
+            });
+        for stamp in &stamps {
+            for &(c, h) in stamp {
                 if h > self.map.height[c] {
                     self.map.height[c] = h;
                 }
             }
         }
+        self.footprint_cells = stamps;
         self.map.smooth_and_erode(1e-9);
     }
 }

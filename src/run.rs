@@ -22,7 +22,7 @@ pub enum BackendChoice {
     /// The f64 reference.
     #[default]
     Cpu,
-    /// The particles on the GPU for the whole run (feature `gpu`); the phase pass on the CPU.
+    /// The particles on the GPU for the whole run (feature `gpu`).
     Gpu,
 }
 

@@ -899,9 +899,12 @@ fn ambient_should_match_reference() {
 }
 
 /// Multi-step runs are chaotic in detail, so the GPU back end is compared with the CPU on invariants
-/// after 60 steps of the default scene (flow, heat, humidity, condensation): total mass to 1e-12,
-/// thermal energy and vapour + liquid to 1e-6, kinetic energy to 1e-3, and the air's centre of mass
-/// to 1e-6 of the domain.
+/// after 60 steps of the default scene (flow, heat, humidity, condensation on the mirror, the
+/// surface): total mass to 1e-12, thermal energy, vapour + liquid, the condensed mass and its latent
+/// heat to 1e-6 (f32) or 1e-12 (f64), kinetic energy to 1e-3 (f32) or 1e-12 (f64), and the air's
+/// centre of mass to 1e-6 of the domain. The state stays on the device throughout: nothing is
+/// copied up after the start or down before the output, condensation included (only its events
+/// come back).
 #[test]
 fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
     use dewsph::backend::Backend;
@@ -910,45 +913,18 @@ fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
     use dewsph::pipeline::Simulation;
     use dewsph::run::{cpu_config, diagnostics};
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
-    if context().is_none() {
-        return;
-    }
+    let precisions: Vec<Precision> = contexts().iter().map(|c| c.precision).collect();
     let sc = dewsph::scene::Scene::default_scene();
     let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
-    let mut gpu = Simulation::new(
-        &sc,
-        GpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()).unwrap(),
-    );
     for _ in 0..60 {
         cpu.advance().unwrap();
-        gpu.advance().unwrap();
     }
-    let (ta, tb) = (cpu.time_s, gpu.time_s);
-    let (a, b) = (
-        diagnostics(&mut cpu, 60, ta, 0.0, ""),
-        diagnostics(&mut gpu, 60, tb, 0.0, ""),
-    );
-    let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
-    eprintln!(
-        "after 60 steps: thermal {:.2e}, vapour+liquid {:.2e}, kinetic {:.2e} relative differences",
-        rel(a.thermal_energy_j, b.thermal_energy_j),
-        rel(
-            a.vapour_mass_kg + a.liquid_mass_kg,
-            b.vapour_mass_kg + b.liquid_mass_kg
-        ),
-        rel(a.kinetic_energy_j, b.kinetic_energy_j)
-    );
-    // Masses never change; the sums differ in the last bits only because the CPU reorders its
-    // particles by cell every few steps and the device keeps them in place.
-    assert!(rel(a.total_mass_kg, b.total_mass_kg) < 1e-12);
-    assert!(rel(a.thermal_energy_j, b.thermal_energy_j) < 1e-6);
+    let ta = cpu.time_s;
+    let a = diagnostics(&mut cpu, 60, ta, 0.0, "");
     assert!(
-        rel(
-            a.vapour_mass_kg + a.liquid_mass_kg,
-            b.vapour_mass_kg + b.liquid_mass_kg
-        ) < 1e-6
+        a.liquid_mass_kg > 0.0,
+        "the default scene must condense within 60 steps"
     );
-    assert!(rel(a.kinetic_energy_j, b.kinetic_energy_j) < 1e-3);
     let com = |p: &dewsph::particles::Particles<3>| {
         let (mut c, mut m) = (Vector::<3>::zeros(), 0.0);
         for i in 0..p.len() {
@@ -959,11 +935,59 @@ fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
         }
         c / m
     };
-    let shift = (com(cpu.backend.particles()) - com(gpu.backend.particles())).norm();
-    assert!(
-        shift < 1e-6 * 0.12,
-        "centre of mass moved apart by {shift} m"
-    );
+    let com_cpu = com(cpu.backend.particles());
+    for precision in precisions {
+        let backend =
+            GpuBackend::with_precision(cpu_config::<3>(&sc), sc.build::<3>(), precision).unwrap();
+        let mut gpu = Simulation::new(&sc, backend);
+        let start = gpu.backend.transfers();
+        for _ in 0..60 {
+            gpu.advance().unwrap();
+        }
+        let during = gpu.backend.transfers();
+        assert_eq!(
+            (during.downloads, during.uploads),
+            (start.downloads, start.uploads),
+            "{precision:?}: a condensing run must stay on the device ({start:?} then {during:?})"
+        );
+        let tb = gpu.time_s;
+        let b = diagnostics(&mut gpu, 60, tb, 0.0, "");
+        let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
+        let (th, vl, liq, lat, ke) = (
+            rel(a.thermal_energy_j, b.thermal_energy_j),
+            rel(
+                a.vapour_mass_kg + a.liquid_mass_kg,
+                b.vapour_mass_kg + b.liquid_mass_kg,
+            ),
+            rel(a.liquid_mass_kg, b.liquid_mass_kg),
+            rel(a.latent_heat_released_j, b.latent_heat_released_j),
+            rel(a.kinetic_energy_j, b.kinetic_energy_j),
+        );
+        eprintln!(
+            "{precision:?}, 60 steps: thermal {th:.2e}, vapour+liquid {vl:.2e}, condensed {liq:.2e}, latent {lat:.2e}, kinetic {ke:.2e} relative differences; {during:?}"
+        );
+        let (tol, ke_tol) = match precision {
+            Precision::F32 => (1e-6, 1e-3),
+            Precision::F64 => (1e-12, 1e-12),
+        };
+        // Masses never change; the sums differ in the last bits only because the CPU reorders
+        // its particles by cell every few steps and the device keeps them in place.
+        assert!(rel(a.total_mass_kg, b.total_mass_kg) < 1e-12);
+        assert!(
+            th < tol && vl < tol,
+            "{precision:?}: thermal {th:e}, vapour+liquid {vl:e}"
+        );
+        assert!(
+            liq < tol && lat < tol,
+            "{precision:?}: condensed {liq:e}, latent {lat:e}"
+        );
+        assert!(ke < ke_tol, "{precision:?}: kinetic {ke:e}");
+        let shift = (com_cpu - com(gpu.backend.particles())).norm();
+        assert!(
+            shift < 1e-6 * 0.12,
+            "centre of mass moved apart by {shift} m"
+        );
+    }
 }
 
 /// The default scene without humidity and surface: flow and heat only, so no pass needs the host.

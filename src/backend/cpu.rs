@@ -98,6 +98,39 @@ impl<const D: usize> CpuBackend<D> {
         &self.heat_rate
     }
 
+    /// Books a condensation of `mass` kg from particle `air` onto solid particle `solid` whose
+    /// latent heat was `latent_j` (applied to the particles by the caller): the total, the drop on
+    /// that solid, and the event for the surface.
+    pub(crate) fn book_condensation(
+        &mut self,
+        air: usize,
+        solid: usize,
+        mass: f64,
+        latent_j: f64,
+        time_s: f64,
+    ) {
+        self.latent_heat += latent_j;
+        let sid = self.p.id[solid];
+        let position = self.p.position[solid];
+        let k = *self.drop_of_solid.entry(sid).or_insert_with(|| {
+            self.drops.push(Drop {
+                position,
+                mass: 0.0,
+                born_s: time_s,
+                on_solid: sid,
+            });
+            self.drops.len() - 1
+        });
+        self.drops[k].mass += mass;
+        self.events.push(CondensationEvent {
+            position,
+            mass,
+            time_s,
+            air: self.p.id[air],
+            solid: sid,
+        });
+    }
+
     /// Dew points of the last phase pass, °C (`-∞` for solids and dry air).
     pub fn dew_points(&self) -> &[f64] {
         &self.dew_point
@@ -274,29 +307,11 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             self.p.humidity[air] = phase::relative_humidity_of(self.p.temperature[air], q);
             self.dew_point[air] = phase::dew_point_of(q);
             let q = phase::latent_heat(self.p.temperature[solid]) * e.mass;
-            self.latent_heat += q;
             let sid = self.p.id[solid];
             if !self.cfg.fixed_temperature[sid as usize] {
                 self.p.temperature[solid] += q / (self.p.mass[solid] * self.p.heat_capacity[solid]);
             }
-            let position = self.p.position[solid];
-            let k = *self.drop_of_solid.entry(sid).or_insert_with(|| {
-                self.drops.push(Drop {
-                    position,
-                    mass: 0.0,
-                    born_s: time_s,
-                    on_solid: sid,
-                });
-                self.drops.len() - 1
-            });
-            self.drops[k].mass += e.mass;
-            self.events.push(CondensationEvent {
-                position,
-                mass: e.mass,
-                time_s,
-                air: self.p.id[air],
-                solid: sid,
-            });
+            self.book_condensation(air, solid, e.mass, q, time_s);
         }
     }
 

@@ -48,7 +48,7 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
         /// Back end of the particle passes: `cpu` (the f64 reference) or `gpu` (the particles stay
-        /// on the GPU; the phase pass of condensing scenes runs on the CPU).
+        /// on the GPU for the whole run).
         #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
         backend: BackendArg,
         /// Precision of the GPU shaders: `f32`, or `f64` where the adapter offers it.

@@ -106,7 +106,7 @@ impl GpuContext {
         b
     }
 
-    fn u32_buffer(&self, label: &str, count: usize) -> wgpu::Buffer {
+    pub(super) fn u32_buffer(&self, label: &str, count: usize) -> wgpu::Buffer {
         self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             size: (4 * count.max(4)) as u64,
@@ -118,7 +118,7 @@ impl GpuContext {
     }
 
     /// Records the exclusive prefix sum of the first `count` values of `data` in place.
-    fn record_scan(
+    pub(super) fn record_scan(
         &self,
         enc: &mut wgpu::CommandEncoder,
         data: &wgpu::Buffer,

@@ -3,7 +3,8 @@
 //!
 //! The neighbour search (`grid.rs`), density, forces (pressure, viscosity, walls, gravity, Eq. 2),
 //! heat (Eq. 10, Cleary–Monaghan), humidity (Brookshaw, Eq. 12 with the cubic spline), the equation
-//! of state and the integration (`resident.rs`) run on the device; [`GpuBackend`] keeps the state
+//! of state, the integration (`resident.rs`), the Eq. 11 ambient (`ambient.rs`) and condensation
+//! (`phase.wgsl`) run on the device; [`GpuBackend`] keeps the state
 //! there between steps. [`GpuInputs`] runs single passes on uploaded data, for the cross-backend
 //! tests.
 //!
@@ -44,6 +45,7 @@ const HUMIDITY: &str = include_str!("humidity.wgsl");
 const GRID: &str = include_str!("grid.wgsl");
 const RESIDENT: &str = include_str!("resident.wgsl");
 const AMBIENT: &str = include_str!("ambient.wgsl");
+const PHASE: &str = include_str!("phase.wgsl");
 
 /// Why the GPU back end cannot run.
 #[derive(Debug, Clone, PartialEq)]
@@ -217,6 +219,7 @@ pub struct GpuContext {
     grid: grid::GridPipelines,
     resident: resident::ResidentPipelines,
     ambient: wgpu::ComputePipeline,
+    phase: resident::PhasePipelines,
     max_storage: u64,
     /// The precision the shaders were compiled for.
     pub precision: Precision,
@@ -307,6 +310,11 @@ impl GpuContext {
             &grid::GridPipelines::ENTRY_POINTS,
         )?);
         let ambient = main("ambient.wgsl", AMBIENT)?;
+        let phase = resident::PhasePipelines::from(compile(
+            "phase.wgsl",
+            PHASE,
+            &resident::PhasePipelines::ENTRY_POINTS,
+        )?);
         let resident = resident::ResidentPipelines::from(compile(
             "resident.wgsl",
             RESIDENT,
@@ -323,6 +331,7 @@ impl GpuContext {
             grid,
             resident,
             ambient,
+            phase,
             max_storage,
             precision,
         })

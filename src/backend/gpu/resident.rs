@@ -2,9 +2,9 @@
 //! paper's Part A runs there — neighbour search (`grid.wgsl`), density and the equation of state,
 //! forces, heat, humidity and the integration (`resident.wgsl`) — and per step only the four maxima
 //! the time-step limiter reads and one health flag come back (two small reads). The particles are
-//! copied back for output ([`Backend::particles`]) and, in scenes that condense, around the phase
-//! pass, which runs on the CPU reference (it changes few particles but needs the neighbour list):
-//! such a scene pays one round trip a step.
+//! copied back for output ([`Backend::particles`]). The phase pass runs on the device too
+//! (`phase.wgsl`); only its events come back (how many, then the events), for the drops, the
+//! latent-heat total and the surface.
 //!
 //! Not on the device yet, and rejected at construction with a message naming them: kernels other
 //! than the cubic spline, the second-order heat form, the Wendland and Müller
@@ -47,6 +47,26 @@ impl ResidentPipelines {
     }
 }
 
+/// The pipelines of `phase.wgsl`.
+pub(crate) struct PhasePipelines {
+    pub condense: wgpu::ComputePipeline,
+    pub latent: wgpu::ComputePipeline,
+    pub compact: wgpu::ComputePipeline,
+}
+
+impl PhasePipelines {
+    pub const ENTRY_POINTS: [&'static str; 3] = ["condense", "latent", "compact"];
+
+    pub fn from(mut p: Vec<wgpu::ComputePipeline>) -> PhasePipelines {
+        let mut next = || p.remove(0);
+        PhasePipelines {
+            condense: next(),
+            latent: next(),
+            compact: next(),
+        }
+    }
+}
+
 /// Host–device traffic, counted so that tests can hold the back end to "read back only for output".
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Transfers {
@@ -83,6 +103,14 @@ struct DeviceState {
     vapour: wgpu::Buffer,
     vapour_rate: wgpu::Buffer,
     partial: wgpu::Buffer,
+    /// The phase pass's per-particle events, their flags (prefix-summed), the compacted events
+    /// and the scan's block sums (`phase.wgsl`).
+    event: wgpu::Buffer,
+    event_solid: wgpu::Buffer,
+    flag: wgpu::Buffer,
+    out_event: wgpu::Buffer,
+    out_index: wgpu::Buffer,
+    totals: wgpu::Buffer,
     list: Option<DeviceNeighbors>,
 }
 
@@ -305,6 +333,12 @@ impl<const D: usize> GpuBackend<D> {
             p.temperature[i] = thermal[4 * i];
             if self.humidity.is_some() {
                 p.vapour[i] = vapour[4 * i + 2];
+                if p.kind[i] == crate::particles::Kind::Air {
+                    p.humidity[i] = crate::physics::phase::relative_humidity_of(
+                        p.temperature[i],
+                        p.vapour[i] / p.mass[i],
+                    );
+                }
             }
         }
         self.host_current = true;
@@ -415,6 +449,12 @@ impl DeviceState {
                 "partial",
                 std::iter::repeat_n(0.0, 4 * n.div_ceil(256).max(1)),
             ),
+            event: zeros(2),
+            event_solid: ctx.u32_buffer("event_solid", n),
+            flag: ctx.u32_buffer("flag", n + 1),
+            out_event: zeros(2),
+            out_index: ctx.u32_buffer("out_index", 2 * n),
+            totals: ctx.u32_buffer("totals", (n + 1).div_ceil(256)),
             list: None,
         }
     }
@@ -444,32 +484,6 @@ impl<const D: usize> GpuBackend<D> {
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
         record(&mut enc);
         self.ctx.queue.submit([enc.finish()]);
-    }
-
-    /// After a change on the host (the phase pass): temperatures and vapour to the device.
-    fn upload_thermal(&mut self) {
-        let p = &self.cpu.p;
-        let c = &self.cpu.cfg;
-        let pr = self.ctx.precision;
-        let d = &self.dev;
-        let diffusivity = self.humidity.map_or(0.0, |(_, d)| d);
-        let active = |i: usize| !c.fixed_temperature[p.id[i] as usize];
-        let thermal = pr.pack((0..d.n).flat_map(|i| {
-            [
-                p.temperature[i],
-                p.heat_capacity[i],
-                p.conductivity[i],
-                if active(i) { 1.0 } else { 0.0 },
-            ]
-        }));
-        self.ctx.queue.write_buffer(&d.thermal, 0, &thermal);
-        self.ctx
-            .queue
-            .write_buffer(&d.temperature, 0, &pr.pack(p.temperature.iter().copied()));
-        let vapour = pr
-            .pack((0..d.n).flat_map(|i| [p.vapour[i] / p.mass[i], diffusivity, p.vapour[i], 0.0]));
-        self.ctx.queue.write_buffer(&d.vapour, 0, &vapour);
-        self.count(|t| t.uploads += 1);
     }
 }
 
@@ -593,12 +607,81 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
     }
 
     fn phase(&mut self, time_s: f64) {
-        // On the CPU reference, with the device's neighbour list.
-        self.download();
-        let list = self.dev.list.as_ref().expect("a neighbour pass runs first");
-        self.cpu.nbrs = self.ctx.read_list(&list.offsets, &list.nbr, self.dev.n);
-        self.cpu.phase(time_s);
-        self.upload_thermal();
+        let d = &self.dev;
+        let n = d.n;
+        let list = d.list.as_ref().expect("a neighbour pass runs first");
+        let mut flags = Vec::new();
+        for v in [self.cpu.cfg.condensation as u32, 0, 0, 0] {
+            flags.extend_from_slice(&v.to_le_bytes());
+        }
+        let phase = self.ctx.uniform(&flags);
+        let shared = [
+            (0, &d.uniform),
+            (2, &d.mass),
+            (3, &d.kind),
+            (5, &list.offsets),
+            (6, &list.nbr),
+            (8, &d.thermal),
+        ];
+        let condense: Vec<(u32, &wgpu::Buffer)> = shared
+            .iter()
+            .copied()
+            .chain([
+                (9, &d.vapour),
+                (10, &d.event),
+                (11, &d.event_solid),
+                (12, &d.flag),
+                (15, &phase),
+            ])
+            .collect();
+        let latent: Vec<(u32, &wgpu::Buffer)> = shared
+            .iter()
+            .copied()
+            .chain([(10, &d.event), (11, &d.event_solid), (16, &d.temperature)])
+            .collect();
+        let g = self.groups();
+        self.submit(|enc| {
+            let p = &self.ctx.phase;
+            self.ctx.dispatch(enc, &p.condense, &condense, g);
+            self.ctx.dispatch(enc, &p.latent, &latent, g);
+            self.ctx.record_scan(enc, &d.flag, n as u32 + 1, &d.totals);
+        });
+        self.host_current = false;
+        // How many condensed: one number back; then, if any, the events themselves.
+        let count = self.ctx.read_u32(&d.flag, n, 1)[0] as usize;
+        self.count(|t| t.small_reads += 1);
+        if count == 0 {
+            return;
+        }
+        self.submit(|enc| {
+            self.ctx.dispatch(
+                enc,
+                &self.ctx.phase.compact,
+                &[
+                    (0, &d.uniform),
+                    (10, &d.event),
+                    (11, &d.event_solid),
+                    (12, &d.flag),
+                    (13, &d.out_event),
+                    (14, &d.out_index),
+                ],
+                g,
+            )
+        });
+        let pr = self.ctx.precision;
+        let events = pr.unpack(&self.ctx.read_bytes(
+            &d.out_event,
+            0,
+            2 * count as u64 * p_bytes(pr),
+        ));
+        let index = self.ctx.read_u32(&d.out_index, 0, 2 * count);
+        self.count(|t| t.small_reads += 1);
+        for k in 0..count {
+            let (air, solid) = (index[2 * k] as usize, index[2 * k + 1] as usize);
+            let (mass, t_solid) = (events[2 * k], events[2 * k + 1]);
+            let latent = crate::physics::phase::latent_heat(t_solid) * mass;
+            self.cpu.book_condensation(air, solid, mass, latent, time_s);
+        }
     }
 
     fn drops(&self) -> &[Drop<D>] {

@@ -218,6 +218,29 @@ impl<const D: usize> GpuBackend<D> {
             .expect("device poll");
     }
 
+    /// The last force pass's accelerations, copied back (for tests: the integration pass alone is
+    /// compared against the CPU formula on the device's own inputs).
+    pub fn accelerations(&self) -> Vec<[f64; 3]> {
+        let pr = self.ctx.precision;
+        let v = pr.unpack(&self.ctx.read_bytes(
+            &self.dev.acc,
+            0,
+            (4 * self.dev.n) as u64 * p_bytes(pr),
+        ));
+        v.chunks_exact(4).map(|c| [c[0], c[1], c[2]]).collect()
+    }
+
+    /// The last heat pass's `dT/dt`, K/s, copied back (for tests).
+    pub fn heat_rates(&self) -> Vec<f64> {
+        let pr = self.ctx.precision;
+        let v = pr.unpack(&self.ctx.read_bytes(
+            &self.dev.heat_rate,
+            0,
+            (2 * self.dev.n) as u64 * p_bytes(pr),
+        ));
+        v.chunks_exact(2).map(|c| c[0]).collect()
+    }
+
     /// Host–device traffic so far.
     pub fn transfers(&self) -> Transfers {
         self.transfers.get()

@@ -1322,8 +1322,8 @@ fn integration_should_match_reference() {
 }
 
 /// Condensation alone, from one state (made 10 % more humid) through both back ends: the same air
-/// particles condense on
-/// the same solids, each mass within the rounding of `m_v - m q_s(T_s)`
+/// particles condense on the same solids (or on one equally cold), each mass within the rounding
+/// of `m_v - m q_s(T_s)`
 /// (`16 u (m_v + m q_s (1 + 0.1 |T_s|))`, the last term from `T_s` through Magnus), except where
 /// that excess itself is within its rounding of zero.
 #[test]

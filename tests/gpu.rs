@@ -202,6 +202,27 @@ struct Agreement {
     adapter: String,
 }
 
+/// An agreement row from `(|error|, error / tolerance)` per particle.
+fn row(
+    pass: &str,
+    precision: Precision,
+    case: &str,
+    mut errors: Vec<(f64, f64)>,
+    adapter: &str,
+) -> Agreement {
+    errors.sort_by(|a, b| a.1.total_cmp(&b.1));
+    Agreement {
+        pass: pass.into(),
+        precision: format!("{precision:?}").to_lowercase(),
+        case: case.into(),
+        particles: errors.len(),
+        max_abs_error: errors.iter().map(|e| e.0).fold(0.0, f64::max),
+        max_error_over_tolerance: errors.last().map_or(0.0, |e| e.1),
+        median_error_over_tolerance: errors.get(errors.len() / 2).map_or(0.0, |e| e.1),
+        adapter: adapter.into(),
+    }
+}
+
 /// Checks `gpu` against `cpu` with bounds `b` for the context's precision; returns the agreement row.
 fn compare(
     pass: &str,
@@ -1214,6 +1235,7 @@ fn eos_should_match_reference() {
         gpu.density();
         let b = gpu.particles().clone();
         let (mut worst_rho, mut worst_p) = (0.0f64, 0.0f64);
+        let (mut e_rho, mut e_p) = (Vec::new(), Vec::new());
         for i in 0..p.len() {
             let tol_rho = 8.0 * u * (n_i[i] + 4.0 * l_over_h) * a.density[i];
             let d_rho = (a.density[i] - b.density[i]).abs();
@@ -1224,6 +1246,7 @@ fn eos_should_match_reference() {
                 a.density[i]
             );
             worst_rho = worst_rho.max(d_rho / tol_rho);
+            e_rho.push((d_rho, d_rho / tol_rho));
             if a.kind[i] == Kind::Air {
                 let rho0 = cfg.momentum.convection.rest_density_at(a.temperature[i]);
                 let big_b = rho0 * cfg.eos.sound_speed.powi(2) / gamma;
@@ -1237,14 +1260,29 @@ fn eos_should_match_reference() {
                     a.pressure[i]
                 );
                 worst_p = worst_p.max(d_p / tol);
+                e_p.push((d_p, d_p / tol));
             }
         }
         eprintln!(
             "eos {precision:?}: density at most {worst_rho:.3}, pressure at most {worst_p:.3} of the tolerance"
         );
-        rows.push((precision, worst_rho, worst_p));
+        let adapter = gpu.adapter().to_string();
+        rows.push(row(
+            "density_device_search",
+            precision,
+            "default_scene",
+            e_rho,
+            &adapter,
+        ));
+        rows.push(row(
+            "eos_pressure",
+            precision,
+            "default_scene",
+            e_p,
+            &adapter,
+        ));
     }
-    assert!(!rows.is_empty());
+    write(&rows, "agreement_eos.csv");
 }
 
 /// The integration alone: from the device's own state and rates (copied back), the CPU's formula
@@ -1260,6 +1298,7 @@ fn integration_should_match_reference() {
     let precisions: Vec<Precision> = contexts().iter().map(|c| c.precision).collect();
     let (sc, p) = scene_state(30);
     let cfg = cpu_config::<3>(&sc);
+    let mut rows = Vec::new();
     for precision in precisions {
         let u = precision.unit_roundoff();
         let mut gpu = GpuBackend::with_precision(cfg.clone(), p.clone(), precision).unwrap();
@@ -1273,6 +1312,7 @@ fn integration_should_match_reference() {
         gpu.integrate(dt);
         let after = gpu.particles().clone();
         let (mut moved, mut worst) = (0, 0.0f64);
+        let (mut e_x, mut e_v, mut e_t) = (Vec::new(), Vec::new(), Vec::new());
         for i in 0..p.len() {
             let (mut x, mut v) = (before.position[i], before.velocity[i]);
             if before.kind[i] == Kind::Air {
@@ -1305,20 +1345,48 @@ fn integration_should_match_reference() {
                     v[k]
                 );
                 worst = worst.max(dx / tol_x);
+                let dv = (after.velocity[i][k] - v[k]).abs();
+                e_x.push((dx, dx / tol_x));
+                e_v.push((dv, dv / tol_v));
             }
             let t = before.temperature[i] + rate[i] * dt;
             let tol_t = 4.0 * u * (before.temperature[i].abs() + (rate[i] * dt).abs());
+            let dt_err = (after.temperature[i] - t).abs();
+            e_t.push((dt_err, dt_err / tol_t));
             assert!(
                 (after.temperature[i] - t).abs() <= tol_t,
                 "{precision:?} particle {i}: T {} vs {t}",
                 after.temperature[i]
             );
         }
+        let adapter = gpu.adapter().to_string();
+        rows.push(row(
+            "integration_position",
+            precision,
+            "default_scene",
+            e_x,
+            &adapter,
+        ));
+        rows.push(row(
+            "integration_velocity",
+            precision,
+            "default_scene",
+            e_v,
+            &adapter,
+        ));
+        rows.push(row(
+            "integration_temperature",
+            precision,
+            "default_scene",
+            e_t,
+            &adapter,
+        ));
         assert!(moved > 500);
         eprintln!(
             "integration {precision:?}: {moved} air particles, positions at most {worst:.3} of the tolerance"
         );
     }
+    write(&rows, "agreement_integration.csv");
 }
 
 /// Condensation alone, from one state (made 10 % more humid) through both back ends: the same air
@@ -1353,6 +1421,7 @@ fn phase_should_match_reference() {
         "the state must condense ({} events)",
         want.len()
     );
+    let mut rows = Vec::new();
     let id_index: std::collections::HashMap<u32, usize> =
         p.id.iter().enumerate().map(|(i, &id)| (id, i)).collect();
     for precision in precisions {
@@ -1369,6 +1438,7 @@ fn phase_should_match_reference() {
         let by_air: std::collections::HashMap<u32, (u32, f64)> =
             got.iter().map(|e| (e.air, (e.solid, e.mass))).collect();
         let (mut matched, mut worst) = (0, 0.0f64);
+        let mut errors = Vec::new();
         for e in &want {
             match by_air.get(&e.air) {
                 Some(&(solid, mass)) => {
@@ -1392,6 +1462,7 @@ fn phase_should_match_reference() {
                         e.mass
                     );
                     worst = worst.max((mass - e.mass).abs() / t);
+                    errors.push(((mass - e.mass).abs(), (mass - e.mass).abs() / t));
                     matched += 1;
                 }
                 None => assert!(
@@ -1416,5 +1487,13 @@ fn phase_should_match_reference() {
             "phase {precision:?}: {matched} of {} events matched, masses at most {worst:.3} of the tolerance",
             want.len()
         );
+        rows.push(row(
+            "phase_condensed_mass",
+            precision,
+            "default_scene_humid",
+            errors,
+            gpu.adapter(),
+        ));
     }
+    write(&rows, "agreement_phase.csv");
 }

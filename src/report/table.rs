@@ -4,6 +4,7 @@ use std::path::Path;
 
 use super::ReportError;
 
+#[derive(Clone, Debug)]
 pub struct Table {
     pub headers: Vec<String>,
     pub rows: Vec<Vec<String>>,
@@ -41,6 +42,19 @@ impl Table {
     /// The value of `column` in `row` as a number (NaN when empty or not a number).
     pub fn num(&self, row: &[String], column: &str) -> f64 {
         row[self.col(column)].parse().unwrap_or(f64::NAN)
+    }
+
+    /// Writes the table as CSV (atomically).
+    pub fn write(&self, path: &Path) -> Result<(), ReportError> {
+        let err = |e: String| ReportError(format!("{}: {e}", path.display()));
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(&self.headers)
+            .map_err(|e| err(e.to_string()))?;
+        for r in &self.rows {
+            w.write_record(r).map_err(|e| err(e.to_string()))?;
+        }
+        let bytes = w.into_inner().map_err(|e| err(e.to_string()))?;
+        crate::io::write_atomic(path, &bytes).map_err(|e| err(e.to_string()))
     }
 
     /// Distinct values of `column`, in order of first appearance.

@@ -1,15 +1,15 @@
 //! The GPU back end: the particle state lives on the device for the whole run. Every pass of the
 //! paper's Part A runs there — neighbour search (`grid.wgsl`), density and the equation of state,
-//! forces, heat, humidity and the integration (`resident.wgsl`) — and per step only the four maxima
-//! the time-step limiter reads and one health flag come back (two small reads). The particles are
-//! copied back for output ([`Backend::particles`]). The phase pass runs on the device too
-//! (`phase.wgsl`); only its events come back (how many, then the events), for the drops, the
-//! latent-heat total and the surface.
+//! forces, heat with the Eq. 11 ambient (`ambient.wgsl`), humidity, the integration
+//! (`resident.wgsl`) — and condensation (`phase.wgsl`). Per step only small reads come back: the
+//! four maxima the time-step limiter reads, a health flag, the neighbour list's length, and the
+//! number of condensation events and the events themselves (for the drops, the latent-heat total
+//! and the surface). The particles are copied back for output ([`Backend::particles`]).
 //!
-//! Not on the device yet, and rejected at construction with a message naming them: kernels other
-//! than the cubic spline, the second-order heat form, the Wendland and Müller
-//! humidity kernels, and a non-integer Tait exponent. Particles are not reordered by cell on the
-//! device (the CPU reference reorders every few steps for its caches; the device gathers anyway).
+//! Not on the device, and rejected at construction with a message naming them: kernels other than
+//! the cubic spline, the second-order heat form, the Wendland and Müller humidity kernels, and a
+//! non-integer Tait exponent. Particles are not reordered by cell on the device (the CPU reference
+//! reorders every few steps for its caches; the device gathers anyway).
 
 use std::cell::Cell;
 
@@ -74,7 +74,8 @@ pub struct Transfers {
     pub downloads: usize,
     /// Whole-state copies to the device (start, and after the phase pass).
     pub uploads: usize,
-    /// Reads of a few numbers (the limiter's maxima, the health flag, the list's length).
+    /// Reads of a few numbers (the limiter's maxima, the health flag, the list's length, the
+    /// condensation events).
     pub small_reads: usize,
 }
 

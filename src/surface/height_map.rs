@@ -133,6 +133,7 @@ impl HeightMap {
     /// distance, row by row in increasing `u`. Only rows and columns whose centres can be in reach
     /// are visited; on a periodic `u` each cell is visited once, at its nearest image.
     pub fn disc(&self, u: f64, v: f64, radius: f64, out: &mut Vec<(usize, f64)>) {
+        let reach2 = radius * radius * (1.0 + 8.0 * f64::EPSILON);
         match self.sphere {
             None if self.nu >= 2 && radius >= 0.0 && radius < 0.5 * self.du.min(self.dv) => {
                 self.small_disc(u, v, radius, out)
@@ -143,7 +144,12 @@ impl HeightMap {
                 radius,
                 out,
                 |_, _| (radius, ()),
-                |(), x, y| (x * x + y * y).sqrt(),
+                // Squares first: a centre clearly out of reach needs no square root (the margin
+                // keeps every centre the exact test below would take).
+                |(), x, y| {
+                    let d2 = x * x + y * y;
+                    (d2 <= reach2).then(|| d2.sqrt())
+                },
             ),
             Some(r) => {
                 // Haversine: sin²(d/2R) = sin²(Δθ/2) + sin θ₀ sin θ sin²(Δφ/2), θ₀ the centre's.
@@ -169,7 +175,7 @@ impl HeightMap {
                     },
                     |(sy2, w), x, _| {
                         let sx = (0.5 * x / r).sin();
-                        2.0 * r * (sy2 + w * sx * sx).min(1.0).sqrt().asin()
+                        Some(2.0 * r * (sy2 + w * sx * sx).min(1.0).sqrt().asin())
                     },
                 )
             }
@@ -234,7 +240,7 @@ impl HeightMap {
         radius: f64,
         out: &mut Vec<(usize, f64)>,
         row: impl Fn(usize, f64) -> (f64, R),
-        dist: impl Fn(R, f64, f64) -> f64,
+        dist: impl Fn(R, f64, f64) -> Option<f64>,
     ) {
         out.clear();
         if !(radius >= 0.0) {
@@ -279,8 +285,9 @@ impl HeightMap {
                 } else {
                     ju
                 };
-                let d = dist(this_row, x, y);
-                if d <= radius {
+                if let Some(d) = dist(this_row, x, y)
+                    && d <= radius
+                {
                     out.push((self.index(iu as usize, jv as usize), d));
                 }
             }

@@ -919,6 +919,39 @@ fn ambient_should_match_reference() {
     write(&rows, "agreement_ambient.csv");
 }
 
+/// `steps` steps of `sc` on the device; fails if the particle state was copied up or down in
+/// between. Returns the run and the traffic of those steps.
+fn run_on_device(
+    sc: &dewsph::scene::Scene,
+    precision: Precision,
+    steps: usize,
+) -> (
+    dewsph::pipeline::Simulation<3, dewsph::backend::gpu::GpuBackend<3>>,
+    dewsph::backend::gpu::Transfers,
+) {
+    use dewsph::backend::gpu::{GpuBackend, Transfers};
+    let backend =
+        GpuBackend::with_precision(dewsph::run::cpu_config::<3>(sc), sc.build::<3>(), precision)
+            .unwrap();
+    let mut gpu = dewsph::pipeline::Simulation::new(sc, backend);
+    let start = gpu.backend.transfers();
+    for _ in 0..steps {
+        gpu.advance().unwrap();
+    }
+    let end = gpu.backend.transfers();
+    assert_eq!(
+        (end.downloads, end.uploads),
+        (start.downloads, start.uploads),
+        "{precision:?}: the state must stay on the device ({start:?} then {end:?})"
+    );
+    let during = Transfers {
+        downloads: 0,
+        uploads: 0,
+        small_reads: end.small_reads - start.small_reads,
+    };
+    (gpu, during)
+}
+
 /// Multi-step runs are chaotic in detail, so the GPU back end is compared with the CPU on invariants
 /// after 60 steps of the default scene (flow, heat, humidity, condensation on the mirror, the
 /// surface): total mass to 1e-12, thermal energy, vapour + liquid, the condensed mass and its latent
@@ -930,7 +963,6 @@ fn ambient_should_match_reference() {
 fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
     use dewsph::backend::Backend;
     use dewsph::backend::cpu::CpuBackend;
-    use dewsph::backend::gpu::GpuBackend;
     use dewsph::pipeline::Simulation;
     use dewsph::run::{cpu_config, diagnostics};
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
@@ -958,19 +990,7 @@ fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
     };
     let com_cpu = com(cpu.backend.particles());
     for precision in precisions {
-        let backend =
-            GpuBackend::with_precision(cpu_config::<3>(&sc), sc.build::<3>(), precision).unwrap();
-        let mut gpu = Simulation::new(&sc, backend);
-        let start = gpu.backend.transfers();
-        for _ in 0..60 {
-            gpu.advance().unwrap();
-        }
-        let during = gpu.backend.transfers();
-        assert_eq!(
-            (during.downloads, during.uploads),
-            (start.downloads, start.uploads),
-            "{precision:?}: a condensing run must stay on the device ({start:?} then {during:?})"
-        );
+        let (mut gpu, during) = run_on_device(&sc, precision, 60);
         let tb = gpu.time_s;
         let b = diagnostics(&mut gpu, 60, tb, 0.0, "");
         let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
@@ -1030,7 +1050,7 @@ fn flow_and_heat_scene() -> dewsph::scene::Scene {
 #[test]
 fn a_run_stays_on_the_device_between_outputs() {
     use dewsph::backend::cpu::CpuBackend;
-    use dewsph::backend::gpu::{GpuBackend, Transfers};
+    use dewsph::backend::gpu::Transfers;
     use dewsph::pipeline::Simulation;
     use dewsph::run::{cpu_config, diagnostics};
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
@@ -1048,23 +1068,8 @@ fn a_run_stays_on_the_device_between_outputs() {
     let t = cpu.time_s;
     let a = diagnostics(&mut cpu, 40, t, 0.0, "");
     for precision in precisions {
-        let backend =
-            GpuBackend::with_precision(cpu_config::<3>(&sc), sc.build::<3>(), precision).unwrap();
-        let mut gpu = Simulation::new(&sc, backend);
-        let start = gpu.backend.transfers();
-        for _ in 0..40 {
-            gpu.advance().unwrap();
-        }
-        let during = gpu.backend.transfers();
-        assert_eq!(
-            (during.downloads, during.uploads),
-            (start.downloads, start.uploads),
-            "{precision:?}: the state must stay on the device ({start:?} then {during:?})"
-        );
-        assert!(
-            during.small_reads - start.small_reads <= 3 * 40,
-            "{precision:?}: {during:?}"
-        );
+        let (mut gpu, during) = run_on_device(&sc, precision, 40);
+        assert!(during.small_reads <= 3 * 40, "{precision:?}: {during:?}");
         let t = gpu.time_s;
         let b = diagnostics(&mut gpu, 40, t, 0.0, "");
         let after: Transfers = gpu.backend.transfers();

@@ -226,8 +226,26 @@ pub struct GpuContext {
 }
 
 /// The flow uniforms of `forces.wgsl`: two `vec4<real>` and four `real` (48 or 96 bytes).
-fn flow_bytes(p: Precision, gravity: [f64; 4], up: [f64; 4], rest: [f64; 4]) -> Vec<u8> {
-    p.pack(gravity.into_iter().chain(up).chain(rest))
+fn flow_bytes<const D: usize>(
+    p: Precision,
+    m: &crate::physics::fluid::MomentumParams<D>,
+) -> Vec<u8> {
+    let rest = [
+        m.viscosity,
+        m.artificial_viscosity * m.sound_speed * m.smoothing_length,
+        m.convection.buoyancy_coefficient,
+        m.convection.max_temperature,
+    ];
+    p.pack(vec4(&m.gravity).into_iter().chain(vec4(&m.up)).chain(rest))
+}
+
+/// A vector padded to the four components of a `vec4<real>`.
+fn vec4<const D: usize>(x: &Vector<D>) -> [f64; 4] {
+    let mut v = [0.0; 4];
+    for k in 0..D {
+        v[k] = x[k];
+    }
+    v
 }
 
 impl GpuContext {
@@ -755,24 +773,7 @@ impl GpuInputs {
             v[3] = pressure[i];
             v
         });
-        let vec4 = |x: &Vector<D>| {
-            let mut v = [0.0f64; 4];
-            for k in 0..D {
-                v[k] = x[k];
-            }
-            v
-        };
-        let flow = flow_bytes(
-            ctx.precision,
-            vec4(&params.gravity),
-            vec4(&params.up),
-            [
-                params.viscosity,
-                params.artificial_viscosity * params.sound_speed * params.smoothing_length,
-                params.convection.buoyancy_coefficient,
-                params.convection.max_temperature,
-            ],
-        );
+        let flow = flow_bytes(ctx.precision, params);
         let vel_p = ctx.reals("vel_p", vel_p);
         let temps = ctx.reals("temperature", temperature.iter().copied());
         let flow = ctx.uniform(&flow);

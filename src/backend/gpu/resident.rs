@@ -14,11 +14,11 @@
 use std::cell::Cell;
 
 use super::grid::{DeviceNeighbors, GridShape};
-use super::{DeviceLayer, GpuContext, GpuError, Params, Precision};
+use super::{DeviceLayer, GpuContext, GpuError, Params, Precision, vec4};
 use crate::backend::cpu::{CpuBackend, CpuConfig};
 use crate::backend::{Backend, Rates};
 use crate::kernel::KernelKind;
-use crate::particles::{CondensationEvent, Drop, Particles, Vector};
+use crate::particles::{CondensationEvent, Drop, Particles};
 use crate::physics::convection::ConvectionModel;
 use crate::physics::heat::HeatScheme;
 use crate::physics::humidity::HumidityScheme;
@@ -129,14 +129,6 @@ pub struct GpuBackend<const D: usize> {
     rates: Cell<Option<Rates>>,
     transfers: Cell<Transfers>,
     humidity: Option<(u32, f64)>,
-}
-
-fn vec4<const D: usize>(x: &Vector<D>) -> [f64; 4] {
-    let mut v = [0.0; 4];
-    for k in 0..D {
-        v[k] = x[k];
-    }
-    v
 }
 
 impl<const D: usize> GpuBackend<D> {
@@ -398,18 +390,7 @@ impl DeviceState {
                 .bytes(pr),
             )
         };
-        let m = &c.momentum;
-        let flow = super::flow_bytes(
-            pr,
-            vec4(&m.gravity),
-            vec4(&m.up),
-            [
-                m.viscosity,
-                m.artificial_viscosity * m.sound_speed * m.smoothing_length,
-                m.convection.buoyancy_coefficient,
-                m.convection.max_temperature,
-            ],
-        );
+        let flow = super::flow_bytes(pr, &c.momentum);
         let zeros = |width: usize| ctx.reals("rates", std::iter::repeat_n(0.0, n * width));
         let active = |i: usize| !c.fixed_temperature[p.id[i] as usize];
         let diffusivity = humidity.map_or(0.0, |(_, d)| d);

@@ -488,6 +488,12 @@ impl GpuContext {
         }
     }
 
+    /// The first `count` values of an array of the shaders' `real`, as f64.
+    fn read_reals(&self, buffer: &wgpu::Buffer, count: usize) -> Vec<f64> {
+        let bytes = self.read_bytes(buffer, 0, (count * self.precision.bytes()) as u64);
+        self.precision.unpack(&bytes)
+    }
+
     /// `count` u32 values of `buffer` from index `first`.
     fn read_u32(&self, buffer: &wgpu::Buffer, first: usize, count: usize) -> Vec<u32> {
         let bytes = self.read_bytes(buffer, 4 * first as u64, 4 * count as u64);
@@ -504,67 +510,13 @@ impl GpuContext {
         width: usize,
     ) -> Vec<f64> {
         let uniform = self.uniform(&params.bytes(self.precision));
-        let rb = self.precision.bytes();
-        let out_size = (n.max(1) * rb * width) as u64;
-        let out = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("out"),
-            size: out_size,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("staging"),
-            size: out_size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut entries = vec![
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniform.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: out_binding,
-                resource: out.as_entire_binding(),
-            },
-        ];
-        for (b, buf) in inputs {
-            entries.push(wgpu::BindGroupEntry {
-                binding: *b,
-                resource: buf.as_entire_binding(),
-            });
-        }
-        let layout = pipeline.get_bind_group_layout(0);
-        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &layout,
-            entries: &entries,
-        });
-        let mut enc = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: None,
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups((n as u32).div_ceil(64).max(1), 1, 1);
-        }
-        enc.copy_buffer_to_buffer(&out, 0, &staging, 0, out_size);
+        let out = self.reals("out", std::iter::repeat_n(0.0, n.max(1) * width));
+        let mut entries = vec![(0, &uniform), (out_binding, &out)];
+        entries.extend_from_slice(inputs);
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        self.dispatch(&mut enc, pipeline, &entries, (n as u32).div_ceil(64).max(1));
         self.queue.submit([enc.finish()]);
-        staging.map_async(wgpu::MapMode::Read, .., |r| {
-            r.expect("mapping the result buffer")
-        });
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .expect("device poll");
-        let data = staging.get_mapped_range(..).expect("the mapped result");
-        let values = self.precision.unpack(&data[..n * rb * width]);
-        drop(data);
-        staging.unmap();
-        values
+        self.read_reals(&out, n * width)
     }
 }
 
@@ -734,16 +686,6 @@ impl GpuInputs {
         b
     }
 
-    /// Replaces the densities on the device (after a density pass), so the passes that follow need
-    /// no new upload.
-    pub fn set_density(&self, ctx: &GpuContext, density: &[f64]) {
-        ctx.queue.write_buffer(
-            &self.density,
-            0,
-            &ctx.precision.pack(density.iter().copied()),
-        );
-    }
-
     /// Summation density (the twin of `physics::fluid::summation_density`).
     pub fn density(&self, ctx: &GpuContext) -> Vec<f64> {
         let inputs = self.bindings(&[]);
@@ -883,8 +825,7 @@ impl GpuInputs {
             );
         }
         ctx.queue.submit([enc.finish()]);
-        let bytes = ctx.read_bytes(&rate, 0, (2 * self.n * ctx.precision.bytes()) as u64);
-        Ok(split_rate_row(ctx.precision.unpack(&bytes)))
+        Ok(split_rate_row(ctx.read_reals(&rate, 2 * self.n)))
     }
 }
 

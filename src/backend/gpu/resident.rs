@@ -129,6 +129,10 @@ pub struct GpuBackend<const D: usize> {
     rates: Cell<Option<Rates>>,
     transfers: Cell<Transfers>,
     humidity: Option<(u32, f64)>,
+    /// The uniforms that do not change during a run: `resident.wgsl`'s `Step` for the EOS and
+    /// the rates reduction (mode 0) and for the health check (mode 1), and `phase.wgsl`'s flags.
+    constant_step: Vec<wgpu::Buffer>,
+    phase_flags: Option<wgpu::Buffer>,
 }
 
 impl<const D: usize> GpuBackend<D> {
@@ -182,7 +186,7 @@ impl<const D: usize> GpuBackend<D> {
         ctx.check_size((n * 64 * 4) as u64, n)?;
         let cpu = CpuBackend::new(cfg, particles);
         let dev = DeviceState::upload(&ctx, &cpu, heat_scheme, humidity);
-        let b = GpuBackend {
+        let mut b = GpuBackend {
             cpu,
             ctx,
             dev,
@@ -194,7 +198,15 @@ impl<const D: usize> GpuBackend<D> {
                 ..Transfers::default()
             }),
             humidity,
+            constant_step: Vec::new(),
+            phase_flags: None,
         };
+        b.constant_step = vec![b.step_uniform(0.0, 0), b.step_uniform(0.0, 1)];
+        let mut flags = Vec::new();
+        for v in [b.cpu.cfg.condensation as u32, 0, 0, 0] {
+            flags.extend_from_slice(&v.to_le_bytes());
+        }
+        b.phase_flags = Some(b.ctx.uniform(&flags));
         Ok(b)
     }
 
@@ -214,23 +226,13 @@ impl<const D: usize> GpuBackend<D> {
     /// The last force pass's accelerations, copied back (for tests: the integration pass alone is
     /// compared against the CPU formula on the device's own inputs).
     pub fn accelerations(&self) -> Vec<[f64; 3]> {
-        let pr = self.ctx.precision;
-        let v = pr.unpack(&self.ctx.read_bytes(
-            &self.dev.acc,
-            0,
-            (4 * self.dev.n) as u64 * p_bytes(pr),
-        ));
+        let v = self.ctx.read_reals(&self.dev.acc, 4 * self.dev.n);
         v.chunks_exact(4).map(|c| [c[0], c[1], c[2]]).collect()
     }
 
     /// The last heat pass's `dT/dt`, K/s, copied back (for tests).
     pub fn heat_rates(&self) -> Vec<f64> {
-        let pr = self.ctx.precision;
-        let v = pr.unpack(&self.ctx.read_bytes(
-            &self.dev.heat_rate,
-            0,
-            (2 * self.dev.n) as u64 * p_bytes(pr),
-        ));
+        let v = self.ctx.read_reals(&self.dev.heat_rate, 2 * self.dev.n);
         v.chunks_exact(2).map(|c| c[0]).collect()
     }
 
@@ -283,7 +285,7 @@ impl<const D: usize> GpuBackend<D> {
     /// reads the result.
     fn reduce(&self, mode: u32) -> [f64; 4] {
         let d = &self.dev;
-        let step = self.step_uniform(0.0, mode);
+        let step = &self.constant_step[mode as usize];
         let blocks = d.n.div_ceil(256).max(1) as u32;
         let r = &self.ctx.resident;
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
@@ -311,10 +313,7 @@ impl<const D: usize> GpuBackend<D> {
         );
         self.ctx.queue.submit([enc.finish()]);
         self.count(|t| t.small_reads += 1);
-        let bytes = self
-            .ctx
-            .read_bytes(&d.partial, 0, 4 * p_bytes(self.ctx.precision));
-        let v = self.ctx.precision.unpack(&bytes);
+        let v = self.ctx.read_reals(&d.partial, 4);
         [v[0], v[1], v[2], v[3]]
     }
 
@@ -326,10 +325,7 @@ impl<const D: usize> GpuBackend<D> {
         let d = &self.dev;
         let ctx = &self.ctx;
         let n = d.n;
-        let read = |b: &wgpu::Buffer, width: usize| {
-            ctx.precision
-                .unpack(&ctx.read_bytes(b, 0, (n * width) as u64 * p_bytes(ctx.precision)))
-        };
+        let read = |b: &wgpu::Buffer, width: usize| ctx.read_reals(b, n * width);
         let (pos, vel_p, density, thermal, vapour) = (
             read(&d.pos, 4),
             read(&d.vel_p, 4),
@@ -359,13 +355,6 @@ impl<const D: usize> GpuBackend<D> {
         }
         self.host_current = true;
         self.count(|t| t.downloads += 1);
-    }
-}
-
-fn p_bytes(p: Precision) -> u64 {
-    match p {
-        Precision::F32 => 4,
-        Precision::F64 => 8,
     }
 }
 
@@ -509,7 +498,7 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
 
     fn density(&mut self) {
         let d = &self.dev;
-        let step = self.step_uniform(0.0, 0);
+        let step = &self.constant_step[0];
         let g = self.groups();
         let inputs = d.shared(&[(0, &d.uniform), (7, &d.density_out)]);
         self.submit(|enc| {
@@ -615,11 +604,7 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
         let d = &self.dev;
         let n = d.n;
         let list = d.list.as_ref().expect("a neighbour pass runs first");
-        let mut flags = Vec::new();
-        for v in [self.cpu.cfg.condensation as u32, 0, 0, 0] {
-            flags.extend_from_slice(&v.to_le_bytes());
-        }
-        let phase = self.ctx.uniform(&flags);
+        let phase = self.phase_flags.as_ref().expect("made at construction");
         let shared = [
             (0, &d.uniform),
             (2, &d.mass),
@@ -636,7 +621,7 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
                 (10, &d.event),
                 (11, &d.event_solid),
                 (12, &d.flag),
-                (15, &phase),
+                (15, phase),
             ])
             .collect();
         let latent: Vec<(u32, &wgpu::Buffer)> = shared
@@ -673,12 +658,7 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
                 g,
             )
         });
-        let pr = self.ctx.precision;
-        let events = pr.unpack(&self.ctx.read_bytes(
-            &d.out_event,
-            0,
-            2 * count as u64 * p_bytes(pr),
-        ));
+        let events = self.ctx.read_reals(&d.out_event, 2 * count);
         let index = self.ctx.read_u32(&d.out_index, 0, 2 * count);
         self.count(|t| t.small_reads += 1);
         for k in 0..count {

@@ -28,6 +28,7 @@
 
 pub mod backend;
 pub mod domain;
+pub mod health;
 pub mod io;
 pub mod kernel;
 pub mod neighbor;

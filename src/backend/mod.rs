@@ -9,9 +9,9 @@ pub mod cpu;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 
+use crate::health::RunError;
 use crate::particles::{CondensationEvent, Drop, Particles};
 use crate::physics::convection::ConvectionModel;
-use crate::pipeline::RunError;
 
 /// Rates the time-step limiter reads after the force and heat passes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -59,9 +59,9 @@ pub trait Backend<const D: usize> {
     /// Number of neighbour pairs in the last neighbour pass.
     fn pairs(&self) -> usize;
     /// Stops the run where the state went non-finite or reached a singularity of Eq. 1–2
-    /// ([`crate::pipeline::check_state`]); a device back end checks on the device and copies the
+    /// ([`crate::health::check_state`]); a device back end checks on the device and copies the
     /// particles back only to name what went wrong.
     fn check(&mut self, conv: &ConvectionModel, step: u64) -> Result<(), RunError> {
-        crate::pipeline::check_state(self.particles(), conv, step)
+        crate::health::check_state(self.particles(), conv, step)
     }
 }

@@ -14,12 +14,11 @@
 
 pub mod timestep;
 
-use std::fmt;
 use std::time::{Duration, Instant};
 
 use crate::backend::Backend;
-use crate::particles::Particles;
-use crate::physics::convection::{ConvectionModel, Singularity};
+pub use crate::health::{RunError, check_state};
+use crate::physics::convection::ConvectionModel;
 use crate::scene::Scene;
 use timestep::{DtLimit, Limits};
 
@@ -115,62 +114,6 @@ pub struct PassStats {
     pub calls: u64,
     pub wall: Duration,
 }
-
-/// A run that cannot go on.
-#[derive(Clone, Debug, PartialEq)]
-pub enum RunError {
-    /// A quantity became NaN or infinite.
-    NonFinite {
-        step: u64,
-        particle: u32,
-        quantity: &'static str,
-        value: f64,
-    },
-    /// A temperature reached a singularity of Eq. 1 or Eq. 2.
-    Singular {
-        step: u64,
-        particle: u32,
-        temperature_c: f64,
-        limit_c: f64,
-        equation: &'static str,
-    },
-    /// An output file could not be written.
-    Io { path: String, message: String },
-    /// The chosen back end cannot run this scene (no adapter, an unsupported feature).
-    Backend { message: String },
-}
-
-impl fmt::Display for RunError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            RunError::NonFinite {
-                step,
-                particle,
-                quantity,
-                value,
-            } => {
-                write!(
-                    f,
-                    "step {step}: particle {particle}: {quantity} became {value}; the run stopped (frames written so far are intact)"
-                )
-            }
-            RunError::Singular {
-                step,
-                particle,
-                temperature_c,
-                limit_c,
-                equation,
-            } => write!(
-                f,
-                "step {step}: particle {particle}: temperature {temperature_c} °C reached the singularity of {equation} at {limit_c} °C; the run stopped"
-            ),
-            RunError::Io { path, message } => write!(f, "{path}: cannot write: {message}"),
-            RunError::Backend { message } => f.write_str(message),
-        }
-    }
-}
-
-impl std::error::Error for RunError {}
 
 /// The state of a record of one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -320,52 +263,4 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             .map(|&l| (l, self.limit_counts[l as usize]))
             .collect()
     }
-}
-
-/// Stops a run on the first non-finite quantity or singular temperature, naming the particle by id.
-pub fn check_state<const D: usize>(
-    p: &Particles<D>,
-    conv: &ConvectionModel,
-    step: u64,
-) -> Result<(), RunError> {
-    for i in 0..p.len() {
-        let id = p.id[i];
-        let bad = |quantity: &'static str, value: f64| RunError::NonFinite {
-            step,
-            particle: id,
-            quantity,
-            value,
-        };
-        for k in 0..D {
-            if !p.position[i][k].is_finite() {
-                return Err(bad("position", p.position[i][k]));
-            }
-            if !p.velocity[i][k].is_finite() {
-                return Err(bad("velocity", p.velocity[i][k]));
-            }
-        }
-        for (q, v) in [
-            ("density", p.density[i]),
-            ("pressure", p.pressure[i]),
-            ("temperature", p.temperature[i]),
-        ] {
-            if !v.is_finite() {
-                return Err(bad(q, v));
-            }
-        }
-        if let Err(s) = conv.check(p.temperature[i]) {
-            let (limit_c, equation) = match s {
-                Singularity::RestDensity { limit } => (limit, "Eq. 1"),
-                Singularity::Buoyancy { limit } => (limit, "Eq. 2"),
-            };
-            return Err(RunError::Singular {
-                step,
-                particle: id,
-                temperature_c: p.temperature[i],
-                limit_c,
-                equation,
-            });
-        }
-    }
-    Ok(())
 }

@@ -17,12 +17,12 @@ use super::grid::{DeviceNeighbors, GridShape};
 use super::{DeviceLayer, GpuContext, GpuError, Params, Precision, vec4};
 use crate::backend::cpu::{CpuBackend, CpuConfig};
 use crate::backend::{Backend, Rates};
+use crate::health::RunError;
 use crate::kernel::KernelKind;
 use crate::particles::{CondensationEvent, Drop, Particles};
 use crate::physics::convection::ConvectionModel;
 use crate::physics::heat::HeatScheme;
 use crate::physics::humidity::HumidityScheme;
-use crate::pipeline::RunError;
 
 /// The pipelines of `resident.wgsl`.
 pub(crate) struct ResidentPipelines {
@@ -715,6 +715,6 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
             return Ok(());
         }
         // Something is wrong: the CPU check names the particle and the quantity.
-        crate::pipeline::check_state(self.particles(), conv, step)
+        crate::health::check_state(self.particles(), conv, step)
     }
 }

@@ -1,5 +1,5 @@
 //! Heat conduction suite: the three operators of `physics::heat` against the analytic solutions of
-//! NUMERICS.md §3, on regular and jittered lattices, at three or more resolutions each.
+//! `docs/numerics.md` ("Analytic solutions"), on regular and jittered lattices, at three or more resolutions each.
 //!
 //! Observed orders are asserted where theory gives one. On a regular lattice at fixed `h/Δx`, the
 //! first-derivative operator is `α_eff ∇² + O(h²)` with `α_eff = m α`, where the lattice moment

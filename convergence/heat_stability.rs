@@ -1,4 +1,4 @@
-//! Stability of the heat operators from their spectra (NUMERICS.md §4): each operator assembled as a
+//! Stability of the heat operators from their spectra (`docs/numerics.md`, "Time step limits"): each operator assembled as a
 //! sparse matrix (faer), its eigenvalues computed (faer's dense solver), and forward Euler checked to
 //! stay bounded just below `dt = 2/λ` and to blow up just above it. Also the robustness cases of the
 //! heat issue: coincident particles, strong disorder, and a density jump. Raw results:

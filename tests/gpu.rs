@@ -1,33 +1,40 @@
 //! The wgpu back end against the CPU reference, pass by pass, on identical inputs (a jittered 3D
 //! lattice of air with a solid wall, and a random periodic cloud), within the tolerance stated in
-//! `backend::gpu`: `|g - c| ≤ 8 u (n_i + 4 L/h) B_i`, `u = 2⁻²⁴`.
+//! `backend::gpu`: `|g - c| ≤ 8 u (n_i + 4 L/h) B_i`, `u` the unit roundoff.
 //!
-//! Without any adapter these tests say that they were skipped and why; with `DEWSPH_REQUIRE_GPU=1`
-//! (set by `.ci/run`, which installs Mesa's lavapipe) a missing adapter fails them. They run one at
-//! a time (a lock), as GPU tests should. Raw results: `reports/gpu/agreement.csv`.
-#![cfg(feature = "gpu")]
+//! Every pass runs through the one GPU back end, `GpuBackend`, built on a chosen state and stepped
+//! one pass at a time; its read-backs give the pass's output. Without any adapter these tests say
+//! that they were skipped and why; with `DEWSPH_REQUIRE_GPU=1` (set by `.ci/run`, which installs
+//! Mesa's lavapipe) a missing adapter, or a missing f64 one, fails them. They run one at a time (a
+//! lock), as GPU tests should. Raw results: `target/reports/gpu/agreement_*.csv`, gathered by
+//! `dewsph report` into `reports/gpu/agreement.csv`.
 
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
-use dewsph::backend::gpu::{GpuContext, GpuInputs, GridShape, Precision};
+use dewsph::backend::Backend;
+use dewsph::backend::cpu::CpuConfig;
+use dewsph::backend::gpu::{GpuBackend, GpuContext, Precision};
 use dewsph::domain::Domain;
 use dewsph::kernel::{Kernel, KernelKind};
 use dewsph::neighbor::{NeighborList, UniformGrid};
-use dewsph::particles::{Kind, Vector};
+use dewsph::particles::{Kind, Particles, Vector};
 use dewsph::physics::Neighborhood;
-use dewsph::physics::fluid;
+use dewsph::physics::convection::ConvectionModel;
+use dewsph::physics::fluid::{self, MomentumParams, TaitEos};
 use dewsph::physics::heat::{self, HeatScheme, ThermalFields, pair_coefficient};
 use dewsph::rng::SplitMix;
 use serde::Serialize;
 
 static GPU: Mutex<()> = Mutex::new(());
 
-fn context() -> Option<GpuContext> {
+fn required() -> bool {
+    std::env::var("DEWSPH_REQUIRE_GPU").is_ok_and(|v| v == "1")
+}
+
+fn context() -> Option<Arc<GpuContext>> {
     match GpuContext::new() {
-        Ok(c) => Some(c),
-        Err(e) if std::env::var("DEWSPH_REQUIRE_GPU").is_ok_and(|v| v == "1") => {
-            panic!("DEWSPH_REQUIRE_GPU=1 but {e}")
-        }
+        Ok(c) => Some(Arc::new(c)),
+        Err(e) if required() => panic!("DEWSPH_REQUIRE_GPU=1 but {e}"),
         Err(e) => {
             eprintln!("GPU test SKIPPED: {e}");
             None
@@ -35,14 +42,16 @@ fn context() -> Option<GpuContext> {
     }
 }
 
-/// The f32 context and, where the adapter offers `SHADER_F64`, the f64 one.
-fn contexts() -> Vec<GpuContext> {
+/// The f32 context and, where the adapter offers `SHADER_F64`, the f64 one (required under
+/// `DEWSPH_REQUIRE_GPU=1`: lavapipe offers it, and the f64 rows are the tight ones).
+fn contexts() -> Vec<Arc<GpuContext>> {
     let Some(f32_ctx) = context() else {
         return Vec::new();
     };
     let mut out = vec![f32_ctx];
     match GpuContext::with_precision(Precision::F64) {
-        Ok(c) => out.push(c),
+        Ok(c) => out.push(Arc::new(c)),
+        Err(e) if required() => panic!("DEWSPH_REQUIRE_GPU=1 but no f64 adapter: {e}"),
         Err(e) => eprintln!("f64 GPU comparison SKIPPED: {e}"),
     }
     out
@@ -181,15 +190,6 @@ fn finish(
     c
 }
 
-fn nb(c: &Cloud) -> Neighborhood<'_, 3> {
-    Neighborhood {
-        position: &c.pos,
-        neighbors: &c.nbrs,
-        kernel: &c.kernel,
-        domain: &c.domain,
-    }
-}
-
 #[derive(Serialize)]
 struct Agreement {
     pass: String,
@@ -265,14 +265,127 @@ fn compare(
     }
 }
 
-fn write(rows: &[Agreement], file: &str) {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/gpu");
+fn nb(c: &Cloud) -> Neighborhood<'_, 3> {
+    Neighborhood {
+        position: &c.pos,
+        neighbors: &c.nbrs,
+        kernel: &c.kernel,
+        domain: &c.domain,
+    }
+}
+
+/// Eq. 1–2 constants of the per-pass comparisons.
+const CONVECTION: ConvectionModel = ConvectionModel {
+    rest_density: 1.2,
+    density_coefficient: 0.005,
+    buoyancy_coefficient: 5.0,
+    max_temperature: 100.0,
+};
+const EOS: TaitEos = TaitEos {
+    sound_speed: 2.0,
+    exponent: 7.0,
+};
+
+/// The back ends' configuration for a cloud: flow at c = 2 m/s, γ = 7, ν = 1e-4 m²/s, α = 0.1,
+/// gravity, [`CONVECTION`]; Eq. 10 heat; nothing held fixed, no ambient, no humidity.
+fn config(c: &Cloud) -> CpuConfig<3> {
+    CpuConfig {
+        domain: c.domain,
+        kernel: c.kernel.clone(),
+        eos: EOS,
+        momentum: MomentumParams {
+            gravity: Vector::<3>::new(0.0, 0.0, -9.81),
+            up: Vector::<3>::new(0.0, 0.0, 1.0),
+            viscosity: 1e-4,
+            artificial_viscosity: 0.1,
+            sound_speed: EOS.sound_speed,
+            smoothing_length: c.kernel.smoothing_length(),
+            convection: CONVECTION,
+        },
+        heat: HeatScheme::Eq10,
+        moving: true,
+        fixed_temperature: vec![false; c.pos.len()],
+        ambient: None,
+        humidity: None,
+        condensation: false,
+    }
+}
+
+/// The cloud as particles, ids in index order.
+fn particles(c: &Cloud) -> Particles<3> {
+    let mut p = Particles::default();
+    for i in 0..c.pos.len() {
+        p.push(
+            c.kind[i],
+            c.pos[i],
+            Vector::zeros(),
+            c.mass[i],
+            c.density[i],
+            c.temperature[i],
+            0.0,
+            c.heat_capacity[i],
+            c.conductivity[i],
+        );
+    }
+    p
+}
+
+/// The GPU back end on `ctx` holding `p`, its own neighbour search done: ready for one pass.
+fn on_device(ctx: &Arc<GpuContext>, cfg: CpuConfig<3>, p: Particles<3>) -> GpuBackend<3> {
+    let mut gpu = GpuBackend::with_context(ctx.clone(), cfg, p).unwrap();
+    gpu.neighbors(false);
+    gpu
+}
+
+/// The harness of the per-pass comparisons: `check` compares one pass on one cloud in one
+/// precision and returns its agreement rows; every row is printed (`unit` is the pass's) and all
+/// are written to `file`.
+fn each_pass(
+    clouds: &[fn() -> Cloud],
+    unit: &str,
+    file: &str,
+    mut check: impl FnMut(&Arc<GpuContext>, &Cloud) -> Vec<Agreement>,
+) {
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let mut rows = Vec::new();
+    for ctx in contexts() {
+        for make in clouds {
+            rows.extend(check(&ctx, &make()));
+        }
+    }
+    for r in &rows {
+        eprintln!(
+            "{} {} {}: max error {:.3e} {unit}, {:.3} of the tolerance (median {:.3})",
+            r.pass,
+            r.precision,
+            r.case,
+            r.max_abs_error,
+            r.max_error_over_tolerance,
+            r.median_error_over_tolerance
+        );
+    }
+    write(&rows, file);
+}
+
+/// Where the agreement rows go: under `target/`, never the source tree (`dewsph report --refresh`
+/// copies them into `reports/gpu/`).
+fn report_dir() -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("reports/gpu");
     std::fs::create_dir_all(&dir).unwrap();
-    let mut w = csv::Writer::from_path(dir.join(file)).unwrap();
+    dir
+}
+
+fn write<R: Serialize>(rows: &[R], file: &str) {
+    if rows.is_empty() {
+        return;
+    }
+    let mut w = csv::Writer::from_path(report_dir().join(file)).unwrap();
     for r in rows {
         w.serialize(r).unwrap();
     }
 }
+
+const BOTH: [fn() -> Cloud; 2] = [lattice_with_wall, random_cloud];
 
 /// The tolerance has teeth: a GPU density computed with a smoothing length 0.1 % off lies outside it.
 #[test]
@@ -282,13 +395,12 @@ fn a_slightly_wrong_gpu_pass_falls_outside_the_tolerance() {
     let c = random_cloud();
     let mut cpu = c.density.clone();
     fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut cpu);
-    let wrong = Kernel::<3>::new(KernelKind::CubicSpline, c.kernel.smoothing_length() * 1.001);
-    let inputs = GpuInputs::upload(
-        &ctx, &c.domain, &wrong, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
-    )
-    .unwrap();
-    let gpu = inputs.density(&ctx);
-    let u = 2f64.powi(-24);
+    let mut cfg = config(&c);
+    cfg.kernel = Kernel::<3>::new(KernelKind::CubicSpline, c.kernel.smoothing_length() * 1.001);
+    let mut gpu = on_device(&ctx, cfg, particles(&c));
+    gpu.density();
+    let gpu = gpu.particles().density.clone();
+    let u = ctx.precision.unit_roundoff();
     let l_over_h = 0.05 / c.kernel.smoothing_length();
     let worst = (0..cpu.len())
         .map(|i| {
@@ -367,12 +479,8 @@ fn neighbors_should_match_reference() {
         for c in [lattice_with_wall(), random_cloud(), two_cell_box()] {
             let mut grid = UniformGrid::new(c.domain, c.kernel.support_radius());
             grid.bin(&c.pos);
-            let shape = GridShape::of(&grid);
-            let inputs = GpuInputs::upload_and_search(
-                &ctx, &c.domain, &c.kernel, &shape, &c.pos, &c.mass, &c.kind, &c.density, 1.2,
-            )
-            .unwrap();
-            let (sorted, cell_start) = inputs.cell_order(&ctx).unwrap();
+            let device = on_device(&ctx, config(&c), particles(&c));
+            let (sorted, cell_start) = device.cell_order();
             assert_eq!(sorted.len(), c.pos.len());
             // Every cell's run is in particle order, and holds the particles the CPU puts there.
             let (cells, width) = (grid.cells(), grid.cell_width());
@@ -409,7 +517,7 @@ fn neighbors_should_match_reference() {
                     }
                 }
             }
-            let gpu = inputs.neighbor_list(&ctx);
+            let gpu = device.neighbor_list();
             let s = c.kernel.support_radius();
             let (mut at_support, mut other_order) = (0, 0);
             for i in 0..c.pos.len() {
@@ -473,327 +581,229 @@ fn neighbors_should_match_reference() {
             r.lists_in_other_order
         );
     }
-    if !rows.is_empty() {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/gpu");
-        std::fs::create_dir_all(&dir).unwrap();
-        let mut w = csv::Writer::from_path(dir.join("agreement_neighbors.csv")).unwrap();
-        for r in &rows {
-            w.serialize(r).unwrap();
-        }
-    }
+    write(&rows, "agreement_neighbors.csv");
 }
 
 #[test]
 fn density_should_match_reference() {
-    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
-    let mut rows = Vec::new();
-    for ctx in contexts() {
-        for c in [lattice_with_wall(), random_cloud()] {
-            let mut cpu = c.density.clone();
-            fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut cpu);
-            let inputs = GpuInputs::upload(
-                &ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
-            )
-            .unwrap();
-            let gpu = inputs.density(&ctx);
-            // All density terms are positive: the sum of their magnitudes is the density itself.
-            rows.push(compare("density", &c, &cpu, &gpu, &cpu, &ctx));
-        }
-    }
-    for r in &rows {
-        eprintln!(
-            "density {} {}: max error {:.3e} kg/m³, {:.3} of the tolerance (median {:.3})",
-            r.precision,
-            r.case,
-            r.max_abs_error,
-            r.max_error_over_tolerance,
-            r.median_error_over_tolerance
-        );
-    }
-    write(&rows, "agreement_density.csv");
+    each_pass(&BOTH, "kg/m³", "agreement_density.csv", |ctx, c| {
+        let mut cpu = c.density.clone();
+        fluid::summation_density(&nb(c), &c.kind, &c.mass, 1.2, &c.density, &mut cpu);
+        let mut gpu = on_device(ctx, config(c), particles(c));
+        gpu.density();
+        let gpu = gpu.particles().density.clone();
+        // All density terms are positive: the sum of their magnitudes is the density itself.
+        vec![compare("density", c, &cpu, &gpu, &cpu, ctx)]
+    });
 }
 
 #[test]
 fn forces_should_match_reference() {
     use dewsph::physics::brookshaw::pair_weight;
-    use dewsph::physics::convection::ConvectionModel;
-    use dewsph::physics::fluid::{MomentumParams, TaitEos};
-    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
-    let mut rows = Vec::new();
-    for ctx in contexts() {
-        for c in [lattice_with_wall(), random_cloud()] {
-            let n = c.pos.len();
-            let mut rng = SplitMix(21);
-            let velocity: Vec<Vector<3>> = (0..n)
-                .map(|i| {
-                    if c.kind[i] == Kind::Air {
-                        Vector::<3>::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * 0.2
+    each_pass(&BOTH, "m/s²", "agreement_forces.csv", |ctx, c| {
+        let n = c.pos.len();
+        let mut rng = SplitMix(21);
+        let velocity: Vec<Vector<3>> = (0..n)
+            .map(|i| {
+                if c.kind[i] == Kind::Air {
+                    Vector::<3>::new(rng.symmetric(), rng.symmetric(), rng.symmetric()) * 0.2
+                } else {
+                    Vector::zeros()
+                }
+            })
+            .collect();
+        let mut pressure = vec![0.0; n];
+        fluid::equation_of_state(
+            &c.kind,
+            &c.density,
+            &c.temperature,
+            &EOS,
+            &CONVECTION,
+            &mut pressure,
+        );
+        let cfg = config(c);
+        let mut cpu = vec![Vector::<3>::zeros(); n];
+        fluid::momentum(
+            &nb(c),
+            &c.kind,
+            &c.mass,
+            &c.density,
+            &pressure,
+            &velocity,
+            &c.temperature,
+            &cfg.momentum,
+            &mut cpu,
+        );
+        // Σ of the magnitudes of every term of a_i.
+        let h = c.kernel.smoothing_length();
+        let eta2 = 0.01 * h * h;
+        let av = 0.1 * 2.0 * h;
+        let bound: Vec<f64> = (0..n)
+            .map(|i| {
+                if c.kind[i] != Kind::Air {
+                    return 0.0;
+                }
+                let pi = pressure[i] / (c.density[i] * c.density[i]);
+                let mut b = 9.81 + 5.0 / (100.0 - c.temperature[i]);
+                nb(c).for_each(i, |j, rij, r| {
+                    let g = c.kernel.gradient(&rij, r).norm();
+                    if c.kind[j] == Kind::Air {
+                        let pj = pressure[j] / (c.density[j] * c.density[j]);
+                        b += c.mass[j] * (pi + pj) * g;
+                        let coef = c.mass[j] * 1e-4 * (c.density[i] + c.density[j])
+                            / (c.density[i] * c.density[j]);
+                        b += (coef * pair_weight(&c.kernel, r)).abs()
+                            * (velocity[i].norm() + velocity[j].norm());
+                        let vr = (velocity[i] - velocity[j]).dot(&rij).abs();
+                        b += c.mass[j] * av * vr
+                            / (0.5 * (c.density[i] + c.density[j]) * (r * r + eta2))
+                            * g;
                     } else {
-                        Vector::zeros()
+                        b += 2.0 * 1.2 * c.mass[j] / c.density[j] * pi * g;
                     }
-                })
-                .collect();
-            let conv = ConvectionModel {
-                rest_density: 1.2,
-                density_coefficient: 0.005,
-                buoyancy_coefficient: 5.0,
-                max_temperature: 100.0,
-            };
-            let eos = TaitEos {
-                sound_speed: 2.0,
-                exponent: 7.0,
-            };
-            let mut pressure = vec![0.0; n];
-            fluid::equation_of_state(
-                &c.kind,
-                &c.density,
-                &c.temperature,
-                &eos,
-                &conv,
-                &mut pressure,
-            );
-            let params = MomentumParams {
-                gravity: Vector::<3>::new(0.0, 0.0, -9.81),
-                up: Vector::<3>::new(0.0, 0.0, 1.0),
-                viscosity: 1e-4,
-                artificial_viscosity: 0.1,
-                sound_speed: 2.0,
-                smoothing_length: c.kernel.smoothing_length(),
-                convection: conv,
-            };
-            let mut cpu = vec![Vector::<3>::zeros(); n];
-            fluid::momentum(
-                &nb(&c),
-                &c.kind,
-                &c.mass,
-                &c.density,
-                &pressure,
-                &velocity,
-                &c.temperature,
-                &params,
-                &mut cpu,
-            );
-            // Σ of the magnitudes of every term of a_i.
-            let h = c.kernel.smoothing_length();
-            let eta2 = 0.01 * h * h;
-            let av = 0.1 * 2.0 * h;
-            let bound: Vec<f64> = (0..n)
-                .map(|i| {
-                    if c.kind[i] != Kind::Air {
-                        return 0.0;
-                    }
-                    let pi = pressure[i] / (c.density[i] * c.density[i]);
-                    let mut b = 9.81 + 5.0 / (100.0 - c.temperature[i]);
-                    nb(&c).for_each(i, |j, rij, r| {
-                        let g = c.kernel.gradient(&rij, r).norm();
-                        if c.kind[j] == Kind::Air {
-                            let pj = pressure[j] / (c.density[j] * c.density[j]);
-                            b += c.mass[j] * (pi + pj) * g;
-                            let coef = c.mass[j] * 1e-4 * (c.density[i] + c.density[j])
-                                / (c.density[i] * c.density[j]);
-                            b += (coef * pair_weight(&c.kernel, r)).abs()
-                                * (velocity[i].norm() + velocity[j].norm());
-                            let vr = (velocity[i] - velocity[j]).dot(&rij).abs();
-                            b += c.mass[j] * av * vr
-                                / (0.5 * (c.density[i] + c.density[j]) * (r * r + eta2))
-                                * g;
-                        } else {
-                            b += 2.0 * 1.2 * c.mass[j] / c.density[j] * pi * g;
-                        }
-                    });
-                    b
-                })
-                .collect();
-            let inputs = GpuInputs::upload(
-                &ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
-            )
-            .unwrap();
-            let gpu = inputs
-                .forces(&ctx, &velocity, &pressure, &c.temperature, &params)
-                .unwrap();
-            for k in 0..3 {
+                });
+                b
+            })
+            .collect();
+        let mut p = particles(c);
+        p.velocity = velocity;
+        p.pressure = pressure;
+        let mut gpu = on_device(ctx, cfg, p);
+        gpu.forces();
+        let gpu = gpu.accelerations();
+        (0..3)
+            .map(|k| {
                 let cpu_k: Vec<f64> = cpu.iter().map(|a| a[k]).collect();
                 let gpu_k: Vec<f64> = gpu.iter().map(|a| a[k]).collect();
-                rows.push(compare(
-                    &format!("forces_{}", ["x", "y", "z"][k]),
-                    &c,
-                    &cpu_k,
-                    &gpu_k,
-                    &bound,
-                    &ctx,
-                ));
-            }
-        }
-    }
-    for r in &rows {
-        eprintln!(
-            "{} {} {}: max error {:.3e} m/s², {:.3} of the tolerance (median {:.3})",
-            r.pass,
-            r.precision,
-            r.case,
-            r.max_abs_error,
-            r.max_error_over_tolerance,
-            r.median_error_over_tolerance
-        );
-    }
-    write(&rows, "agreement_forces.csv");
+                let pass = format!("forces_{}", ["x", "y", "z"][k]);
+                compare(&pass, c, &cpu_k, &gpu_k, &bound, ctx)
+            })
+            .collect()
+    });
 }
 
 #[test]
 fn humidity_should_match_reference() {
     use dewsph::physics::humidity::{self, HumidityScheme};
-    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
-    let mut rows = Vec::new();
-    for ctx in contexts() {
-        for c in [lattice_with_wall(), random_cloud()] {
-            let n = c.pos.len();
-            let vapour: Vec<f64> = (0..n)
+    each_pass(&BOTH, "kg/s", "agreement_humidity.csv", |ctx, c| {
+        let n = c.pos.len();
+        let vapour: Vec<f64> = (0..n)
+            .map(|i| {
+                if c.kind[i] == Kind::Air {
+                    c.mass[i] * (0.01 + 0.004 * (c.pos[i][0] * 90.0).sin())
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let d = 2.5e-3;
+        let mut rows = Vec::new();
+        for scheme in [
+            HumidityScheme::Brookshaw,
+            HumidityScheme::Eq12(KernelKind::CubicSpline),
+        ] {
+            let mut cpu = vec![0.0; n];
+            humidity::vapour_rate(
+                scheme,
+                &nb(c),
+                &c.kind,
+                &c.mass,
+                &c.density,
+                &vapour,
+                d,
+                &mut cpu,
+            );
+            let lap = humidity::laplacian_kernel(scheme, &c.kernel);
+            let bound: Vec<f64> = (0..n)
                 .map(|i| {
+                    let mut b = 0.0;
                     if c.kind[i] == Kind::Air {
-                        c.mass[i] * (0.01 + 0.004 * (c.pos[i][0] * 90.0).sin())
-                    } else {
-                        0.0
+                        nb(c).for_each(i, |j, _, r| {
+                            if c.kind[j] == Kind::Air {
+                                let coef = humidity::pair_coefficient(
+                                    scheme,
+                                    &c.kernel,
+                                    &lap,
+                                    d,
+                                    c.mass[j] / c.density[j],
+                                    r,
+                                ) * 2.0
+                                    * c.density[j]
+                                    / (c.density[i] + c.density[j]);
+                                b += c.mass[i]
+                                    * coef.abs()
+                                    * (vapour[i] / c.mass[i] + vapour[j] / c.mass[j]);
+                            }
+                        });
                     }
+                    b
                 })
                 .collect();
-            let inputs = GpuInputs::upload(
-                &ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
-            )
-            .unwrap();
-            for scheme in [
-                HumidityScheme::Brookshaw,
-                HumidityScheme::Eq12(KernelKind::CubicSpline),
-            ] {
-                let d = 2.5e-3;
-                let mut cpu = vec![0.0; n];
-                humidity::vapour_rate(
-                    scheme,
-                    &nb(&c),
-                    &c.kind,
-                    &c.mass,
-                    &c.density,
-                    &vapour,
-                    d,
-                    &mut cpu,
-                );
-                let lap = humidity::laplacian_kernel(scheme, &c.kernel);
-                let bound: Vec<f64> = (0..n)
-                    .map(|i| {
-                        let mut b = 0.0;
-                        if c.kind[i] == Kind::Air {
-                            nb(&c).for_each(i, |j, _, r| {
-                                if c.kind[j] == Kind::Air {
-                                    let coef = humidity::pair_coefficient(
-                                        scheme,
-                                        &c.kernel,
-                                        &lap,
-                                        d,
-                                        c.mass[j] / c.density[j],
-                                        r,
-                                    ) * 2.0
-                                        * c.density[j]
-                                        / (c.density[i] + c.density[j]);
-                                    b += c.mass[i]
-                                        * coef.abs()
-                                        * (vapour[i] / c.mass[i] + vapour[j] / c.mass[j]);
-                                }
-                            });
-                        }
-                        b
-                    })
-                    .collect();
-                let (gpu, _) = inputs.humidity(&ctx, scheme, &vapour, &c.mass, d).unwrap();
-                rows.push(compare(
-                    &format!("humidity_{}", scheme.name()),
-                    &c,
-                    &cpu,
-                    &gpu,
-                    &bound,
-                    &ctx,
-                ));
-            }
+            let mut cfg = config(c);
+            cfg.humidity = Some((scheme, d));
+            let mut p = particles(c);
+            p.vapour = vapour.clone();
+            let mut gpu = on_device(ctx, cfg, p);
+            gpu.humidity();
+            let gpu = gpu.vapour_rates();
+            let pass = format!("humidity_{}", scheme.name());
+            rows.push(compare(&pass, c, &cpu, &gpu, &bound, ctx));
         }
+        rows
+    });
+}
+
+/// The bound of a heat pass's error: `Σ_j |c_ij| (|T_i| + |T_j|)`.
+fn heat_bound(c: &Cloud, scheme: HeatScheme, fields: &ThermalFields) -> Vec<f64> {
+    (0..c.pos.len())
+        .map(|i| {
+            let mut b = 0.0;
+            nb(c).for_each(i, |j, _, r| {
+                b += pair_coefficient(scheme, &nb(c), fields, i, j, r).abs()
+                    * (c.temperature[i].abs() + c.temperature[j].abs());
+            });
+            b
+        })
+        .collect()
+}
+
+fn thermal_fields(c: &Cloud) -> ThermalFields<'_> {
+    ThermalFields {
+        kind: &c.kind,
+        mass: &c.mass,
+        density: &c.density,
+        heat_capacity: &c.heat_capacity,
+        conductivity: &c.conductivity,
+        temperature: &c.temperature,
     }
-    for r in &rows {
-        eprintln!(
-            "{} {} {}: max error {:.3e} kg/s, {:.3} of the tolerance (median {:.3})",
-            r.pass,
-            r.precision,
-            r.case,
-            r.max_abs_error,
-            r.max_error_over_tolerance,
-            r.median_error_over_tolerance
-        );
-    }
-    write(&rows, "agreement_humidity.csv");
 }
 
 #[test]
 fn heat_should_match_reference() {
-    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
-    let mut rows = Vec::new();
-    for ctx in contexts() {
-        for c in [lattice_with_wall(), random_cloud()] {
-            let active = vec![true; c.pos.len()];
-            let fields = ThermalFields {
-                kind: &c.kind,
-                mass: &c.mass,
-                density: &c.density,
-                heat_capacity: &c.heat_capacity,
-                conductivity: &c.conductivity,
-                temperature: &c.temperature,
-            };
-            let inputs = GpuInputs::upload(
-                &ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
-            )
-            .unwrap();
-            for scheme in [HeatScheme::Eq10, HeatScheme::ClearyMonaghan] {
+    each_pass(&BOTH, "K/s", "agreement_heat.csv", |ctx, c| {
+        let fields = thermal_fields(c);
+        [HeatScheme::Eq10, HeatScheme::ClearyMonaghan]
+            .into_iter()
+            .map(|scheme| {
                 let mut cpu = vec![0.0; c.pos.len()];
-                heat::conduction_rate(scheme, &nb(&c), &fields, |_| true, None, &mut cpu);
-                let bound: Vec<f64> = (0..c.pos.len())
-                    .map(|i| {
-                        let mut b = 0.0;
-                        nb(&c).for_each(i, |j, _, r| {
-                            b += pair_coefficient(scheme, &nb(&c), &fields, i, j, r).abs()
-                                * (c.temperature[i].abs() + c.temperature[j].abs());
-                        });
-                        b
-                    })
-                    .collect();
-                let (gpu, _) = inputs
-                    .heat(
-                        &ctx,
-                        scheme,
-                        &c.temperature,
-                        &c.heat_capacity,
-                        &c.conductivity,
-                        &active,
-                        None,
-                    )
-                    .unwrap();
-                rows.push(compare(
+                heat::conduction_rate(scheme, &nb(c), &fields, |_| true, None, &mut cpu);
+                let bound = heat_bound(c, scheme, &fields);
+                let mut cfg = config(c);
+                cfg.heat = scheme;
+                let mut gpu = on_device(ctx, cfg, particles(c));
+                gpu.heat(0.0);
+                let gpu = gpu.heat_rates();
+                compare(
                     &format!("heat_{}", scheme.name()),
-                    &c,
+                    c,
                     &cpu,
                     &gpu,
                     &bound,
-                    &ctx,
-                ));
-            }
-        }
-    }
-    for r in &rows {
-        eprintln!(
-            "{} {} {}: max error {:.3e} K/s, {:.3} of the tolerance (median {:.3})",
-            r.pass,
-            r.precision,
-            r.case,
-            r.max_abs_error,
-            r.max_error_over_tolerance,
-            r.median_error_over_tolerance
-        );
-    }
-    write(&rows, "agreement_heat.csv");
+                    ctx,
+                )
+            })
+            .collect()
+    });
 }
 
 /// Eq. 11 on the device: the lattice over its wall, simulated only below z = 5 cm, with the ideal
@@ -801,122 +811,84 @@ fn heat_should_match_reference() {
 /// the heat pass's output and compared like it, its terms `c̄ g (|T_env| + |T_i|)` in the bound.
 #[test]
 fn ambient_should_match_reference() {
-    use dewsph::backend::gpu::DeviceLayer;
     use dewsph::physics::heat::ambient::{AmbientLayer, AmbientModel, AmbientTerm};
-    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
-    let mut rows = Vec::new();
-    for ctx in contexts() {
-        let c = lattice_with_wall();
-        let dx = 0.004;
-        let (lo, hi) = (
-            Vector::<3>::new(0.0, 0.0, -0.012),
-            Vector::<3>::new(0.08, 0.08, 0.05),
-        );
-        let s = c.kernel.support_radius();
-        let mut points = Vec::new();
-        for iz in 0..4 {
-            for iy in 0..20 {
-                for ix in 0..20 {
-                    let z = 0.05 + (iz as f64 + 0.5) * dx;
-                    if z < 0.05 + s {
-                        points.push(Vector::<3>::new(
-                            (ix as f64 + 0.5) * dx,
-                            (iy as f64 + 0.5) * dx,
-                            z,
-                        ));
+    each_pass(
+        &[lattice_with_wall],
+        "K/s",
+        "agreement_ambient.csv",
+        |ctx, c| {
+            let dx = 0.004;
+            let (lo, hi) = (
+                Vector::<3>::new(0.0, 0.0, -0.012),
+                Vector::<3>::new(0.08, 0.08, 0.05),
+            );
+            let s = c.kernel.support_radius();
+            let mut points = Vec::new();
+            for iz in 0..4 {
+                for iy in 0..20 {
+                    for ix in 0..20 {
+                        let z = 0.05 + (iz as f64 + 0.5) * dx;
+                        if z < 0.05 + s {
+                            points.push(Vector::<3>::new(
+                                (ix as f64 + 0.5) * dx,
+                                (iy as f64 + 0.5) * dx,
+                                z,
+                            ));
+                        }
                     }
                 }
             }
-        }
-        let layer = AmbientLayer::new(lo, hi, points, dx * dx * dx, s);
-        let model = AmbientModel {
-            temperature: 30.0,
-            amplitude: 2.0,
-            period_s: 10.0,
-            conductivity: 0.0262,
-        };
-        let time_s = 1.3;
-        let fields = ThermalFields {
-            kind: &c.kind,
-            mass: &c.mass,
-            density: &c.density,
-            heat_capacity: &c.heat_capacity,
-            conductivity: &c.conductivity,
-            temperature: &c.temperature,
-        };
-        let scheme = HeatScheme::ClearyMonaghan;
-        let term = AmbientTerm {
-            model: &model,
-            layer: &layer,
-            time_s,
-        };
-        let mut cpu = vec![0.0; c.pos.len()];
-        heat::conduction_rate(scheme, &nb(&c), &fields, |_| true, Some(&term), &mut cpu);
-        let t_env = model.temperature_at(time_s);
-        let mut coupled = 0;
-        let bound: Vec<f64> = (0..c.pos.len())
-            .map(|i| {
-                let mut b = 0.0;
-                nb(&c).for_each(i, |j, _, r| {
-                    b += pair_coefficient(scheme, &nb(&c), &fields, i, j, r).abs()
-                        * (c.temperature[i].abs() + c.temperature[j].abs());
-                });
+            let layer = AmbientLayer::new(lo, hi, points, dx * dx * dx, s);
+            let model = AmbientModel {
+                temperature: 30.0,
+                amplitude: 2.0,
+                period_s: 10.0,
+                conductivity: 0.0262,
+            };
+            let time_s = 1.3;
+            let fields = thermal_fields(c);
+            let scheme = HeatScheme::ClearyMonaghan;
+            let term = AmbientTerm {
+                model: &model,
+                layer: &layer,
+                time_s,
+            };
+            let mut cpu = vec![0.0; c.pos.len()];
+            heat::conduction_rate(scheme, &nb(c), &fields, |_| true, Some(&term), &mut cpu);
+            let t_env = model.temperature_at(time_s);
+            let mut bound = heat_bound(c, scheme, &fields);
+            let mut coupled = 0;
+            for i in 0..c.pos.len() {
                 if c.kind[i] == Kind::Air {
                     let g = layer.coupling(&c.pos[i], &c.kernel);
                     if g > 0.0 {
                         coupled += 1;
-                        b += model.conductivity / (c.density[i] * c.heat_capacity[i])
+                        bound[i] += model.conductivity / (c.density[i] * c.heat_capacity[i])
                             * g
                             * (t_env.abs() + c.temperature[i].abs());
                     }
                 }
-                b
-            })
-            .collect();
-        assert!(coupled > 800, "only {coupled} particles feel the ambient");
-        let mut grid = UniformGrid::new(c.domain, s);
-        grid.bin(&c.pos);
-        let device_layer = DeviceLayer::upload(&ctx, &c.domain, &grid, model, &layer);
-        let inputs = GpuInputs::upload(
-            &ctx, &c.domain, &c.kernel, &c.pos, &c.mass, &c.kind, &c.density, &c.nbrs, 1.2,
-        )
-        .unwrap();
-        let active = vec![true; c.pos.len()];
-        let (gpu, _) = inputs
-            .heat(
-                &ctx,
-                scheme,
-                &c.temperature,
-                &c.heat_capacity,
-                &c.conductivity,
-                &active,
-                Some((&device_layer, time_s)),
-            )
-            .unwrap();
-        // The ambient matters here: without it the rates differ far beyond the tolerance.
-        let mut plain = vec![0.0; c.pos.len()];
-        heat::conduction_rate(scheme, &nb(&c), &fields, |_| true, None, &mut plain);
-        let moved = (0..cpu.len())
-            .filter(|&i| (cpu[i] - plain[i]).abs() > 1e3 * (gpu[i] - cpu[i]).abs().max(1e-30))
-            .count();
-        assert!(
-            moved > 800,
-            "the ambient term must dominate the GPU error where it acts ({moved})"
-        );
-        rows.push(compare("heat_ambient_eq11", &c, &cpu, &gpu, &bound, &ctx));
-    }
-    for r in &rows {
-        eprintln!(
-            "{} {} {}: max error {:.3e} K/s, {:.3} of the tolerance (median {:.3})",
-            r.pass,
-            r.precision,
-            r.case,
-            r.max_abs_error,
-            r.max_error_over_tolerance,
-            r.median_error_over_tolerance
-        );
-    }
-    write(&rows, "agreement_ambient.csv");
+            }
+            assert!(coupled > 800, "only {coupled} particles feel the ambient");
+            let mut cfg = config(c);
+            cfg.heat = scheme;
+            cfg.ambient = Some((model, layer.clone()));
+            let mut gpu = on_device(ctx, cfg, particles(c));
+            gpu.heat(time_s);
+            let gpu = gpu.heat_rates();
+            // The ambient matters here: without it the rates differ far beyond the tolerance.
+            let mut plain = vec![0.0; c.pos.len()];
+            heat::conduction_rate(scheme, &nb(c), &fields, |_| true, None, &mut plain);
+            let moved = (0..cpu.len())
+                .filter(|&i| (cpu[i] - plain[i]).abs() > 1e3 * (gpu[i] - cpu[i]).abs().max(1e-30))
+                .count();
+            assert!(
+                moved > 800,
+                "the ambient term must dominate the GPU error where it acts ({moved})"
+            );
+            vec![compare("heat_ambient_eq11", c, &cpu, &gpu, &bound, ctx)]
+        },
+    );
 }
 
 /// `steps` steps of `sc` on the device; fails if the particle state was copied up or down in
@@ -929,7 +901,7 @@ fn run_on_device(
     dewsph::pipeline::Simulation<3, dewsph::backend::gpu::GpuBackend<3>>,
     dewsph::backend::gpu::Transfers,
 ) {
-    use dewsph::backend::gpu::{GpuBackend, Transfers};
+    use dewsph::backend::gpu::Transfers;
     let backend =
         GpuBackend::with_precision(dewsph::run::cpu_config::<3>(sc), sc.build::<3>(), precision)
             .unwrap();
@@ -961,7 +933,6 @@ fn run_on_device(
 /// come back).
 #[test]
 fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
-    use dewsph::backend::Backend;
     use dewsph::backend::cpu::CpuBackend;
     use dewsph::pipeline::Simulation;
     use dewsph::run::{cpu_config, diagnostics};
@@ -1101,7 +1072,6 @@ fn a_run_stays_on_the_device_between_outputs() {
 /// and the quantity, as on the CPU (the device flags it; the host names it).
 #[test]
 fn a_non_finite_state_on_the_device_stops_the_run() {
-    use dewsph::backend::gpu::GpuBackend;
     use dewsph::pipeline::{RunError, Simulation};
     use dewsph::run::cpu_config;
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
@@ -1142,7 +1112,6 @@ fn a_non_finite_state_on_the_device_stops_the_run() {
 #[test]
 fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
     use dewsph::backend::cpu::CpuBackend;
-    use dewsph::backend::gpu::GpuBackend;
     use dewsph::pipeline::Simulation;
     use dewsph::run::{cpu_config, diagnostics};
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
@@ -1193,7 +1162,6 @@ fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
 /// The default scene after `steps` CPU steps: air moving and cooling at the mirror, vapour near
 /// saturation there. The state the step passes below start from.
 fn scene_state(steps: usize) -> (dewsph::scene::Scene, dewsph::particles::Particles<3>) {
-    use dewsph::backend::Backend;
     use dewsph::backend::cpu::CpuBackend;
     use dewsph::pipeline::Simulation;
     use dewsph::run::cpu_config;
@@ -1212,9 +1180,7 @@ fn scene_state(steps: usize) -> (dewsph::scene::Scene, dewsph::particles::Partic
 /// `γ (p + B) (δρ/ρ + 2 u) + 8 u (p + B)`, `B = ρ0(T) c²/γ`.
 #[test]
 fn eos_should_match_reference() {
-    use dewsph::backend::Backend;
     use dewsph::backend::cpu::CpuBackend;
-    use dewsph::backend::gpu::GpuBackend;
     use dewsph::run::cpu_config;
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
     let precisions: Vec<Precision> = contexts().iter().map(|c| c.precision).collect();
@@ -1296,8 +1262,6 @@ fn eos_should_match_reference() {
 /// `4 u (|v| + |a dt|)` for velocities, `4 u (|T| + |Ṫ dt|)` for temperatures.
 #[test]
 fn integration_should_match_reference() {
-    use dewsph::backend::Backend;
-    use dewsph::backend::gpu::GpuBackend;
     use dewsph::run::cpu_config;
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
     let precisions: Vec<Precision> = contexts().iter().map(|c| c.precision).collect();
@@ -1401,9 +1365,7 @@ fn integration_should_match_reference() {
 /// that excess itself is within its rounding of zero.
 #[test]
 fn phase_should_match_reference() {
-    use dewsph::backend::Backend;
     use dewsph::backend::cpu::CpuBackend;
-    use dewsph::backend::gpu::GpuBackend;
     use dewsph::physics::phase::saturation_specific_humidity;
     use dewsph::run::cpu_config;
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());

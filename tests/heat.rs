@@ -57,7 +57,7 @@ fn hot_and_cold_particles_move_toward_each_other() {
             );
         }
         // The second-order form: at 0.7h the cubic spline's ∇²W is negative in 2D, so this pair
-        // exchanges heat the wrong way — the weakness NUMERICS §1 warns of, shown here.
+        // exchanges heat the wrong way — the weakness `docs/numerics.md` ("Heat operators") warns of, shown here.
         let mut rate = [0.0; 2];
         conduction_rate(HeatScheme::SecondOrder, &nb, &f, |_| true, None, &mut rate);
         if k.laplacian(0.7 * h) < 0.0 {

@@ -1,4 +1,4 @@
-//! Kernel properties of NUMERICS.md §2 in 1D, 2D and 3D: normalisation by radial quadrature,
+//! Kernel properties (`docs/numerics.md`, "Kernels and smoothing length") in 1D, 2D and 3D: normalisation by radial quadrature,
 //! positivity and compact support, derivatives against finite differences, lattice moments, and the
 //! gradient of a linear field.
 
@@ -118,8 +118,8 @@ proptest! {
 }
 
 /// Lattice sums at a point offset from a lattice site by `offset · dx`: `Σ V W = 1`, `Σ V ∇W = 0`
-/// and `Σ V (x_j - x) ⊗ ∇_x W(x - x_j) = I`. (NUMERICS.md writes `-I`: the same moment with the
-/// gradient taken with respect to `x_j`.) Tolerances: the worst case over ratios 1.5–2 and offsets,
+/// and `Σ V (x_j - x) ⊗ ∇_x W(x - x_j) = I`. (With `x_i - x_j` in place of `x_j - x` the
+/// moment is `-I`; `docs/numerics.md`, "Kernel moments", states both.) Tolerances: the worst case over ratios 1.5–2 and offsets,
 /// which the 1D cubic spline sets (about 1.3 % at h/Δx = 1.5).
 fn moments<const D: usize>(kind: KernelKind, ratio: f64, offset: [f64; 3]) {
     let dx = 1.0;

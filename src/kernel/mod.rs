@@ -10,7 +10,7 @@
 //!
 //! Each kernel is a radial function `W(r) = σ_D f(r)`; this module gives `W`, `dW/dr` and the radial
 //! Laplacian `∇²W = W'' + (D-1)/r W'`, from closed forms (no finite differences). The normalisation
-//! constants are those of `NUMERICS.md` §2; they are checked by radial quadrature and lattice sums in
+//! constants are those of `docs/numerics.md` ("Kernel normalisation"); they are checked by radial quadrature and lattice sums in
 //! `tests/kernel_properties.rs`.
 
 mod cubic_spline;

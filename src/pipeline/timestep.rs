@@ -1,6 +1,6 @@
 //! The adaptive time step: the minimum of every active limit, and which one bound it.
 //!
-//! Flow limits after Monaghan 1992 and Morris et al. 1997 (NUMERICS.md §4), with `h` the smoothing
+//! Flow limits after Monaghan 1992 and Morris et al. 1997 (`docs/numerics.md`, "Time step limits"), with `h` the smoothing
 //! length: CFL `0.25 h/(c + |v|max)`, force `0.25 √(h/|a|max)`, viscous `0.125 h²/ν`. The conduction
 //! limit is `CONDUCTION_SAFETY / S` with `S` the Gershgorin bound of the heat operator on the current
 //! particles (see [`crate::physics::heat`]): forward Euler is stable for `dt ≤ 1/S`. The vapour

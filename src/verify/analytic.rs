@@ -1,4 +1,4 @@
-//! Analytic solutions of `∂u/∂t = α ∇²u` (NUMERICS.md §3; Carslaw & Jaeger, *Conduction of Heat in
+//! Analytic solutions of `∂u/∂t = α ∇²u` (`docs/numerics.md`, "Analytic solutions"; Carslaw & Jaeger, *Conduction of Heat in
 //! Solids*, 2nd ed., 1959, §2.4, §2.7, §2.15). `erf`/`erfc` come from `libm` (a port of musl's,
 //! accurate to about one ulp).
 

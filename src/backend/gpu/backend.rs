@@ -12,6 +12,7 @@
 //! reorders every few steps for its caches; the device gathers anyway).
 
 use std::cell::Cell;
+use std::sync::Arc;
 
 use super::grid::{DeviceNeighbors, GridShape};
 use super::{DeviceLayer, GpuContext, GpuError, Params, Precision, vec4};
@@ -19,6 +20,7 @@ use crate::backend::cpu::{CpuBackend, CpuConfig};
 use crate::backend::{Backend, Rates};
 use crate::health::RunError;
 use crate::kernel::KernelKind;
+use crate::neighbor::NeighborList;
 use crate::particles::{CondensationEvent, Drop, Particles};
 use crate::physics::convection::ConvectionModel;
 use crate::physics::heat::HeatScheme;
@@ -120,7 +122,7 @@ pub struct GpuBackend<const D: usize> {
     /// Configuration, the host copy of the particles (valid when `host_current`), the phase pass
     /// and the drops.
     cpu: CpuBackend<D>,
-    ctx: GpuContext,
+    ctx: Arc<GpuContext>,
     dev: DeviceState,
     host_current: bool,
     /// Tait exponent (an integer) and Eq. 1–2 constants for `resident.wgsl`.
@@ -146,6 +148,53 @@ impl<const D: usize> GpuBackend<D> {
         particles: Particles<D>,
         precision: Precision,
     ) -> Result<Self, GpuError> {
+        Self::check_supported(&cfg)?;
+        let ctx = Arc::new(GpuContext::with_precision(precision)?);
+        Self::with_context(ctx, cfg, particles)
+    }
+
+    /// A back end on an opened device (tests open one per precision and run many states on it,
+    /// instead of compiling every shader again for each).
+    pub fn with_context(
+        ctx: Arc<GpuContext>,
+        cfg: CpuConfig<D>,
+        particles: Particles<D>,
+    ) -> Result<Self, GpuError> {
+        let (heat_scheme, humidity, gamma) = Self::check_supported(&cfg)?;
+        let n = particles.len();
+        // The largest buffers: positions and velocities (4 reals a particle) and the neighbour
+        // list, estimated at 64 neighbours a particle (3D, h/Δx up to 1.3).
+        ctx.check_size((n * 4 * ctx.precision.bytes()) as u64, n)?;
+        ctx.check_size((n * 64 * 4) as u64, n)?;
+        let cpu = CpuBackend::new(cfg, particles);
+        let dev = DeviceState::upload(&ctx, &cpu, heat_scheme, humidity);
+        let mut b = GpuBackend {
+            cpu,
+            ctx,
+            dev,
+            host_current: true,
+            gamma,
+            rates: Cell::new(None),
+            transfers: Cell::new(Transfers {
+                uploads: 1,
+                ..Transfers::default()
+            }),
+            humidity,
+            constant_step: Vec::new(),
+            phase_flags: None,
+        };
+        b.constant_step = vec![b.step_uniform(0.0, 0), b.step_uniform(0.0, 1)];
+        let mut flags = Vec::new();
+        for v in [b.cpu.cfg.condensation as u32, 0, 0, 0] {
+            flags.extend_from_slice(&v.to_le_bytes());
+        }
+        b.phase_flags = Some(b.ctx.uniform(&flags));
+        Ok(b)
+    }
+
+    /// What the device passes cannot do, refused with a message naming it: the scheme codes of
+    /// the heat and humidity passes, and the Tait exponent as an integer.
+    fn check_supported(cfg: &CpuConfig<D>) -> Result<(u32, Option<(u32, f64)>, u32), GpuError> {
         if cfg.kernel.kind() != KernelKind::CubicSpline {
             return Err(GpuError::Unsupported(format!(
                 "kernel {}; use --backend cpu",
@@ -178,36 +227,7 @@ impl<const D: usize> GpuBackend<D> {
                 "a Tait exponent of {gamma} (the GPU takes integers 1 to 64); use --backend cpu"
             )));
         }
-        let ctx = GpuContext::with_precision(precision)?;
-        let n = particles.len();
-        // The largest buffers: positions and velocities (4 reals a particle) and the neighbour
-        // list, estimated at 64 neighbours a particle (3D, h/Δx up to 1.3).
-        ctx.check_size((n * 4 * ctx.precision.bytes()) as u64, n)?;
-        ctx.check_size((n * 64 * 4) as u64, n)?;
-        let cpu = CpuBackend::new(cfg, particles);
-        let dev = DeviceState::upload(&ctx, &cpu, heat_scheme, humidity);
-        let mut b = GpuBackend {
-            cpu,
-            ctx,
-            dev,
-            host_current: true,
-            gamma: gamma as u32,
-            rates: Cell::new(None),
-            transfers: Cell::new(Transfers {
-                uploads: 1,
-                ..Transfers::default()
-            }),
-            humidity,
-            constant_step: Vec::new(),
-            phase_flags: None,
-        };
-        b.constant_step = vec![b.step_uniform(0.0, 0), b.step_uniform(0.0, 1)];
-        let mut flags = Vec::new();
-        for v in [b.cpu.cfg.condensation as u32, 0, 0, 0] {
-            flags.extend_from_slice(&v.to_le_bytes());
-        }
-        b.phase_flags = Some(b.ctx.uniform(&flags));
-        Ok(b)
+        Ok((heat_scheme, humidity, gamma as u32))
     }
 
     /// The adapter's name.
@@ -233,6 +253,29 @@ impl<const D: usize> GpuBackend<D> {
     /// The last heat pass's `dT/dt`, K/s, copied back (for tests).
     pub fn heat_rates(&self) -> Vec<f64> {
         let v = self.ctx.read_reals(&self.dev.heat_rate, 2 * self.dev.n);
+        v.chunks_exact(2).map(|c| c[0]).collect()
+    }
+
+    /// The last neighbour pass's list, copied back (for tests: the device's own search against the
+    /// CPU grid).
+    pub fn neighbor_list(&self) -> NeighborList {
+        let list = self.dev.list.as_ref().expect("a neighbour pass runs first");
+        self.ctx.read_list(&list.offsets, &list.nbr, self.dev.n)
+    }
+
+    /// Where the last neighbour pass put the particles: their indices in cell order and each
+    /// cell's start in that order (for tests).
+    pub fn cell_order(&self) -> (Vec<u32>, Vec<u32>) {
+        let s = self.dev.list.as_ref().expect("a neighbour pass runs first");
+        (
+            self.ctx.read_u32(&s.sorted, 0, self.dev.n),
+            self.ctx.read_u32(&s.cell_start, 0, s.cells + 1),
+        )
+    }
+
+    /// The last humidity pass's vapour mass rates `dm_v/dt`, kg/s, copied back (for tests).
+    pub fn vapour_rates(&self) -> Vec<f64> {
+        let v = self.ctx.read_reals(&self.dev.vapour_rate, 2 * self.dev.n);
         v.chunks_exact(2).map(|c| c[0]).collect()
     }
 

@@ -23,6 +23,7 @@ mod ambient;
 mod backend;
 mod context;
 mod grid;
+mod state;
 
 use ambient::DeviceLayer;
 pub use backend::{GpuBackend, Transfers};

@@ -1,0 +1,277 @@
+//! Whole runs on the device against the CPU: invariants, the state kept on the device, non-finite
+//! states stopped, heat exchanged with an Eq. 11 ambient.
+
+
+use dewsph::backend::Backend;
+use dewsph::backend::gpu::{GpuBackend, Precision};
+use dewsph::particles::{Kind, Vector};
+use crate::harness::*;
+
+/// `steps` steps of `sc` on the device; fails if the particle state was copied up or down in
+/// between. Returns the run and the traffic of those steps.
+fn run_on_device(
+    sc: &dewsph::scene::Scene,
+    precision: Precision,
+    steps: usize,
+) -> (
+    dewsph::pipeline::Simulation<3, dewsph::backend::gpu::GpuBackend<3>>,
+    dewsph::backend::gpu::Transfers,
+) {
+    use dewsph::backend::gpu::Transfers;
+    let backend =
+        GpuBackend::with_precision(dewsph::run::cpu_config::<3>(sc), sc.build::<3>(), precision)
+            .unwrap();
+    let mut gpu = dewsph::pipeline::Simulation::new(sc, backend);
+    let start = gpu.backend.transfers();
+    for _ in 0..steps {
+        gpu.advance().unwrap();
+    }
+    let end = gpu.backend.transfers();
+    assert_eq!(
+        (end.downloads, end.uploads),
+        (start.downloads, start.uploads),
+        "{precision:?}: the state must stay on the device ({start:?} then {end:?})"
+    );
+    let during = Transfers {
+        downloads: 0,
+        uploads: 0,
+        small_reads: end.small_reads - start.small_reads,
+    };
+    (gpu, during)
+}
+
+/// Multi-step runs are chaotic in detail, so the GPU back end is compared with the CPU on invariants
+/// after 60 steps of the default scene (flow, heat, humidity, condensation on the mirror, the
+/// surface): total mass to 1e-12, thermal energy, vapour + liquid, the condensed mass and its latent
+/// heat to 1e-6 (f32) or 1e-12 (f64), kinetic energy to 1e-3 (f32) or 1e-12 (f64), and the air's
+/// centre of mass to 1e-6 of the domain. The state stays on the device throughout: nothing is
+/// copied up after the start or down before the output, condensation included (only its events
+/// come back).
+#[test]
+fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
+    use dewsph::backend::cpu::CpuBackend;
+    use dewsph::pipeline::Simulation;
+    use dewsph::run::{cpu_config, diagnostics};
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let precisions: Vec<Precision> = contexts().iter().map(|c| c.precision).collect();
+    let sc = dewsph::scene::Scene::default_scene();
+    let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
+    for _ in 0..60 {
+        cpu.advance().unwrap();
+    }
+    let ta = cpu.time_s;
+    let a = diagnostics(&mut cpu, 60, ta, 0.0, "");
+    assert!(
+        a.liquid_mass_kg > 0.0,
+        "the default scene must condense within 60 steps"
+    );
+    let com = |p: &dewsph::particles::Particles<3>| {
+        let (mut c, mut m) = (Vector::<3>::zeros(), 0.0);
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Air {
+                c += p.position[i] * p.mass[i];
+                m += p.mass[i];
+            }
+        }
+        c / m
+    };
+    let com_cpu = com(cpu.backend.particles());
+    for precision in precisions {
+        let (mut gpu, during) = run_on_device(&sc, precision, 60);
+        let tb = gpu.time_s;
+        let b = diagnostics(&mut gpu, 60, tb, 0.0, "");
+        let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
+        let (th, vl, liq, lat, ke) = (
+            rel(a.thermal_energy_j, b.thermal_energy_j),
+            rel(
+                a.vapour_mass_kg + a.liquid_mass_kg,
+                b.vapour_mass_kg + b.liquid_mass_kg,
+            ),
+            rel(a.liquid_mass_kg, b.liquid_mass_kg),
+            rel(a.latent_heat_released_j, b.latent_heat_released_j),
+            rel(a.kinetic_energy_j, b.kinetic_energy_j),
+        );
+        eprintln!(
+            "{precision:?}, 60 steps: thermal {th:.2e}, vapour+liquid {vl:.2e}, condensed {liq:.2e}, latent {lat:.2e}, kinetic {ke:.2e} relative differences; {during:?}"
+        );
+        let (tol, ke_tol) = match precision {
+            Precision::F32 => (1e-6, 1e-3),
+            Precision::F64 => (1e-12, 1e-12),
+        };
+        // Masses never change; the sums differ in the last bits only because the CPU reorders
+        // its particles by cell every few steps and the device keeps them in place.
+        assert!(rel(a.total_mass_kg, b.total_mass_kg) < 1e-12);
+        assert!(
+            th < tol && vl < tol,
+            "{precision:?}: thermal {th:e}, vapour+liquid {vl:e}"
+        );
+        assert!(
+            liq < tol && lat < tol,
+            "{precision:?}: condensed {liq:e}, latent {lat:e}"
+        );
+        assert!(ke < ke_tol, "{precision:?}: kinetic {ke:e}");
+        let shift = (com_cpu - com(gpu.backend.particles())).norm();
+        assert!(
+            shift < 1e-6 * 0.12,
+            "centre of mass moved apart by {shift} m"
+        );
+    }
+}
+
+/// The default scene without humidity and surface: flow and heat only, so no pass needs the host.
+fn flow_and_heat_scene() -> dewsph::scene::Scene {
+    let text = include_str!("../../scenes/mirror.toml");
+    let text = &text[..text.find("# The mirror's face").unwrap()];
+    let text = text
+        .replace(
+            "[humidity]\nscheme = \"brookshaw\"\ndiffusivity_m2_per_s = 2.5e-3\n",
+            "",
+        )
+        .replace("steps = 400", "steps = 40");
+    dewsph::scene::Scene::from_str(&text, "flow_and_heat").unwrap()
+}
+
+/// A run stays on the device: over 40 steps of flow and heat nothing is copied back but the
+/// limiter's maxima, the health flag and the list's length (three small reads a step), nothing is
+/// copied up after the start, and the invariants agree with the CPU reference (tighter in f64).
+#[test]
+fn a_run_stays_on_the_device_between_outputs() {
+    use dewsph::backend::cpu::CpuBackend;
+    use dewsph::backend::gpu::Transfers;
+    use dewsph::pipeline::Simulation;
+    use dewsph::run::{cpu_config, diagnostics};
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let precisions: Vec<Precision> = contexts().iter().map(|c| c.precision).collect();
+    let sc = flow_and_heat_scene();
+    assert!(
+        !dewsph::pipeline::Plan::for_scene(&sc)
+            .step
+            .contains(&dewsph::pipeline::Pass::Phase)
+    );
+    let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
+    for _ in 0..40 {
+        cpu.advance().unwrap();
+    }
+    let t = cpu.time_s;
+    let a = diagnostics(&mut cpu, 40, t, 0.0, "");
+    for precision in precisions {
+        let (mut gpu, during) = run_on_device(&sc, precision, 40);
+        assert!(during.small_reads <= 3 * 40, "{precision:?}: {during:?}");
+        let t = gpu.time_s;
+        let b = diagnostics(&mut gpu, 40, t, 0.0, "");
+        let after: Transfers = gpu.backend.transfers();
+        assert_eq!(
+            after.downloads,
+            during.downloads + 1,
+            "output copies the state back once"
+        );
+        let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
+        let (th, ke) = (
+            rel(a.thermal_energy_j, b.thermal_energy_j),
+            rel(a.kinetic_energy_j, b.kinetic_energy_j),
+        );
+        eprintln!(
+            "resident {precision:?}, 40 steps: thermal {th:.2e}, kinetic {ke:.2e} relative differences, {during:?}"
+        );
+        let (th_tol, ke_tol) = match precision {
+            Precision::F32 => (1e-6, 1e-3),
+            Precision::F64 => (1e-12, 1e-12),
+        };
+        assert!(
+            th < th_tol && ke < ke_tol,
+            "{precision:?}: thermal {th:e}, kinetic {ke:e}"
+        );
+    }
+}
+
+/// A state that goes non-finite on the device stops the run at once, naming the step, the particle
+/// and the quantity, as on the CPU (the device flags it; the host names it).
+#[test]
+fn a_non_finite_state_on_the_device_stops_the_run() {
+    use dewsph::pipeline::{RunError, Simulation};
+    use dewsph::run::cpu_config;
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    if context().is_none() {
+        return;
+    }
+    let sc = flow_and_heat_scene();
+    let mut p = sc.build::<3>();
+    let victim = p.kind.iter().position(|&k| k == Kind::Air).unwrap();
+    p.velocity[victim][2] = f64::INFINITY;
+    let id = p.id[victim];
+    let mut gpu = Simulation::new(&sc, GpuBackend::new(cpu_config::<3>(&sc), p).unwrap());
+    match gpu.advance() {
+        Err(RunError::NonFinite {
+            step,
+            particle,
+            quantity,
+            ..
+        }) => {
+            assert_eq!(step, 1);
+            assert!(
+                ["velocity", "position", "density", "pressure", "temperature"].contains(&quantity)
+            );
+            eprintln!(
+                "stopped at step {step}: particle {particle} (injected into {id}), {quantity}"
+            );
+        }
+        other => panic!("expected a non-finite stop, got {other:?}"),
+    }
+}
+
+/// A 2D scene with an Eq. 11 ambient (flow, heat, a conducting wall) runs on the device. In f64 the
+/// heat it exchanges agrees with the CPU's to 1e-10. In f32 the thermal energy agrees to the
+/// rounding of the total, `4 u Σ m c T`, but not the exchange itself: a step raises a wall
+/// particle's temperature (5 °C, whose last place in f32 is 4.8e-7 K) by about 1.2e-6 K, and
+/// round-to-nearest of a near-constant increment is biased, so about a fifth of the heat entering
+/// the wall is lost in 30 steps (measured, printed, and the reason `--precision f64` exists).
+#[test]
+fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
+    use dewsph::backend::cpu::CpuBackend;
+    use dewsph::pipeline::Simulation;
+    use dewsph::run::{cpu_config, diagnostics};
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let precisions: Vec<Precision> = contexts().iter().map(|c| c.precision).collect();
+    let text = include_str!("../scenes/bad/ambient_negative_conductivity.toml").replace(
+        "conductivity_w_per_m_k = -1.0",
+        "conductivity_w_per_m_k = 0.0262",
+    );
+    let sc = dewsph::scene::Scene::from_str(&text, "ambient_2d").unwrap();
+    assert!(sc.ambient.is_some());
+    let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<2>(&sc), sc.build::<2>()));
+    let e0 = diagnostics(&mut cpu, 0, 0.0, 0.0, "").thermal_energy_j;
+    for _ in 0..30 {
+        cpu.advance().unwrap();
+    }
+    let t = cpu.time_s;
+    let a = diagnostics(&mut cpu, 30, t, 0.0, "");
+    let exchanged = (a.thermal_energy_j - e0).abs();
+    assert!(
+        exchanged > 1e-2,
+        "the ambient and the wall must exchange heat ({exchanged} J)"
+    );
+    for precision in precisions {
+        let b =
+            GpuBackend::with_precision(cpu_config::<2>(&sc), sc.build::<2>(), precision).unwrap();
+        let mut gpu = Simulation::new(&sc, b);
+        for _ in 0..30 {
+            gpu.advance().unwrap();
+        }
+        let t = gpu.time_s;
+        let b = diagnostics(&mut gpu, 30, t, 0.0, "");
+        let diff = (a.thermal_energy_j - b.thermal_energy_j).abs();
+        eprintln!(
+            "ambient 2D {precision:?}: thermal energy differs by {diff:.3e} J: {:.2e} of the total, {:.2e} of the {exchanged:.3e} J exchanged",
+            diff / a.thermal_energy_j,
+            diff / exchanged
+        );
+        match precision {
+            Precision::F64 => assert!(diff < 1e-10 * exchanged, "{diff:e} J"),
+            Precision::F32 => assert!(
+                diff < 4.0 * precision.unit_roundoff() * a.thermal_energy_j,
+                "{diff:e} J"
+            ),
+        }
+    }
+}
+

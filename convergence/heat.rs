@@ -21,6 +21,11 @@ use dewsph::verify::diffusion::{DiffusionProblem, Layout, Operator, Site, Status
 
 use crate::report::{Row, classify, full, with_orders, write};
 
+/// Which lattice sites a case simulates, and what each is (a `None` site is left out).
+pub type SiteFn<const D: usize> = Box<dyn Fn(&Vector<D>) -> Option<Site> + Sync>;
+/// A case's exact solution `u(x, t)`.
+pub type ExactFn<const D: usize> = Box<dyn Fn(&Vector<D>, f64) -> f64 + Sync>;
+
 /// One analytic case in `D` dimensions.
 pub struct Case<const D: usize> {
     pub name: &'static str,
@@ -32,9 +37,9 @@ pub struct Case<const D: usize> {
     pub scale: f64,
     /// Smooth data: theory gives second order for consistent operators on regular lattices.
     pub smooth: bool,
-    pub site: Box<dyn Fn(&Vector<D>) -> Option<Site> + Sync>,
+    pub site: SiteFn<D>,
     /// `exact(x, t)` for unit diffusivity; smooth periodic cases are also compared at `α_eff t`.
-    pub exact: Box<dyn Fn(&Vector<D>, f64) -> f64 + Sync>,
+    pub exact: ExactFn<D>,
     pub measure: Box<dyn Fn(&Vector<D>) -> bool + Sync>,
 }
 

@@ -10,7 +10,7 @@
 //! ((a), one particle relaxing against its virtual partner, is in `tests/heat.rs`.)
 //! Raw results: `reports/heat/substitution.csv`, `reports/heat/substitution_robin.csv`.
 
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use serde::Serialize;
@@ -183,7 +183,9 @@ fixed_temperature = true
 }
 
 /// Temperatures of air particles by their (fixed) lattice position.
-fn by_position(sim: &mut Simulation<2, CpuBackend<2>>) -> HashMap<(i64, i64), f64> {
+/// Keyed in a `BTreeMap`, so that sums over it run in one order and the error columns are the same
+/// bits on every run.
+fn by_position(sim: &mut Simulation<2, CpuBackend<2>>) -> BTreeMap<(i64, i64), f64> {
     let p = sim.backend.particles();
     (0..p.len())
         .filter(|&i| p.kind[i] == Kind::Air)

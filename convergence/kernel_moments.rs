@@ -251,5 +251,13 @@ fn kernel_moments_and_interpolation_converge_body() {
             r.observed_order.map(|p| (p * 100.0).round() / 100.0)
         );
     }
-    write("kernel", "convergence.csv", &rows);
+    write(
+        "kernel",
+        if crate::report::full() {
+            "convergence_full.csv"
+        } else {
+            "convergence.csv"
+        },
+        &rows,
+    );
 }

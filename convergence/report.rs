@@ -69,23 +69,55 @@ pub fn full() -> bool {
     std::env::var("DEWSPH_FULL").is_ok_and(|v| v == "1")
 }
 
-/// Writes `rows` to `reports/<suite>/<file>` in the crate (the committed raw results).
+/// Records `rows` as `reports/<suite>/<file>` (see [`write_rows`]).
 pub fn write(suite_dir: &str, file: &str, rows: &[Row]) {
     write_rows(suite_dir, file, rows)
 }
 
-/// Writes any serialisable rows to `reports/<suite>/<file>`.
+/// Writes any serialisable rows to `target/.../reports/<suite>/<file>`, then holds the committed
+/// `reports/<suite>/<file>` to them (`dewsph::report::committed`): the test fails if the committed
+/// file is stale, and `DEWSPH_REFRESH_REPORTS=1` replaces it instead. The full sweep
+/// (`DEWSPH_FULL=1`) is too long for CI: only its `*_full.csv` files are checked or refreshed (by
+/// `.ci/check-full-sweep`, outside CI), and a refresh records the command and commit that made
+/// them beside them (`*_full.provenance`).
 pub fn write_rows<R: Serialize>(suite_dir: &str, file: &str, rows: &[R]) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR"))
         .join("reports")
         .join(suite_dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(&out).unwrap();
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
         w.serialize(r).unwrap();
     }
     let bytes = w.into_inner().unwrap();
-    dewsph::io::write_atomic(&dir.join(file), &bytes).unwrap();
+    dewsph::io::write_atomic(&out.join(file), &bytes).unwrap();
+    let is_full_file = file.ends_with("_full.csv");
+    if full() != is_full_file {
+        return;
+    }
+    let committed = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("reports")
+        .join(suite_dir)
+        .join(file);
+    if let Err(e) = dewsph::report::committed::check_or_refresh(&committed, &bytes) {
+        panic!("{e}");
+    }
+    if is_full_file && dewsph::report::committed::refreshing() {
+        let commit = std::process::Command::new("git")
+            .args(["rev-parse", "HEAD"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .ok()
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+            .unwrap_or_default();
+        let note = format!(
+            "command = \"DEWSPH_FULL=1 DEWSPH_REFRESH_REPORTS=1 cargo test --release --test convergence\"\n\
+             commit = \"{commit}\"\n\
+             check = \".ci/check-full-sweep\"\n"
+        );
+        let path = committed.with_extension("provenance");
+        dewsph::io::write_atomic(&path, note.as_bytes()).unwrap();
+    }
 }
 
 /// Runs `f` on the worker threads of a rayon pool, so that the passes' parallel loops run inline

@@ -5,12 +5,16 @@ use crate::particles::Vector;
 /// An axis-aligned box `[min, max]`; each axis is open or periodic.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Domain<const D: usize> {
+    /// Lower corner of the box, m.
     pub min: Vector<D>,
+    /// Upper corner of the box, m.
     pub max: Vector<D>,
+    /// Per axis, whether it is periodic (wraps around) instead of open.
     pub periodic: [bool; D],
 }
 
 impl<const D: usize> Domain<D> {
+    /// A box `[min, max]` with the given periodic axes.
     pub fn new(min: Vector<D>, max: Vector<D>, periodic: [bool; D]) -> Self {
         Domain { min, max, periodic }
     }
@@ -33,6 +37,7 @@ impl<const D: usize> Domain<D> {
         }
     }
 
+    /// Edge lengths `max - min` of the box, m.
     pub fn extent(&self) -> Vector<D> {
         self.max - self.min
     }

@@ -12,23 +12,40 @@ use crate::physics::convection::{ConvectionModel, Singularity};
 pub enum RunError {
     /// A quantity became NaN or infinite.
     NonFinite {
+        /// Step at which the check failed.
         step: u64,
+        /// Id of the particle (stable across reorders).
         particle: u32,
+        /// Which quantity went bad (`position`, `velocity`, `density`, `pressure`, `temperature`).
         quantity: &'static str,
+        /// The offending value (NaN or ±∞).
         value: f64,
     },
     /// A temperature reached a singularity of Eq. 1 or Eq. 2.
     Singular {
+        /// Step at which the check failed.
         step: u64,
+        /// Id of the particle (stable across reorders).
         particle: u32,
+        /// The particle's temperature, °C.
         temperature_c: f64,
+        /// The singular temperature it reached, °C: `-1/σ_ρ` for Eq. 1, `T_max` for Eq. 2.
         limit_c: f64,
+        /// Which equation is singular there (`Eq. 1` or `Eq. 2`).
         equation: &'static str,
     },
     /// An output file could not be written.
-    Io { path: String, message: String },
+    Io {
+        /// The file that could not be written.
+        path: String,
+        /// The underlying I/O error, as text.
+        message: String,
+    },
     /// The chosen back end cannot run this scene (no adapter, an unsupported feature).
-    Backend { message: String },
+    Backend {
+        /// What the back end could not do, ready to print.
+        message: String,
+    },
 }
 
 impl fmt::Display for RunError {

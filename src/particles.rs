@@ -32,6 +32,7 @@ pub const DROP_KIND_CODE: i32 = 2;
 /// contact point (the solid particle it condensed on), its mass growing with each event.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Drop<const D: usize> {
+    /// Position of the drop (the solid particle's position), m.
     pub position: Vector<D>,
     /// kg.
     pub mass: f64,
@@ -44,8 +45,11 @@ pub struct Drop<const D: usize> {
 /// One condensation event, handed to the surface: where, how much, when.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CondensationEvent<const D: usize> {
+    /// Position of the solid particle it condensed on, m.
     pub position: Vector<D>,
+    /// Condensed vapour mass, kg.
     pub mass: f64,
+    /// Time of the event, s.
     pub time_s: f64,
     /// Id of the air particle that condensed.
     pub air: u32,
@@ -57,11 +61,16 @@ pub struct CondensationEvent<const D: usize> {
 /// reordered (see [`Particles::permute`]); `id` keeps each particle's identity across reorders.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Particles<const D: usize> {
+    /// Stable particle identity: the index at creation, kept through reorders.
     pub id: Vec<u32>,
+    /// Air or solid.
     pub kind: Vec<Kind>,
+    /// Position, m.
     pub position: Vec<Vector<D>>,
+    /// Velocity, m/s (zero for solids).
     pub velocity: Vec<Vector<D>>,
-    /// Mass, kg. For solid particles this is the Akinci et al. 2012 "pseudo-mass" `ρ0 V_b`.
+    /// Mass, kg: `ρ0(T) Δx^D` for air, `ρ_solid Δx^D` for solids (a wall particle stands for its
+    /// lattice volume; the density pass turns it into Akinci et al. 2012's pseudo-mass `ρ0 m_b/ρ_b`).
     pub mass: Vec<f64>,
     /// Density, kg/m³ (summation density for air; the material density for solids).
     pub density: Vec<f64>,
@@ -80,10 +89,12 @@ pub struct Particles<const D: usize> {
 }
 
 impl<const D: usize> Particles<D> {
+    /// Number of particles.
     pub fn len(&self) -> usize {
         self.position.len()
     }
 
+    /// Whether there are no particles.
     pub fn is_empty(&self) -> bool {
         self.position.is_empty()
     }

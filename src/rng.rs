@@ -7,6 +7,7 @@
 pub struct SplitMix(pub u64);
 
 impl SplitMix {
+    /// Next 64 random bits (advances the state by the golden-ratio increment, then mixes it).
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;

@@ -29,9 +29,11 @@ pub enum BackendChoice {
 /// How to run a scene.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
+    /// Where frames, diagnostics and the condensation log go.
     pub out_dir: PathBuf,
     /// Overrides the scene's `time.steps`.
     pub steps: Option<usize>,
+    /// CPU reference or GPU.
     pub backend: BackendChoice,
     /// With the GPU back end: f64 shaders instead of f32 (needs the adapter's `SHADER_F64`).
     pub gpu_f64: bool,
@@ -40,12 +42,19 @@ pub struct RunOptions {
 /// What a finished run reports.
 #[derive(Clone, Debug)]
 pub struct Summary {
+    /// Steps taken.
     pub steps: u64,
+    /// Simulated time reached, s.
     pub simulated_s: f64,
+    /// Wall-clock time of the run.
     pub wall: Duration,
+    /// Particles simulated.
     pub particles: usize,
+    /// Frames written.
     pub frames: usize,
+    /// Calls and wall time per pass.
     pub passes: Vec<(Pass, PassStats)>,
+    /// How many steps each time-step limit bound.
     pub limits: Vec<(DtLimit, u64)>,
 }
 

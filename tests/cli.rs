@@ -1,7 +1,7 @@
 //! The `dewsph` binary as a user meets it: the default scene runs and leaves frames, bad input gives
 //! a one-line error and a non-zero exit, and outputs are byte-identical with 1 and 2 threads.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn dewsph(args: &[&str]) -> Output {
@@ -11,10 +11,12 @@ fn dewsph(args: &[&str]) -> Output {
         .expect("the dewsph binary runs")
 }
 
-fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("dewsph-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+/// A fresh directory under `target/`, removed when dropped.
+fn temp(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("dewsph-cli-{name}-"))
+        .tempdir_in(env!("CARGO_TARGET_TMPDIR"))
+        .unwrap()
 }
 
 fn all_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
@@ -39,7 +41,8 @@ fn all_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn default_scene_with_20_steps_leaves_frames_and_diagnostics() {
-    let out = temp("default");
+    let out_dir = temp("default");
+    let out = out_dir.path();
     let o = dewsph(&["run", "--out", out.to_str().unwrap(), "--steps", "20"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in [
@@ -104,12 +107,12 @@ fn default_scene_with_20_steps_leaves_frames_and_diagnostics() {
             "frame lacks {field}"
         );
     }
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 #[test]
 fn outputs_are_byte_identical_with_one_and_two_threads() {
-    let (a, b) = (temp("threads1"), temp("threads2"));
+    let (a_dir, b_dir) = (temp("threads1"), temp("threads2"));
+    let (a, b) = (a_dir.path().to_path_buf(), b_dir.path().to_path_buf());
     for (dir, threads) in [(&a, "1"), (&b, "2")] {
         let o = dewsph(&[
             "run",
@@ -129,8 +132,6 @@ fn outputs_are_byte_identical_with_one_and_two_threads() {
         assert_eq!(na, nb);
         assert!(da == db, "{na} differs between --threads 1 and --threads 2");
     }
-    let _ = std::fs::remove_dir_all(&a);
-    let _ = std::fs::remove_dir_all(&b);
 }
 
 fn assert_one_line_error(o: &Output, must_contain: &str) {

@@ -187,7 +187,8 @@ fn a_non_finite_state_stops_the_run_and_leaves_readable_files() {
     let sc = scene(&diffusion_scene(true, 60.0));
     let mut p = sc.build::<1>();
     p.temperature[7] = f64::NAN;
-    let out = std::env::temp_dir().join(format!("dewsph-nonfinite-{}", std::process::id()));
+    let tmp = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
+    let out = tmp.path().to_path_buf();
     let err = run_particles::<1>(
         &sc,
         p,
@@ -231,7 +232,6 @@ fn a_non_finite_state_stops_the_run_and_leaves_readable_files() {
         .filter(|n| n.to_string_lossy().ends_with(".tmp"))
         .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 /// The default scene end to end: every kilogram of water that condensed is on the surface as film,

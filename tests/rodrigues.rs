@@ -47,12 +47,11 @@ proptest! {
         // nalgebra's rotation_between agrees away from the ends. Near θ = 0 its angle comes from
         // acos(a·b), which loses about √ε ≈ 1e-8 (ours, from atan2, does not: `moved == b` above
         // checks it), and at θ = π it is undefined.
-        if let Some(r) = Rotation3::rotation_between(&a, &b) {
-            if theta > 1e-4 && theta < std::f64::consts::PI - 1e-4 {
+        if let Some(r) = Rotation3::rotation_between(&a, &b)
+            && theta > 1e-4 && theta < std::f64::consts::PI - 1e-4 {
                 let w = Vector3::new(0.3, -0.7, 0.2);
                 prop_assert!((r * w - rotate(&w, &k, theta)).norm() < 1e-9, "disagree with nalgebra for a = {a}, b = {b}");
             }
-        }
     }
 }
 

@@ -70,11 +70,8 @@ fn every_example_scene_is_valid_and_runs_two_steps() {
     assert!(!examples.is_empty());
     for path in examples {
         let scene = Scene::from_path(&path).unwrap_or_else(|e| panic!("{e}"));
-        let out = std::env::temp_dir().join(format!(
-            "dewsph-smoke-{}-{}",
-            std::process::id(),
-            path.file_stem().unwrap().to_string_lossy()
-        ));
+        let tmp = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
+        let out = tmp.path().to_path_buf();
         let summary = run_scene(
             &scene,
             &RunOptions {
@@ -87,7 +84,6 @@ fn every_example_scene_is_valid_and_runs_two_steps() {
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_eq!(summary.steps, 2);
         assert!(out.join("frames/00000.vtu").exists() && out.join("frames/00002.vtu").exists());
-        let _ = std::fs::remove_dir_all(&out);
     }
 }
 

@@ -16,10 +16,15 @@ use crate::physics::phase;
 /// Everything the passes need that does not change during a run.
 #[derive(Clone, Debug)]
 pub struct CpuConfig<const D: usize> {
+    /// The simulation box: bounds and periodic axes for the neighbour search and the minimum image.
     pub domain: Domain<D>,
+    /// Smoothing kernel of the pair sums (smoothing length `h`; its support `2h` sizes the grid).
     pub kernel: Kernel<D>,
+    /// Tait equation of state giving the air's pressure from its density and temperature.
     pub eos: TaitEos,
+    /// Gravity, viscosities and the Eq. 1–2 convection constants of the momentum pass.
     pub momentum: MomentumParams<D>,
+    /// Which air–air conduction operator the heat pass uses.
     pub heat: HeatScheme,
     /// Whether air particles move (false in pure-diffusion scenes).
     pub moving: bool,
@@ -27,8 +32,10 @@ pub struct CpuConfig<const D: usize> {
     pub fixed_temperature: Vec<bool>,
     /// Eq. 11: the ambient and the ideal low-region lattice around the high region.
     pub ambient: Option<(AmbientModel, AmbientLayer<D>)>,
-    /// Humidity operator and vapour diffusivity (m²/s), and whether vapour condenses.
+    /// Humidity operator and vapour diffusivity (m²/s).
     pub humidity: Option<(HumidityScheme, f64)>,
+    /// Whether the phase pass condenses vapour onto cold solids (else it only computes RH and dew
+    /// points).
     pub condensation: bool,
 }
 
@@ -54,6 +61,8 @@ pub struct CpuBackend<const D: usize> {
 }
 
 impl<const D: usize> CpuBackend<D> {
+    /// A back end owning `particles`, with no neighbours listed yet (the first neighbour pass bins
+    /// them).
     pub fn new(cfg: CpuConfig<D>, particles: Particles<D>) -> Self {
         let n = particles.len();
         CpuBackend {

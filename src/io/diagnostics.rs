@@ -5,15 +5,25 @@ use serde::Serialize;
 /// One row of `diagnostics.csv`; the field names are the column headers, with units.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Row {
+    /// Step number (0 is the initial state).
     pub step: u64,
+    /// Simulated time, s.
     pub time_s: f64,
+    /// The time step that led to this state, s.
     pub dt_s: f64,
+    /// Which time-step limit bound that step.
     pub dt_limit: String,
+    /// Particles simulated (air and solid).
     pub particles: usize,
+    /// Mass of every particle, kg (constant: a check on the books).
     pub total_mass_kg: f64,
+    /// Kinetic energy of the air, `Σ m |v|²/2`, J.
     pub kinetic_energy_j: f64,
+    /// Thermal energy `Σ m c T` of every particle, J (T in °C: differences are what count).
     pub thermal_energy_j: f64,
+    /// Water vapour carried by the air, kg.
     pub vapour_mass_kg: f64,
+    /// Water condensed so far, kg.
     pub liquid_mass_kg: f64,
     /// Latent heat released by condensation so far, J.
     pub latent_heat_released_j: f64,
@@ -21,23 +31,34 @@ pub struct Row {
     pub drops: usize,
     /// Surface drops moving this step (their weight beats the resistance of Eq. 13).
     pub running_drops: usize,
-    /// Surface water: vapour film, running and static drops, residual drops, kg.
+    /// Surface water in the vapour film, kg.
     pub film_mass_kg: f64,
+    /// Mass in running and static drops, kg.
     pub drop_mass_kg: f64,
+    /// Mass in residual drops left behind by running ones, kg.
     pub residual_mass_kg: f64,
+    /// Lowest particle temperature, °C.
     pub min_temperature_c: f64,
+    /// Highest particle temperature, °C.
     pub max_temperature_c: f64,
 }
 
 /// One row of `condensation.csv`: a condensation event.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EventRow {
+    /// When it condensed, s.
     pub time_s: f64,
+    /// Where: the solid particle it condensed on, m.
     pub x_m: f64,
+    /// See `x_m`.
     pub y_m: f64,
+    /// See `x_m` (0 in 2D scenes).
     pub z_m: f64,
+    /// Water condensed, kg.
     pub mass_kg: f64,
+    /// The air particle it came from (particle id).
     pub air_id: u32,
+    /// The solid particle it landed on (particle id).
     pub solid_id: u32,
 }
 

@@ -102,6 +102,7 @@ impl<const D: usize> Kernel<D> {
         }
     }
 
+    /// Which kernel this is.
     pub fn kind(&self) -> KernelKind {
         self.kind
     }

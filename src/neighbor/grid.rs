@@ -70,6 +70,7 @@ impl<const D: usize> UniformGrid<D> {
         }
     }
 
+    /// The search radius: particles closer than this are neighbours (the kernel support `2h`), m.
     pub fn support(&self) -> f64 {
         self.support
     }

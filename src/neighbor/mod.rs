@@ -16,7 +16,9 @@ use crate::particles::Vector;
 /// `indices[offsets[i]..offsets[i+1]]`, never including `i` itself.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct NeighborList {
+    /// Row starts into `indices`, one per particle plus a final end (length `N + 1`).
     pub offsets: Vec<usize>,
+    /// Neighbour indices of all particles, row after row.
     pub indices: Vec<u32>,
 }
 
@@ -27,6 +29,7 @@ impl NeighborList {
         &self.indices[self.offsets[i]..self.offsets[i + 1]]
     }
 
+    /// Number of particles the list covers.
     pub fn particles(&self) -> usize {
         self.offsets.len().saturating_sub(1)
     }

@@ -27,9 +27,15 @@ pub struct ConvectionModel {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Singularity {
     /// At or below `-1/σ_ρ`, where Eq. 1 divides by zero or turns negative.
-    RestDensity { limit: f64 },
+    RestDensity {
+        /// The singular temperature `-1/σ_ρ`, °C.
+        limit: f64,
+    },
     /// At or above `T_max`, where Eq. 2 divides by zero or reverses.
-    Buoyancy { limit: f64 },
+    Buoyancy {
+        /// The singular temperature `T_max`, °C.
+        limit: f64,
+    },
 }
 
 impl ConvectionModel {

@@ -51,11 +51,16 @@ pub fn summation_density<const D: usize>(
 /// free surfaces and walls, and tension there makes particles clump (as in SPlisHSPlasH's WCSPH).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaitEos {
+    /// Numerical sound speed `c` of the weakly compressible air, m/s, setting the stiffness
+    /// `B = ρ0 c²/γ` (a model parameter, not the physical speed of sound).
     pub sound_speed: f64,
+    /// Tait exponent `γ` (dimensionless).
     pub exponent: f64,
 }
 
 impl TaitEos {
+    /// Pressure `B ((ρ/ρ0)^γ - 1)`, clamped at 0, of air at `density` with rest density
+    /// `rest_density` (both kg/m³), Pa.
     #[inline]
     pub fn pressure(&self, density: f64, rest_density: f64) -> f64 {
         let b = rest_density * self.sound_speed * self.sound_speed / self.exponent;
@@ -84,6 +89,7 @@ pub fn equation_of_state(
 /// Body forces and material constants the momentum pass needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MomentumParams<const D: usize> {
+    /// Gravitational acceleration, m/s².
     pub gravity: Vector<D>,
     /// Unit vector "up" for Eq. 2.
     pub up: Vector<D>,
@@ -92,8 +98,11 @@ pub struct MomentumParams<const D: usize> {
     /// Monaghan 1992 artificial viscosity `α` (0 disables it), which damps the acoustic waves of a
     /// weakly compressible fluid; with it go `c` and `h`.
     pub artificial_viscosity: f64,
+    /// Sound speed `c` of the artificial viscosity, m/s (the equation of state's).
     pub sound_speed: f64,
+    /// Smoothing length `h` of the artificial viscosity and the regulariser `η² = 0.01 h²`, m.
     pub smoothing_length: f64,
+    /// Eq. 1–2: the rest density `ρ0` (also the walls' density contribution) and the buoyancy.
     pub convection: ConvectionModel,
 }
 

@@ -18,9 +18,13 @@ use crate::particles::Vector;
 /// What every pair sum needs: positions, their neighbours, the kernel and the box.
 #[derive(Clone, Copy)]
 pub struct Neighborhood<'a, const D: usize> {
+    /// Particle positions, m.
     pub position: &'a [Vector<D>],
+    /// The neighbours of each particle, in the fixed order every sum follows.
     pub neighbors: &'a NeighborList,
+    /// Smoothing kernel of the pair sums.
     pub kernel: &'a Kernel<D>,
+    /// Box whose minimum image gives `r_ij` across periodic axes.
     pub domain: &'a Domain<D>,
 }
 

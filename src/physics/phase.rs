@@ -23,6 +23,7 @@ pub const R_VAPOUR: f64 = 461.5;
 pub const KELVIN: f64 = 273.15;
 /// Triple point of water: temperature (K) and pressure (Pa).
 pub const TRIPLE_POINT_K: f64 = 273.16;
+/// Triple point of water: pressure, Pa.
 pub const TRIPLE_POINT_PA: f64 = 611.657;
 
 /// Latent heat of vaporisation, J/kg, at `t` °C: `2.501e6 - 2370 t`.

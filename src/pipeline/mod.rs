@@ -25,17 +25,26 @@ use timestep::{DtLimit, Limits};
 /// A particle pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Pass {
+    /// Binning and neighbour lists (with the periodic reorder by cell).
     Neighbors,
+    /// Summation density and the equation of state.
     Density,
+    /// Pressure, viscosity, gravity and buoyancy accelerations.
     Forces,
+    /// Conduction rates (the scene's heat operator, plus the Eq. 11 ambient where it has one).
     Heat,
+    /// Vapour transport rates (Eq. 12 or the Brookshaw form).
     Humidity,
+    /// Advances velocities, positions, temperatures and vapour by `dt`.
     Integrate,
+    /// RH, dew points and condensation onto cold solids.
     Phase,
+    /// The height-map surface: deposits condensation events, then one step of Algorithm 1.
     Surface,
 }
 
 impl Pass {
+    /// Every pass, in step order (also the order of the per-pass statistics).
     pub const ALL: [Pass; 8] = [
         Pass::Neighbors,
         Pass::Density,
@@ -47,6 +56,7 @@ impl Pass {
         Pass::Surface,
     ];
 
+    /// Name in summaries and timing tables.
     pub fn name(self) -> &'static str {
         match self {
             Pass::Neighbors => "neighbors",
@@ -68,11 +78,14 @@ impl Pass {
 /// Which passes run once at set-up and which every step.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Plan {
+    /// Passes run once by `Simulation::new`, before the first step.
     pub setup: Vec<Pass>,
+    /// Passes of every step, in order.
     pub step: Vec<Pass>,
 }
 
 impl Plan {
+    /// The passes `scene` needs (see the module documentation for which are left out).
     pub fn for_scene(scene: &Scene) -> Plan {
         let moving = scene.fluid.is_some();
         let heat = scene.heat.is_some() && scene.has_temperature_differences();
@@ -103,6 +116,7 @@ impl Plan {
         Plan { setup, step }
     }
 
+    /// Whether the pass runs at set-up or every step.
     pub fn contains(&self, pass: Pass) -> bool {
         self.setup.contains(&pass) || self.step.contains(&pass)
     }
@@ -111,30 +125,41 @@ impl Plan {
 /// Calls and wall time of one pass.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PassStats {
+    /// Number of times the pass ran.
     pub calls: u64,
+    /// Total wall-clock time spent in it.
     pub wall: Duration,
 }
 
 /// The state of a record of one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepInfo {
+    /// Number of steps taken when this one ended (1 for the first step).
     pub step: u64,
+    /// Simulated time at the end of the step, s.
     pub time_s: f64,
+    /// The step's length, s.
     pub dt_s: f64,
+    /// Which limit chose `dt_s`.
     pub limit: DtLimit,
 }
 
 /// A scene being stepped on a back end.
 pub struct Simulation<const D: usize, B: Backend<D>> {
+    /// The back end that owns and advances the particles.
     pub backend: B,
+    /// Which passes run at set-up and every step.
     pub plan: Plan,
     limits: Limits,
     convection: ConvectionModel,
     reorder_every: usize,
     stats: [PassStats; 8],
     limit_counts: [u64; 6],
+    /// Steps taken so far.
     pub step: u64,
+    /// Simulated time, s.
     pub time_s: f64,
+    /// The last step's record (`None` before the first step).
     pub last: Option<StepInfo>,
     /// The surface model (height map and drops), when the scene has one.
     pub surface: Option<crate::surface::SurfaceSim>,
@@ -180,7 +205,8 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
         let start = Instant::now();
         match pass {
             Pass::Neighbors => {
-                let reorder = self.reorder_every > 0 && self.step % self.reorder_every as u64 == 0;
+                let reorder =
+                    self.reorder_every > 0 && self.step.is_multiple_of(self.reorder_every as u64);
                 self.backend.neighbors(reorder)
             }
             Pass::Density => self.backend.density(),
@@ -248,7 +274,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
         self.events.drain(..upto).collect()
     }
 
-    /// Calls and wall time per pass, for passes that ran at least once.
+    /// Calls and wall time of every pass (zero calls for a pass the plan left out).
     pub fn stats(&self) -> Vec<(Pass, PassStats)> {
         Pass::ALL
             .iter()

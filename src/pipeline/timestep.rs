@@ -27,15 +27,20 @@ pub const CONDUCTION_SAFETY: f64 = 0.9;
 pub enum DtLimit {
     /// The scene's `time.max_time_step_s`.
     MaxStep,
+    /// CFL: `CFL · h/(c + |v|max)`.
     Cfl,
+    /// Force: `FORCE · √(h/|a|max)`.
     Force,
+    /// Viscous diffusion: `VISCOUS · h²/ν`.
     Viscous,
+    /// Conduction: `CONDUCTION_SAFETY / S`, `S` the heat operator's Gershgorin bound.
     Conduction,
     /// Vapour diffusion (the humidity operator's Gershgorin bound).
     Diffusion,
 }
 
 impl DtLimit {
+    /// Every limit, in tie-breaking order (and the index order of step counts).
     pub const ALL: [DtLimit; 6] = [
         DtLimit::MaxStep,
         DtLimit::Cfl,
@@ -45,6 +50,7 @@ impl DtLimit {
         DtLimit::Diffusion,
     ];
 
+    /// Name in summaries and reports.
     pub fn name(self) -> &'static str {
         match self {
             DtLimit::MaxStep => "max_step",
@@ -66,7 +72,9 @@ impl fmt::Display for DtLimit {
 /// The constants of the flow limits; `None` switches a limit off.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
+    /// Smoothing length `h`, m.
     pub smoothing_length: f64,
+    /// Largest step the scene allows, s (always active).
     pub max_step: f64,
     /// Speed of sound (flow scenes only).
     pub sound_speed: Option<f64>,

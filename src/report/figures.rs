@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::plot::{Axes, Series, lines};
+use super::table::Columns;
 use super::{ReportError, Table};
 
 fn out(dir: &Path, name: &str, written: &mut Vec<PathBuf>) -> PathBuf {
@@ -18,6 +19,12 @@ fn select<'a>(t: &'a Table, filter: &[(&str, &str)]) -> Vec<&'a Vec<String>> {
         .filter(|r| filter.iter().all(|(c, v)| t.get(r, c) == *v))
         .collect()
 }
+
+/// The columns [`convergence`] reads.
+const CONVERGENCE: Columns = Columns {
+    text: &["case", "scheme", "layout", "outcome"],
+    numbers: &["n", "error_l2"],
+};
 
 /// Convergence plots: error against particles per unit length, a series per scheme and layout.
 fn convergence(
@@ -73,7 +80,13 @@ fn convergence(
 
 pub fn kernel(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError> {
     let dir = reports.join("kernel");
-    if let Some(t) = Table::read(&dir.join("convergence.csv"))? {
+    if let Some(t) = Table::read(
+        &dir.join("convergence.csv"),
+        Columns {
+            text: &["case", "scheme", "dim"],
+            numbers: &["n", "error_l2"],
+        },
+    )? {
         // One figure per case and dimension would be many; draw per case with series per kernel×dim.
         for case in t.distinct("case") {
             let mut series = Vec::new();
@@ -117,10 +130,16 @@ pub fn kernel(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportEr
 
 pub fn heat(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError> {
     let dir = reports.join("heat");
-    if let Some(t) = Table::read(&dir.join("convergence.csv"))? {
+    if let Some(t) = Table::read(&dir.join("convergence.csv"), CONVERGENCE)? {
         convergence(&t, &dir, "heat", written)?;
     }
-    if let Some(t) = Table::read(&dir.join("work_precision.csv"))? {
+    if let Some(t) = Table::read(
+        &dir.join("work_precision.csv"),
+        Columns {
+            text: &["case", "config", "scheme", "h_over_dx"],
+            numbers: &["wall_s", "error_l2"],
+        },
+    )? {
         // Each line is one method refined in space (n grows along it).
         for case in t.distinct("case") {
             let line = |filter: &[(&str, &str)], name: String| {
@@ -208,7 +227,21 @@ pub fn heat(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErro
             )?;
         }
     }
-    if let Some(t) = Table::read(&dir.join("substitution.csv"))? {
+    if let Some(t) = Table::read(
+        &dir.join("substitution.csv"),
+        Columns {
+            text: &[],
+            numbers: &[
+                "t_over_tau",
+                "max_error_c",
+                "rms_error_c",
+                "particles_full",
+                "particles_substituted",
+                "wall_full_s",
+                "wall_substituted_s",
+            ],
+        },
+    )? {
         let rows = &t.rows;
         let speedup: Vec<f64> = rows
             .iter()
@@ -261,7 +294,13 @@ pub fn heat(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErro
             &[],
         )?;
     }
-    if let Some(t) = Table::read(&dir.join("substitution_robin.csv"))? {
+    if let Some(t) = Table::read(
+        &dir.join("substitution_robin.csv"),
+        Columns {
+            text: &["conductivity_ratio"],
+            numbers: &["n", "error_vs_robin", "error_vs_dirichlet"],
+        },
+    )? {
         let mut series = Vec::new();
         for ratio in t.distinct("conductivity_ratio") {
             let rows = select(&t, &[("conductivity_ratio", &ratio)]);
@@ -296,7 +335,13 @@ pub fn heat(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErro
             &[1.0],
         )?;
     }
-    if let Some(t) = Table::read(&dir.join("stability.csv"))? {
+    if let Some(t) = Table::read(
+        &dir.join("stability.csv"),
+        Columns {
+            text: &["scheme", "dim", "layout"],
+            numbers: &["c_stability"],
+        },
+    )? {
         let mut series = Vec::new();
         for scheme in t.distinct("scheme") {
             for dim in ["1", "2", "3"] {
@@ -337,7 +382,13 @@ pub fn heat(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErro
 
 pub fn humidity(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError> {
     let dir = reports.join("humidity");
-    if let Some(t) = Table::read(&dir.join("convergence.csv"))? {
+    if let Some(t) = Table::read(
+        &dir.join("convergence.csv"),
+        Columns {
+            numbers: &["n", "error_l2", "overshoot"],
+            ..CONVERGENCE
+        },
+    )? {
         convergence(&t, &dir, "humidity", written)?;
         // Undershoot/overshoot of every form (maximum principle), worst over the resolutions.
         let mut series = Vec::new();
@@ -389,7 +440,19 @@ pub fn humidity(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), Report
 
 pub fn phase(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError> {
     let dir = reports.join("phase");
-    if let Some(t) = Table::read(&dir.join("saturation.csv"))? {
+    if let Some(t) = Table::read(
+        &dir.join("saturation.csv"),
+        Columns {
+            text: &[],
+            numbers: &[
+                "temperature_c",
+                "magnus_rel_error",
+                "clausius_clapeyron_rel_error",
+                "dew_point_magnus_error_k",
+                "dew_point_clausius_clapeyron_error_k",
+            ],
+        },
+    )? {
         let col = |c: &str| {
             t.rows
                 .iter()
@@ -458,7 +521,18 @@ pub fn phase(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErr
             &[],
         )?;
     }
-    if let Some(t) = Table::read(&dir.join("onset_vs_rh.csv"))? {
+    if let Some(t) = Table::read(
+        &dir.join("onset_vs_rh.csv"),
+        Columns {
+            text: &[],
+            numbers: &[
+                "rh_percent",
+                "onset_time_s",
+                "predicted_onset_time_s",
+                "condensed_mass_kg",
+            ],
+        },
+    )? {
         let col = |c: &str| {
             t.rows
                 .iter()
@@ -527,7 +601,13 @@ pub fn gpu(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError
         "agreement_integration.csv",
         "agreement_phase.csv",
     ] {
-        if let Some(t) = Table::read(&dir.join(file))? {
+        if let Some(t) = Table::read(
+            &dir.join(file),
+            Columns {
+                text: &["precision", "pass", "case", "particles"],
+                numbers: &["median_error_over_tolerance", "max_error_over_tolerance"],
+            },
+        )? {
             match &mut all {
                 None => all = Some(t.clone()),
                 Some(a) if a.headers == t.headers => a.rows.extend(t.rows.iter().cloned()),

@@ -2,13 +2,14 @@
 //! Raw results come first (the suites write them); this module only reads and draws, so a figure can
 //! always be rebuilt from the committed numbers.
 
+pub mod committed;
 mod figures;
 pub mod plot;
 mod table;
 
 use std::path::{Path, PathBuf};
 
-pub use table::Table;
+pub use table::{Columns, Table};
 
 /// A figure that could not be drawn.
 #[derive(Debug)]

@@ -10,6 +10,7 @@ use super::ReportError;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
+/// Registers the bundled DejaVu Sans as plotters' `sans-serif` font; call before drawing.
 pub fn register_font() -> Result<(), ReportError> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| ReportError("bundled font is invalid".into()))
@@ -17,7 +18,9 @@ pub fn register_font() -> Result<(), ReportError> {
 
 /// One line of points.
 pub struct Series {
+    /// Legend label.
     pub name: String,
+    /// The `(x, y)` points, in drawing order.
     pub points: Vec<(f64, f64)>,
     /// Dashed-looking (drawn with markers only) for secondary series.
     pub markers_only: bool,
@@ -38,10 +41,15 @@ const COLORS: [RGBColor; 10] = [
 
 /// Axes of a figure.
 pub struct Axes<'a> {
+    /// Caption above the plot.
     pub title: &'a str,
+    /// Label of the horizontal axis.
     pub x_label: &'a str,
+    /// Label of the vertical axis.
     pub y_label: &'a str,
+    /// Logarithmic horizontal axis.
     pub log_x: bool,
+    /// Logarithmic vertical axis.
     pub log_y: bool,
 }
 
@@ -77,7 +85,7 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     }
 }
 
-/// Draws `series` into a PNG at `path`. `reference_slopes` adds dotted lines `y ∝ x^p` through the
+/// Draws `series` into a PNG at `path`. `reference_slopes` adds dotted lines `y ∝ x^-p` through the
 /// first point of the first series (log–log only), labelled "order p".
 pub fn lines(
     path: &Path,

@@ -92,6 +92,10 @@ impl Scene {
         ambient_differs || temps.any(|t| t != first)
     }
 
+    /// The simulation box of the scene, its periodic axes included.
+    ///
+    /// # Panics
+    /// If `D` is not the scene's dimension.
     pub fn domain<const D: usize>(&self) -> Domain<D> {
         assert_eq!(D, self.dimension, "scene dimension");
         let mut periodic = [false; D];

@@ -6,19 +6,32 @@ use std::fmt;
 #[derive(Clone, Debug, PartialEq)]
 pub enum SceneError {
     /// The file could not be read.
-    Io { file: String, message: String },
+    Io {
+        /// The path that was given.
+        file: String,
+        /// The underlying I/O error, as text.
+        message: String,
+    },
     /// TOML syntax, a wrong type, an unknown or a missing key.
     Parse {
+        /// The scene file (its path, or the embedded scene's name).
         file: String,
+        /// 1-based line of the error.
         line: usize,
+        /// The key written on that line, when it reads `key = value`.
         key: Option<String>,
+        /// The parser's message, on one line.
         message: String,
     },
     /// A value outside its allowed range.
     Invalid {
+        /// The scene file (its path, or the embedded scene's name).
         file: String,
+        /// The offending key or table, dotted from the top (e.g. `particles.spacing_m`).
         key: String,
+        /// The offending value, as text.
         value: String,
+        /// The allowed values or range.
         allowed: String,
     },
 }

@@ -32,22 +32,34 @@ use schema::{File, key_on_line, line_of};
 /// A box of air particles.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AirBlock {
+    /// Lower corner of the block, m.
     pub min: Vec<f64>,
+    /// Upper corner of the block, m.
     pub max: Vec<f64>,
+    /// Initial temperature, °C.
     pub temperature_c: f64,
+    /// Initial relative humidity, percent (0 is dry air, allowed only without humidity transport).
     pub relative_humidity_percent: f64,
+    /// Initial velocity, m/s.
     pub velocity: Vec<f64>,
 }
 
 /// A box of solid particles (wall, mirror, window).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolidBlock {
+    /// Name in summaries (`solid<n>` when the file gives none).
     pub name: String,
+    /// Lower corner of the block, m.
     pub min: Vec<f64>,
+    /// Upper corner of the block, m.
     pub max: Vec<f64>,
+    /// Initial temperature (or the held one, for a thermostat), °C.
     pub temperature_c: f64,
+    /// Material density, kg/m³.
     pub density: f64,
+    /// Thermal conductivity, W/(m K).
     pub conductivity: f64,
+    /// Specific heat capacity, J/(kg K).
     pub heat_capacity: f64,
     /// Held at its temperature (a thermostat) instead of conducting.
     pub fixed_temperature: bool,
@@ -56,25 +68,33 @@ pub struct SolidBlock {
 /// Flow parameters; absent in pure-diffusion scenes, whose particles never move.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fluid {
+    /// Numerical sound speed `c` of the Tait equation of state, m/s.
     pub sound_speed: f64,
+    /// Tait exponent `γ` (dimensionless, 7 when the file gives none).
     pub tait_exponent: f64,
+    /// Kinematic viscosity `ν` of the laminar (Morris) term, m²/s.
     pub kinematic_viscosity: f64,
     /// Monaghan's `α` (dimensionless).
     pub artificial_viscosity: f64,
+    /// Gravitational acceleration, m/s².
     pub gravity: Vec<f64>,
 }
 
 /// Eq. 11: the simulated (high-participation) box and the ambient standing in for the rest.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ambient {
+    /// `T_env(t)` and the conductivity `k̄` of the boundary.
     pub model: AmbientModel,
+    /// Lower corner of the simulated box, m.
     pub high_min: Vec<f64>,
+    /// Upper corner of the simulated box, m.
     pub high_max: Vec<f64>,
 }
 
 /// Humidity transport and the phase transition.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Humidity {
+    /// Which operator transports vapour (Eq. 12 with one of five kernels, or Brookshaw).
     pub scheme: HumidityScheme,
     /// Vapour diffusivity `D`, m²/s.
     pub diffusivity: f64,
@@ -85,29 +105,52 @@ pub struct Humidity {
 /// A validated scene. Lengths in m, times in s, temperatures in °C.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
+    /// Name in outputs and summaries (`unnamed` when the file gives none).
     pub name: String,
+    /// Spatial dimension, 1 to 3.
     pub dimension: usize,
+    /// Smoothing kernel of the passes (the cubic spline when the file gives none); an Eq. 12
+    /// humidity scheme takes its `∇²W` from its own kernel.
     pub kernel: KernelKind,
+    /// Lower corner of the simulation box, m.
     pub domain_min: Vec<f64>,
+    /// Upper corner of the simulation box, m.
     pub domain_max: Vec<f64>,
+    /// Per axis, whether it is periodic.
     pub periodic: Vec<bool>,
+    /// Lattice spacing `Δx` of the initial particles, m.
     pub spacing: f64,
+    /// Smoothing length `h`, m (support `2h`; between 0.5 and 4 times `Δx`).
     pub smoothing_length: f64,
+    /// Number of steps to run.
     pub steps: usize,
+    /// Steps between output frames.
     pub output_every: usize,
+    /// Upper bound on the adaptive time step, s.
     pub max_time_step: f64,
+    /// Steps between reorders of the particles by grid cell (0 never reorders; 25 by default).
     pub reorder_every: usize,
+    /// Rest density `ρ0` of the air at 0 °C, kg/m³.
     pub air_density: f64,
+    /// Thermal conductivity of the air, W/(m K).
     pub air_conductivity: f64,
+    /// Specific heat capacity of the air, J/(kg K).
     pub air_heat_capacity: f64,
+    /// Flow parameters; `None` keeps every particle in place.
     pub fluid: Option<Fluid>,
+    /// Eq. 1–2 constants (zero coefficients, so neither acts, without a `[convection]` table).
     pub convection: ConvectionModel,
+    /// Air–air conduction operator; `None` runs no heat pass.
     pub heat: Option<HeatScheme>,
+    /// Eq. 11's ambient substitution, which needs `heat`.
     pub ambient: Option<Ambient>,
+    /// Vapour transport and condensation; `None` runs neither.
     pub humidity: Option<Humidity>,
     /// The surface condensation lands on (Section 6), in 3D scenes.
     pub surface: Option<crate::surface::SurfaceParams>,
+    /// The air blocks, in file order (their particles come first).
     pub air_blocks: Vec<AirBlock>,
+    /// The solid blocks, in file order (their particles follow the air's).
     pub solid_blocks: Vec<SolidBlock>,
 }
 

@@ -12,9 +12,11 @@ pub struct SurfaceDrop {
     pub id: u32,
     /// Position on the map, m.
     pub u: f64,
+    /// Position along `v`, m.
     pub v: f64,
     /// Velocity along the map, m/s.
     pub vel_u: f64,
+    /// Velocity along `v`, m/s.
     pub vel_v: f64,
     /// kg.
     pub mass: f64,

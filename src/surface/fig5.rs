@@ -24,14 +24,23 @@ use crate::rng::SplitMix;
 /// What the paths of one model measured.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PathStats {
+    /// Which rule moved the drops (`cohesive` or `resistance`).
     pub model: &'static str,
+    /// Drops that moved at least once.
     pub drops_that_ran: usize,
+    /// Steps in which a drop moved on from its last position, summed over drops.
     pub moving_steps: usize,
+    /// Sideways travel per unit of downward travel (dimensionless).
     pub wriggle: f64,
+    /// Times a drop that had run and stopped set off again.
     pub restarts: usize,
+    /// Mean speed over those moving steps, m/s.
     pub mean_speed_m_per_s: f64,
+    /// Coefficient of variation of those speeds (dimensionless).
     pub speed_spread: f64,
+    /// Residual drops left behind.
     pub residuals: usize,
+    /// Mass that left the map (run-off and missed events), kg.
     pub run_off_kg: f64,
     /// Paths `(u, v)`, m, of up to eight drops that moved at least 20 steps.
     pub paths: Vec<Vec<(f64, f64)>>,
@@ -101,15 +110,15 @@ pub fn compare(steps: usize, dt: f64) -> Vec<(PathStats, SurfaceSim)> {
             let mut now = std::collections::HashMap::with_capacity(sim.drops.len());
             for d in sim.drops.iter().filter(|d| !d.residual) {
                 let moving = d.vel_u != 0.0 || d.vel_v != 0.0;
-                if let Some(&(u0, v0, was_moving)) = last.get(&d.id) {
-                    if moving {
-                        side += (d.u - u0).abs();
-                        down += (v0 - d.v).max(0.0);
-                        moving_steps += 1;
-                        speeds.push((d.vel_u * d.vel_u + d.vel_v * d.vel_v).sqrt());
-                        if !was_moving && ran.contains(&d.id) {
-                            restarts += 1;
-                        }
+                if let Some(&(u0, v0, was_moving)) = last.get(&d.id)
+                    && moving
+                {
+                    side += (d.u - u0).abs();
+                    down += (v0 - d.v).max(0.0);
+                    moving_steps += 1;
+                    speeds.push((d.vel_u * d.vel_u + d.vel_v * d.vel_v).sqrt());
+                    if !was_moving && ran.contains(&d.id) {
+                        restarts += 1;
                     }
                 }
                 if moving {

@@ -11,47 +11,77 @@ pub enum Surface {
     /// A rectangle `origin + u t_u + v t_v`, `u ∈ [0, width]`, `v ∈ [0, height]`; `t_u`, `t_v`
     /// orthonormal, normal `t_u × t_v`.
     Plane {
+        /// The point at `(u, v) = (0, 0)`, m.
         origin: Vector3<f64>,
+        /// Unit tangent along `u`.
         t_u: Vector3<f64>,
+        /// Unit tangent along `v`, orthogonal to `t_u`.
         t_v: Vector3<f64>,
+        /// Extent along `u`, m.
         width: f64,
+        /// Extent along `v`, m.
         height: f64,
     },
     /// The lateral surface of a cylinder along the unit `axis` through `base`; `u = R φ` around it
     /// (φ from the unit `reference` direction, perpendicular to the axis), `v` along the axis.
     Cylinder {
+        /// A point on the axis, where `v = 0`, m.
         base: Vector3<f64>,
+        /// Unit direction of the axis, along which `v` grows.
         axis: Vector3<f64>,
+        /// Unit direction, perpendicular to the axis, where `φ = 0`.
         reference: Vector3<f64>,
+        /// Radius `R`, m.
         radius: f64,
+        /// Length along the axis, m.
         length: f64,
     },
     /// A sphere; `u = R φ` (longitude about `ẑ`), `v = R θ` (θ from the south pole), so the map is
     /// `2πR × πR`. The height map measures great circles on it, and drops move on the sphere itself ([`Surface::advance`]), so they cross the poles, where the
     /// `(u, v)` chart is singular, without noticing it.
-    Sphere { center: Vector3<f64>, radius: f64 },
+    Sphere {
+        /// The centre, m.
+        center: Vector3<f64>,
+        /// Radius `R`, m.
+        radius: f64,
+    },
 }
 
 /// A surface as written in a scene's `[surface]` table.
 #[derive(Deserialize, Debug, Clone, PartialEq)]
 #[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum SurfaceFile {
+    /// A rectangle `origin_m + u u_axis + v v_axis`.
     Plane {
+        /// The corner at `(u, v) = (0, 0)`, m.
         origin_m: [f64; 3],
+        /// Direction of `u` (normalised on validation).
         u_axis: [f64; 3],
+        /// Direction of `v`; its part along `u_axis` is removed on validation.
         v_axis: [f64; 3],
+        /// Extent along `u`, m.
         width_m: f64,
+        /// Extent along `v`, m.
         height_m: f64,
     },
+    /// The lateral surface of a cylinder.
     Cylinder {
+        /// A point on the axis, where `v = 0`, m.
         base_m: [f64; 3],
+        /// Direction of the axis (normalised on validation).
         axis: [f64; 3],
+        /// Direction where `φ = 0`; its part along the axis is removed on validation.
         reference: [f64; 3],
+        /// Radius, m.
         radius_m: f64,
+        /// Length along the axis, m.
         length_m: f64,
     },
+    /// A sphere, `u` its longitude and `v` its polar angle from the south pole, as arc lengths.
     Sphere {
+        /// The centre, m.
         center_m: [f64; 3],
+        /// Radius, m.
         radius_m: f64,
     },
 }

@@ -20,10 +20,15 @@ pub const NO_DROP: u32 = u32::MAX;
 /// A grid of `nu × nv` cells of `du × dv` metres; `u` wraps when `periodic_u`.
 #[derive(Clone, Debug)]
 pub struct HeightMap {
+    /// Cells along `u`.
     pub nu: usize,
+    /// Cells along `v`.
     pub nv: usize,
+    /// Cell width along `u`, m.
     pub du: f64,
+    /// Cell width along `v`, m.
     pub dv: f64,
+    /// Whether `u` wraps around (cylinder and sphere).
     pub periodic_u: bool,
     /// Film mass per cell, kg.
     pub film: Vec<f64>,
@@ -50,6 +55,8 @@ pub struct HeightMap {
 }
 
 impl HeightMap {
+    /// A flat `nu × nv` map over `extent` (m): no film, no drops, and `μ` drawn uniformly from
+    /// `mu_range` by a generator seeded with `seed`.
     pub fn new(
         nu: usize,
         nv: usize,
@@ -99,6 +106,7 @@ impl HeightMap {
         self.du * self.dv * self.row_scale[c / self.nu]
     }
 
+    /// Linear index of cell `(iu, iv)`: rows of constant `v`, `nu` cells each.
     #[inline]
     pub fn index(&self, iu: usize, iv: usize) -> usize {
         iv * self.nu + iu
@@ -222,10 +230,10 @@ impl HeightMap {
     /// drop smaller than a cell that reaches none, the cell it sits in.
     pub fn footprint(&self, u: f64, v: f64, r: f64, out: &mut Vec<(usize, f64)>) {
         self.disc(u, v, r, out);
-        if out.is_empty() {
-            if let Some((iu, iv)) = self.cell_of(u, v) {
-                out.push((self.index(iu, iv), 0.0));
-            }
+        if out.is_empty()
+            && let Some((iu, iv)) = self.cell_of(u, v)
+        {
+            out.push((self.index(iu, iv), 0.0));
         }
     }
 
@@ -243,7 +251,8 @@ impl HeightMap {
         dist: impl Fn(R, f64, f64) -> Option<f64>,
     ) {
         out.clear();
-        if !(radius >= 0.0) {
+        // A negative or NaN radius covers nothing.
+        if radius.is_nan() || radius < 0.0 {
             return;
         }
         // Centre (j + 1/2) d within [x - r, x + r]  <=>  j in [(x - r)/d - 1/2, (x + r)/d - 1/2],

@@ -35,13 +35,18 @@ pub enum MotionModel {
     /// The baseline of Chen, Chen & Wong 2013: a drop heavier than `static_mass` kg moves one cell
     /// per step to the one of the three cells below it holding the most water, ties broken by the
     /// cell's affinity (the μ map serves as the affinity map).
-    Affinity { static_mass: f64 },
+    Affinity {
+        /// Mass above which a drop moves, kg.
+        static_mass: f64,
+    },
 }
 
 /// Parameters of the surface model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SurfaceParams {
+    /// The surface's shape and its `(u, v)` chart.
     pub surface: Surface,
+    /// How drops decide to move.
     pub motion: MotionModel,
     /// Cells along `u` and `v`.
     pub resolution: (usize, usize),
@@ -64,16 +69,22 @@ pub struct SurfaceParams {
     pub hemispheres: f64,
     /// Gravity, m/s² (world frame).
     pub gravity: Vector3<f64>,
+    /// Seed of the `μ` field and of the drops' residual draws.
     pub seed: u64,
 }
 
 /// Where the condensed water is, kg.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Accounting {
+    /// Everything deposited so far, kg.
     pub deposited: f64,
+    /// In the film, kg.
     pub film: f64,
+    /// In drops other than residuals (running or pinned), kg.
     pub drops: f64,
+    /// In residual drops, kg.
     pub residuals: f64,
+    /// Left the map: drops that ran off, and missed events, kg.
     pub run_off: f64,
     /// Events that fell off the map (their mass is counted as run-off too).
     pub missed: f64,
@@ -82,11 +93,15 @@ pub struct Accounting {
 /// Work counters of the last step, for benches and summaries.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepCounters {
+    /// Drops clustered from the film.
     pub new_drops: usize,
+    /// Merges of two drops into one.
     pub merges: usize,
+    /// Residual drops left behind.
     pub residuals: usize,
+    /// Drops that ran off the map.
     pub left_map: usize,
-    /// Painting passes of the id map (1 when nothing merged).
+    /// Painting passes of the id map (one a step: a merged drop is repainted in the same pass).
     pub paint_passes: usize,
 }
 
@@ -122,8 +137,11 @@ struct DropCache {
 /// The surface model's state.
 #[derive(Clone)]
 pub struct SurfaceSim {
+    /// The model's parameters.
     pub params: SurfaceParams,
+    /// The height map: film, `μ`, drop ids and rendered heights.
     pub map: HeightMap,
+    /// Every drop on the surface, running and residual.
     pub drops: Vec<SurfaceDrop>,
     next_id: u32,
     /// Steps taken: with the seed and a drop's id it seeds that drop's residual draw, so drops
@@ -140,10 +158,12 @@ pub struct SurfaceSim {
     cache: Vec<DropCache>,
     /// Whether `drops` were in id order at the footprint pass.
     in_id_order: bool,
+    /// Work counters of the last step.
     pub counters: StepCounters,
 }
 
 impl SurfaceSim {
+    /// A dry surface with no drops: the map and its seeded `μ` field (on the sphere for a sphere).
     pub fn new(params: SurfaceParams) -> Self {
         let (nu, nv) = params.resolution;
         let mut map = HeightMap::new(

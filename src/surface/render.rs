@@ -3,7 +3,6 @@
 //! reflection and the refraction of a procedural environment, the vapour film drawn as fog (Fig. 3), drops as
 //! refracting bumps. One pixel per map cell, seen along the surface normal at the map's centre.
 
-use std::io::BufWriter;
 use std::path::Path;
 
 use nalgebra::Vector3;
@@ -122,16 +121,15 @@ fn write_png(
     depth: png::BitDepth,
     data: &[u8],
 ) -> std::io::Result<()> {
-    let tmp = path.with_extension("png.tmp");
+    let mut bytes = Vec::new();
     {
-        let file = std::fs::File::create(&tmp)?;
-        let mut enc = png::Encoder::new(BufWriter::new(file), width as u32, height as u32);
+        let mut enc = png::Encoder::new(&mut bytes, width as u32, height as u32);
         enc.set_color(color);
         enc.set_depth(depth);
         let mut w = enc.write_header().map_err(std::io::Error::other)?;
         w.write_image_data(data).map_err(std::io::Error::other)?;
     }
-    std::fs::rename(&tmp, path)
+    crate::io::write_atomic(path, &bytes)
 }
 
 /// Writes the shaded frame (8-bit RGB) atomically.

@@ -31,13 +31,18 @@ pub fn fixed_surface(t_surface: f64, t_init: f64, alpha: f64, t: f64, x: f64) ->
 /// One side of a two-material contact.
 #[derive(Clone, Copy, Debug)]
 pub struct Material {
+    /// Thermal conductivity `k`, W/(m K).
     pub conductivity: f64,
+    /// Density `ρ`, kg/m³.
     pub density: f64,
+    /// Specific heat capacity `c`, J/(kg K).
     pub heat_capacity: f64,
+    /// Initial temperature of this side, °C.
     pub initial: f64,
 }
 
 impl Material {
+    /// Thermal diffusivity `α = k/(ρc)`, m²/s.
     pub fn diffusivity(&self) -> f64 {
         self.conductivity / (self.density * self.heat_capacity)
     }

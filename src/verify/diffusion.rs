@@ -42,6 +42,7 @@ impl From<HumidityScheme> for Operator {
 /// How particles are laid out.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Layout {
+    /// Sites exactly on the lattice.
     Regular,
     /// Each coordinate displaced by a uniform random amount in `±amount · Δx`.
     Jitter(f64),
@@ -60,10 +61,15 @@ impl Layout {
 /// What one lattice site holds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Site {
+    /// Air or solid (solids pair through the Cleary–Monaghan form).
     pub kind: Kind,
+    /// Density, kg/m³ (the particle's mass is `density · Δx^D`).
     pub density: f64,
+    /// Specific heat capacity, J/(kg K).
     pub heat_capacity: f64,
+    /// Thermal conductivity, W/(m K).
     pub conductivity: f64,
+    /// Initial value of the field: a temperature (°C) for heat, a specific humidity for vapour.
     pub temperature: f64,
     /// Held at its temperature (a Dirichlet particle).
     pub fixed: bool,
@@ -74,9 +80,11 @@ pub use crate::rng::SplitMix;
 /// How a run ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Status {
+    /// Every step was taken.
     Finished,
     /// A temperature left `[lo - span, hi + span]` of the initial range, or became non-finite.
     BlewUp {
+        /// The step (1-based) after which it blew up.
         step: usize,
     },
 }
@@ -84,19 +92,29 @@ pub enum Status {
 /// Steps taken, wall time and status of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outcome {
+    /// Steps taken, the one that blew up included.
     pub steps: usize,
+    /// Wall-clock time of the run, s.
     pub wall_s: f64,
+    /// Nominal time step, s (an explicit run's last step may be shorter).
     pub dt: f64,
+    /// Whether the run finished or blew up.
     pub status: Status,
 }
 
 /// A diffusion problem on static particles.
 pub struct DiffusionProblem<const D: usize> {
+    /// The static particles; `temperature` holds the field.
     pub particles: Particles<D>,
+    /// Per particle, whether its value is held fixed (a Dirichlet particle).
     pub fixed: Vec<bool>,
+    /// The box and its periodic axes.
     pub domain: Domain<D>,
+    /// Smoothing kernel of the operator (smoothing length `h_over_dx · Δx`).
     pub kernel: Kernel<D>,
+    /// Neighbour lists, built once (particles never move).
     pub neighbors: NeighborList,
+    /// Lattice spacing `Δx`, m.
     pub spacing: f64,
 }
 
@@ -166,6 +184,7 @@ impl<const D: usize> DiffusionProblem<D> {
         }
     }
 
+    /// The positions, neighbours, kernel and box the operator sums over.
     pub fn neighborhood(&self) -> Neighborhood<'_, D> {
         Neighborhood {
             position: &self.particles.position,
@@ -175,6 +194,7 @@ impl<const D: usize> DiffusionProblem<D> {
         }
     }
 
+    /// The particle fields a heat operator reads.
     pub fn fields(&self) -> ThermalFields<'_> {
         ThermalFields {
             kind: &self.particles.kind,

@@ -1,5 +1,8 @@
-//! Helpers shared by the integration tests: lattices, jitter, a tiny deterministic generator.
+//! Helpers shared by the integration tests: lattices, scenes and simulations from text, and the
+//! surface tests' set-up (`surface`).
 #![allow(dead_code)]
+
+pub mod surface;
 
 use dewsph::particles::Vector;
 

@@ -283,7 +283,7 @@ pub const EOS: TaitEos = TaitEos {
 pub fn config(c: &Cloud) -> CpuConfig<3> {
     CpuConfig {
         domain: c.domain,
-        kernel: c.kernel.clone(),
+        kernel: c.kernel,
         eos: EOS,
         momentum: MomentumParams {
             gravity: Vector::<3>::new(0.0, 0.0, -9.81),
@@ -359,21 +359,44 @@ pub fn each_pass(
     write(&rows, file);
 }
 
-/// Where the agreement rows go: under `target/`, never the source tree (`dewsph report --refresh`
-/// copies them into `reports/gpu/`).
-pub fn report_dir() -> std::path::PathBuf {
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("reports/gpu");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
+/// Writes the agreement rows under `target/` (never the source tree) and holds the committed
+/// `reports/gpu/<file>` to them where it was measured on the same adapter (`DEWSPH_REFRESH_REPORTS=1`
+/// replaces it: `.ci/refresh-reports`). On another adapter the rounding differs, so the committed
+/// rows only document the adapter they name.
 pub fn write<R: Serialize>(rows: &[R], file: &str) {
     if rows.is_empty() {
         return;
     }
-    let mut w = csv::Writer::from_path(report_dir().join(file)).unwrap();
+    let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
         w.serialize(r).unwrap();
+    }
+    let bytes = w.into_inner().unwrap();
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("reports/gpu");
+    std::fs::create_dir_all(&out).unwrap();
+    dewsph::io::write_atomic(&out.join(file), &bytes).unwrap();
+    let committed = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("reports/gpu")
+        .join(file);
+    let adapters = |bytes: &[u8]| -> Vec<String> {
+        let mut r = csv::Reader::from_reader(bytes);
+        let Some(c) = r.headers().unwrap().iter().position(|h| h == "adapter") else {
+            return Vec::new();
+        };
+        r.records().map(|rec| rec.unwrap()[c].to_string()).collect()
+    };
+    let old = std::fs::read(&committed).unwrap_or_default();
+    if !dewsph::report::committed::refreshing()
+        && adapters(&old).first() != adapters(&bytes).first()
+    {
+        eprintln!(
+            "{}: measured on another adapter; not compared",
+            committed.display()
+        );
+        return;
+    }
+    if let Err(e) = dewsph::report::committed::check_or_refresh(&committed, &bytes) {
+        panic!("{e}");
     }
 }
 
@@ -430,4 +453,3 @@ pub struct NeighborAgreement {
     pub lists_in_other_order: usize,
     pub adapter: String,
 }
-

@@ -1,7 +1,7 @@
 //! One pass at a time on a chosen cloud: neighbour search, density, forces, humidity, heat and the
 //! Eq. 11 ambient, each against the CPU pass on the same inputs.
 
-
+use crate::harness::*;
 use dewsph::backend::Backend;
 use dewsph::backend::gpu::Precision;
 use dewsph::kernel::{Kernel, KernelKind};
@@ -10,7 +10,6 @@ use dewsph::particles::{Kind, Vector};
 use dewsph::physics::fluid::{self};
 use dewsph::physics::heat::{self, HeatScheme, ThermalFields, pair_coefficient};
 use dewsph::rng::SplitMix;
-use crate::harness::*;
 
 /// The tolerance has teeth: a GPU density computed with a smoothing length 0.1 % off lies outside it.
 #[test]
@@ -463,4 +462,3 @@ fn ambient_should_match_reference() {
         },
     );
 }
-

@@ -1,11 +1,10 @@
 //! Whole runs on the device against the CPU: invariants, the state kept on the device, non-finite
 //! states stopped, heat exchanged with an Eq. 11 ambient.
 
-
+use crate::harness::*;
 use dewsph::backend::Backend;
 use dewsph::backend::gpu::{GpuBackend, Precision};
 use dewsph::particles::{Kind, Vector};
-use crate::harness::*;
 
 /// `steps` steps of `sc` on the device; fails if the particle state was copied up or down in
 /// between. Returns the run and the traffic of those steps.
@@ -274,4 +273,3 @@ fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
         }
     }
 }
-

@@ -1,11 +1,10 @@
 //! The step's device-only passes (the equation of state, the integration, condensation) from one
 //! state of the default scene, against the CPU.
 
-
+use crate::harness::*;
 use dewsph::backend::Backend;
 use dewsph::backend::gpu::{GpuBackend, Precision};
 use dewsph::particles::Kind;
-use crate::harness::*;
 
 /// The default scene after `steps` CPU steps: air moving and cooling at the mirror, vapour near
 /// saturation there. The state the step passes below start from.
@@ -312,4 +311,3 @@ fn phase_should_match_reference() {
     }
     write(&rows, "agreement_phase.csv");
 }
-

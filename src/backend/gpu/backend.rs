@@ -81,6 +81,16 @@ pub struct Transfers {
     pub small_reads: usize,
 }
 
+/// What the device passes take of a configuration they support.
+struct Supported {
+    /// The heat pass's scheme code (0 Eq. 10, 1 Cleary–Monaghan).
+    heat_scheme: u32,
+    /// The humidity pass's scheme code (0 Brookshaw, 1 Eq. 12) and the diffusivity, m²/s.
+    humidity: Option<(u32, f64)>,
+    /// The Tait exponent, an integer.
+    gamma: u32,
+}
+
 /// The GPU back end.
 pub struct GpuBackend<const D: usize> {
     /// Configuration, the host copy of the particles (valid when `host_current`), the phase pass
@@ -102,11 +112,14 @@ pub struct GpuBackend<const D: usize> {
 }
 
 impl<const D: usize> GpuBackend<D> {
+    /// A back end with f32 shaders on the default adapter, the particle state held on the device;
+    /// fails without an adapter or where the configuration needs what the device passes lack.
     pub fn new(cfg: CpuConfig<D>, particles: Particles<D>) -> Result<Self, GpuError> {
         Self::with_precision(cfg, particles, Precision::F32)
     }
 
-    /// As [`GpuBackend::new`], with f64 shaders where the adapter offers them.
+    /// As [`GpuBackend::new`], in the given precision; f64 needs the adapter's `SHADER_F64`
+    /// (refused with [`GpuError::Unsupported`] without it, never silently run in f32).
     pub fn with_precision(
         cfg: CpuConfig<D>,
         particles: Particles<D>,
@@ -124,7 +137,11 @@ impl<const D: usize> GpuBackend<D> {
         cfg: CpuConfig<D>,
         particles: Particles<D>,
     ) -> Result<Self, GpuError> {
-        let (heat_scheme, humidity, gamma) = Self::check_supported(&cfg)?;
+        let Supported {
+            heat_scheme,
+            humidity,
+            gamma,
+        } = Self::check_supported(&cfg)?;
         let n = particles.len();
         // The largest buffers: positions and velocities (4 reals a particle) and the neighbour
         // list, estimated at 64 neighbours a particle (3D, h/Δx up to 1.3).
@@ -158,7 +175,7 @@ impl<const D: usize> GpuBackend<D> {
 
     /// What the device passes cannot do, refused with a message naming it: the scheme codes of
     /// the heat and humidity passes, and the Tait exponent as an integer.
-    fn check_supported(cfg: &CpuConfig<D>) -> Result<(u32, Option<(u32, f64)>, u32), GpuError> {
+    fn check_supported(cfg: &CpuConfig<D>) -> Result<Supported, GpuError> {
         if cfg.kernel.kind() != KernelKind::CubicSpline {
             return Err(GpuError::Unsupported(format!(
                 "kernel {}; use --backend cpu",
@@ -186,12 +203,16 @@ impl<const D: usize> GpuBackend<D> {
             }
         };
         let gamma = cfg.eos.exponent;
-        if !(gamma >= 1.0 && gamma <= 64.0 && gamma.fract() == 0.0) {
+        if !((1.0..=64.0).contains(&gamma) && gamma.fract() == 0.0) {
             return Err(GpuError::Unsupported(format!(
                 "a Tait exponent of {gamma} (the GPU takes integers 1 to 64); use --backend cpu"
             )));
         }
-        Ok((heat_scheme, humidity, gamma as u32))
+        Ok(Supported {
+            heat_scheme,
+            humidity,
+            gamma: gamma as u32,
+        })
     }
 
     /// The adapter's name.
@@ -307,7 +328,7 @@ impl<const D: usize> GpuBackend<D> {
             (23, &d.thermal),
             (24, &d.heat_rate),
             (26, &d.vapour_rate),
-            (28, &step),
+            (28, step),
             (29, &d.partial),
         ];
         self.ctx
@@ -315,7 +336,7 @@ impl<const D: usize> GpuBackend<D> {
         self.ctx.dispatch(
             &mut enc,
             &r.reduce_final,
-            &[(28, &step), (29, &d.partial)],
+            &[(28, step), (29, &d.partial)],
             1,
         );
         self.ctx.queue.submit([enc.finish()]);
@@ -409,7 +430,7 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
                     (4, &d.density),
                     (21, &d.vel_p),
                     (27, &d.temperature),
-                    (28, &step),
+                    (28, step),
                 ],
                 g,
             );

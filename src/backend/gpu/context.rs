@@ -62,7 +62,7 @@ impl GpuContext {
             ..Default::default()
         }))
         .map_err(|e| GpuError::Device(e.to_string()))?;
-        let max_storage = device.limits().max_storage_buffer_binding_size as u64;
+        let max_storage = device.limits().max_storage_buffer_binding_size;
         let compile = |name: &'static str,
                        body: &str,
                        entries: &[&str]|

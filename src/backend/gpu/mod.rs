@@ -53,12 +53,21 @@ pub enum GpuError {
     /// The device could not be opened.
     Device(String),
     /// A shader failed to compile (reported at start-up).
-    Shader { name: &'static str, message: String },
+    Shader {
+        /// Which shader, by file name (e.g. `density.wgsl`).
+        name: &'static str,
+        /// The compiler's diagnostic.
+        message: String,
+    },
     /// A buffer would exceed the adapter's limit.
     Limit {
+        /// Name of the adapter limit exceeded (e.g. `max_storage_buffer_binding_size`).
         limit: &'static str,
+        /// Size the buffer would need, bytes.
         bytes: u64,
+        /// The adapter's limit, bytes.
         max: u64,
+        /// Number of particles the buffer was sized for.
         particles: usize,
     },
     /// Something the GPU passes do not support yet.
@@ -96,7 +105,9 @@ impl std::error::Error for GpuError {}
 /// `SHADER_F64` (lavapipe does).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Precision {
+    /// Single-precision shaders, the default.
     F32,
+    /// Double-precision shaders (needs the adapter's `SHADER_F64`).
     F64,
 }
 

@@ -137,7 +137,10 @@ impl DeviceState {
     }
 
     /// The bindings 1–6 every particle pass shares (`common.wgsl`), then the pass's own.
-    pub(super) fn shared<'a>(&'a self, extra: &[(u32, &'a wgpu::Buffer)]) -> Vec<(u32, &'a wgpu::Buffer)> {
+    pub(super) fn shared<'a>(
+        &'a self,
+        extra: &[(u32, &'a wgpu::Buffer)],
+    ) -> Vec<(u32, &'a wgpu::Buffer)> {
         let list = self.list.as_ref().expect("a neighbour pass runs first");
         let mut b = vec![
             (1, &self.pos),

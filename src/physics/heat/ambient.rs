@@ -24,13 +24,18 @@ use crate::physics::brookshaw::pair_weight;
 /// The ambient of Eq. 11: `T_env(t) = T_env + a sin(2π t / period)`, and the conductivity `k̄`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AmbientModel {
+    /// `T_env`, the mean ambient temperature, °C.
     pub temperature: f64,
+    /// `a`, the amplitude of the ambient's sinusoidal swing, °C (0 for a constant ambient).
     pub amplitude: f64,
+    /// Period of the swing, s.
     pub period_s: f64,
+    /// `k̄`, the conductivity coupling the particles to the ambient, W/(m K).
     pub conductivity: f64,
 }
 
 impl AmbientModel {
+    /// `T_env(t)` at time `t` (s), °C.
     pub fn temperature_at(&self, t: f64) -> f64 {
         if self.amplitude == 0.0 {
             self.temperature
@@ -87,6 +92,7 @@ impl<const D: usize> AmbientLayer<D> {
         k
     }
 
+    /// Number of low-region lattice points.
     pub fn len(&self) -> usize {
         self.points.len()
     }
@@ -101,6 +107,7 @@ impl<const D: usize> AmbientLayer<D> {
         (self.high_min, self.high_max)
     }
 
+    /// Whether no low-region lattice point lies near the high region (Eq. 11 then couples nothing).
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
     }
@@ -141,7 +148,10 @@ impl<const D: usize> AmbientLayer<D> {
 /// The ambient term of one heat pass: the model, its layer, and the time (for `T_env(t)`).
 #[derive(Clone, Copy)]
 pub struct AmbientTerm<'a, const D: usize> {
+    /// The ambient temperature and conductivity.
     pub model: &'a AmbientModel,
+    /// The low-region lattice around the high region.
     pub layer: &'a AmbientLayer<D>,
+    /// Simulated time of the pass, s.
     pub time_s: f64,
 }

@@ -13,11 +13,14 @@ use super::matrix::apply;
 /// Which θ.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Theta {
+    /// θ = 1: first order, L-stable (damps the stiffest modes).
     BackwardEuler,
+    /// θ = ½: second order, A-stable (stiff modes oscillate but do not grow).
     CrankNicolson,
 }
 
 impl Theta {
+    /// The θ of the scheme.
     pub fn value(self) -> f64 {
         match self {
             Theta::BackwardEuler => 1.0,
@@ -25,6 +28,7 @@ impl Theta {
         }
     }
 
+    /// Name in the reports' columns.
     pub fn name(self) -> &'static str {
         match self {
             Theta::BackwardEuler => "backward_euler",
@@ -61,6 +65,7 @@ impl ThetaStepper {
         ThetaStepper { a, lu, dt, theta }
     }
 
+    /// The time step the operator was factorised for, s.
     pub fn dt(&self) -> f64 {
         self.dt
     }

@@ -36,12 +36,16 @@ use crate::particles::Kind;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HeatScheme {
+    /// The paper's Eq. 10 with the diffusive sign and the weight `4ρ_i/(ρ_i+ρ_j)`.
     Eq10,
+    /// Cleary & Monaghan 1999: harmonic mean of the conductivities, conserving `Σ m c T`.
     ClearyMonaghan,
+    /// The direct kernel Laplacian `∇²W`: some `c_ij < 0`, so not robust (kept for comparison).
     SecondOrder,
 }
 
 impl HeatScheme {
+    /// Every scheme, for tests and sweeps.
     pub const ALL: [HeatScheme; 3] = [
         HeatScheme::Eq10,
         HeatScheme::ClearyMonaghan,
@@ -61,8 +65,11 @@ impl HeatScheme {
 /// The per-particle fields a heat pass reads.
 #[derive(Clone, Copy)]
 pub struct ThermalFields<'a> {
+    /// Air or solid: pairs with a solid use the Cleary–Monaghan form.
     pub kind: &'a [Kind],
+    /// Mass, kg.
     pub mass: &'a [f64],
+    /// Density, kg/m³.
     pub density: &'a [f64],
     /// Specific heat capacity `c`, J/(kg K).
     pub heat_capacity: &'a [f64],
@@ -141,15 +148,15 @@ pub fn conduction_rate<const D: usize>(
                 sum += c * (fields.temperature[j] - t_i);
                 row += c.abs();
             });
-            if let Some(amb) = ambient {
-                if fields.kind[i] == Kind::Air {
-                    let g = amb.layer.coupling(&nb.position[i], nb.kernel);
-                    if g > 0.0 {
-                        let c_bar =
-                            amb.model.conductivity / (fields.density[i] * fields.heat_capacity[i]);
-                        sum += c_bar * g * (amb.model.temperature_at(amb.time_s) - t_i);
-                        row += c_bar * g;
-                    }
+            if let Some(amb) = ambient
+                && fields.kind[i] == Kind::Air
+            {
+                let g = amb.layer.coupling(&nb.position[i], nb.kernel);
+                if g > 0.0 {
+                    let c_bar =
+                        amb.model.conductivity / (fields.density[i] * fields.heat_capacity[i]);
+                    sum += c_bar * g * (amb.model.temperature_at(amb.time_s) - t_i);
+                    row += c_bar * g;
                 }
             }
             *out = sum;

@@ -19,7 +19,7 @@
 //! | condensation, vapour/liquid bookkeeping, Fig. 4 | [`physics::phase::phase_pass`], [`backend::cpu`] | `tests/phase.rs` (conservation over a run), `convergence/phase.rs` (onset against RH) |
 //! | Section 6 height map, drops, Eq. 13 | [`surface`] | `tests/surface.rs` (mass over a long run, seed, threshold, merging, run-off, PNGs), `tests/pipeline.rs` (default scene accounting) |
 //! | Eq. 14 Rodrigues | [`surface::rodrigues`] | `tests/rodrigues.rs` (proptest against nalgebra, θ near 0 and π, nearly parallel axes) |
-//! | GPU density and heat passes (f32) | `backend::gpu` (feature `gpu`) | `tests/gpu.rs` (`*_should_match_reference`, stated tolerance, lavapipe in CI) |
+//! | GPU back end, every pass, f32 and f64 | `backend::gpu` (feature `gpu`) | `tests/gpu/` (`*_should_match_reference`, stated tolerance, whole-run invariants, lavapipe in CI) |
 //! | adaptive time step | [`pipeline::timestep`] | `tests/pipeline.rs` |
 //!
 //! ## Conventions

@@ -26,49 +26,6 @@ use crate::physics::convection::ConvectionModel;
 use crate::physics::heat::HeatScheme;
 use crate::physics::humidity::HumidityScheme;
 
-/// The pipelines of `resident.wgsl`.
-pub(crate) struct ResidentPipelines {
-    pub eos: wgpu::ComputePipeline,
-    pub integrate: wgpu::ComputePipeline,
-    pub reduce_blocks: wgpu::ComputePipeline,
-    pub reduce_final: wgpu::ComputePipeline,
-}
-
-impl ResidentPipelines {
-    pub const ENTRY_POINTS: [&'static str; 4] =
-        ["eos", "integrate", "reduce_blocks", "reduce_final"];
-
-    pub fn from(mut p: Vec<wgpu::ComputePipeline>) -> ResidentPipelines {
-        let mut next = || p.remove(0);
-        ResidentPipelines {
-            eos: next(),
-            integrate: next(),
-            reduce_blocks: next(),
-            reduce_final: next(),
-        }
-    }
-}
-
-/// The pipelines of `phase.wgsl`.
-pub(crate) struct PhasePipelines {
-    pub condense: wgpu::ComputePipeline,
-    pub latent: wgpu::ComputePipeline,
-    pub compact: wgpu::ComputePipeline,
-}
-
-impl PhasePipelines {
-    pub const ENTRY_POINTS: [&'static str; 3] = ["condense", "latent", "compact"];
-
-    pub fn from(mut p: Vec<wgpu::ComputePipeline>) -> PhasePipelines {
-        let mut next = || p.remove(0);
-        PhasePipelines {
-            condense: next(),
-            latent: next(),
-            compact: next(),
-        }
-    }
-}
-
 /// Host–device traffic, counted so that tests can hold the back end to "read back only for output".
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Transfers {

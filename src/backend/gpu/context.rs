@@ -6,11 +6,53 @@ use std::borrow::Cow;
 
 use wgpu::util::DeviceExt;
 
-use super::backend::{PhasePipelines, ResidentPipelines};
 use super::grid;
 use super::{AMBIENT, COMMON, DENSITY, FORCES, GRID, HEAT, HUMIDITY, PHASE, RESIDENT};
 use super::{GpuError, Precision};
 use crate::neighbor::NeighborList;
+
+/// The pipelines of `resident.wgsl`.
+pub(crate) struct ResidentPipelines {
+    pub eos: wgpu::ComputePipeline,
+    pub integrate: wgpu::ComputePipeline,
+    pub reduce_blocks: wgpu::ComputePipeline,
+    pub reduce_final: wgpu::ComputePipeline,
+}
+
+impl ResidentPipelines {
+    pub const ENTRY_POINTS: [&'static str; 4] =
+        ["eos", "integrate", "reduce_blocks", "reduce_final"];
+
+    pub fn from(mut p: Vec<wgpu::ComputePipeline>) -> ResidentPipelines {
+        let mut next = || p.remove(0);
+        ResidentPipelines {
+            eos: next(),
+            integrate: next(),
+            reduce_blocks: next(),
+            reduce_final: next(),
+        }
+    }
+}
+
+/// The pipelines of `phase.wgsl`.
+pub(crate) struct PhasePipelines {
+    pub condense: wgpu::ComputePipeline,
+    pub latent: wgpu::ComputePipeline,
+    pub compact: wgpu::ComputePipeline,
+}
+
+impl PhasePipelines {
+    pub const ENTRY_POINTS: [&'static str; 3] = ["condense", "latent", "compact"];
+
+    pub fn from(mut p: Vec<wgpu::ComputePipeline>) -> PhasePipelines {
+        let mut next = || p.remove(0);
+        PhasePipelines {
+            condense: next(),
+            latent: next(),
+            compact: next(),
+        }
+    }
+}
 
 /// An opened device with the compiled pipelines.
 pub struct GpuContext {

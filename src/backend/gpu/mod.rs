@@ -1,5 +1,5 @@
 //! The wgpu back end (feature `gpu`): particle passes as WGSL compute shaders, each `.wgsl` beside
-//! this file, checked against the CPU reference (`tests/gpu.rs`).
+//! this file, checked against the CPU reference (`tests/gpu/`).
 //!
 //! One back end, [`GpuBackend`] (`backend.rs`), keeps the particle state on the device for the whole
 //! run: the neighbour search (`grid.rs`), density and the equation of state, forces (pressure,

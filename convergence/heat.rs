@@ -6,8 +6,11 @@
 //! `m = Σ_j V_j (-F_ij) (x_ij · e₁)²` differs from 1 by a constant: the lattice sum of the kernel
 //! and the regulariser `η² = 0.01h²` (about 0.5 % at `h/Δx = 1.3`). Against the true `α` the error
 //! therefore stalls at that constant (recorded, and its level checked against the prediction);
-//! against `α_eff`, computed independently from the lattice sum, Eq. 10 and the Cleary–Monaghan form
-//! must show order ≥ 1.8 for smooth data (sine modes, Gaussians; rows `*_alpha_eff`). Everywhere else the
+//! against `α_eff`, summed from the kernel alone (`moment.rs`; each operator's own moment must equal
+//! it to round-off), Eq. 10 and the Cleary–Monaghan form must show order ≥ 1.8 for smooth data
+//! (sine modes, Gaussians; rows `*_alpha_eff`), and in 2D, where `m = 0.99984`, order ≥ 1.75
+//! against the true `α`. With one material Eq. 10 and Cleary–Monaghan are the same operator: their
+//! rows must agree to the bit. Everywhere else the
 //! sequence is classified (`converges`, `converges_slowly`, `stalls`, `max_principle_violated`,
 //! `blew_up`) and recorded, and the expected failures are asserted as detected: the second-order
 //! (`∇²W`) form on disordered particles must not be classified `converges`.
@@ -242,8 +245,19 @@ pub fn run<const D: usize>(
     h_over_dx: f64,
 ) -> (Row, bool, Option<(Row, f64)>) {
     let mut p = problem(case, layout, n, h_over_dx, KernelKind::CubicSpline);
-    let moment =
-        (layout == Layout::Regular && case.periodic).then(|| lattice_moment(&p, scheme.op));
+    let moment = (layout == Layout::Regular && case.periodic).then(|| {
+        // The moment comes from the kernel alone; the operator's own (applied to x₁²/2) must
+        // equal it to round-off, so a constant factor in the operator cannot cancel out.
+        let m = crate::moment::lattice::<D>(form_of(scheme.op), h_over_dx);
+        let measured = lattice_moment(&p, scheme.op);
+        assert!(
+            (measured - m).abs() <= 1e-10 * m.abs(),
+            "{} {} n = {n}: the operator's lattice moment {measured} differs from the kernel's {m}",
+            case.name,
+            scheme.name
+        );
+        m
+    });
     let (lo, hi) = p.temperature_range();
     let mass0 = p.field_mass();
     let out = p.run_explicit(scheme.op, 0.5, case.t_end);
@@ -310,6 +324,17 @@ pub fn run<const D: usize>(
         )
     });
     (row, blew, effective)
+}
+
+/// The form of an operator's pair weight, for [`crate::moment`].
+pub fn form_of(op: Operator) -> crate::moment::Form {
+    use crate::moment::Form;
+    use dewsph::physics::humidity::HumidityScheme;
+    match op {
+        Operator::Heat(HeatScheme::SecondOrder) => Form::KernelLaplacian(KernelKind::CubicSpline),
+        Operator::Heat(_) | Operator::Vapour(HumidityScheme::Brookshaw) => Form::FirstDerivative,
+        Operator::Vapour(HumidityScheme::Eq12(kind)) => Form::KernelLaplacian(kind),
+    }
 }
 
 /// The lattice moment `m` at particle 0 (every particle of a regular periodic lattice sees the same
@@ -428,6 +453,19 @@ pub fn sweep<const D: usize>(
                         .map(|p| (p * 100.0).round() / 100.0)
                         .collect::<Vec<_>>()
                 );
+                if consistent && case.smooth && D == 2 {
+                    // Against the true α too: in 2D the kernel's moment is m = 0.99984, whose stall
+                    // (|m - 1| α k² t e^{-α k² t}) lowers the last order from 2.01 to 1.81 on the sine
+                    // mode; 1.75 leaves that and no more.
+                    for p in &orders {
+                        assert!(
+                            *p >= 1.75,
+                            "{} {} regular: order {p:.2} < 1.75 against the true α ({orders:?})",
+                            seq[0].case,
+                            scheme.name
+                        );
+                    }
+                }
                 if consistent && case.smooth {
                     for p in &eff_orders {
                         assert!(
@@ -560,7 +598,42 @@ pub fn convergence_rows() -> Vec<Row> {
         },
         &mut rows,
     );
+    same_operator_same_rows(&rows);
     rows
+}
+
+/// Eq. 10 and Cleary–Monaghan differ only in how they average the conductivity of unlike
+/// neighbours (arithmetic against harmonic mean): with one material they are the same operator,
+/// so their rows must agree to the last bit; across the two-material interface they must not.
+fn same_operator_same_rows(rows: &[Row]) {
+    let key = |r: &Row| (r.case.clone(), r.layout.clone(), r.n);
+    let cm: std::collections::BTreeMap<_, f64> = rows
+        .iter()
+        .filter(|r| r.scheme == HeatScheme::ClearyMonaghan.name())
+        .map(|r| (key(r), r.error_l2))
+        .collect();
+    let mut compared = 0;
+    for r in rows.iter().filter(|r| r.scheme == HeatScheme::Eq10.name()) {
+        let other = cm[&key(r)];
+        if r.case.starts_with("two_materials") {
+            assert_ne!(
+                r.error_l2, other,
+                "{} n = {}: the interface must tell them apart",
+                r.case, r.n
+            );
+        } else {
+            assert_eq!(
+                r.error_l2.to_bits(),
+                other.to_bits(),
+                "{} {} n = {}: Eq. 10 and Cleary–Monaghan are the same operator here",
+                r.case,
+                r.layout,
+                r.n
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared > 50, "only {compared} rows compared");
 }
 
 #[test]

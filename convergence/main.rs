@@ -14,4 +14,5 @@ mod heat_substitution;
 mod heat_work_precision;
 mod humidity;
 mod kernel_moments;
+mod moment;
 mod phase;

@@ -1,7 +1,8 @@
 //! Air convection from temperature differences (paper Section 4.1).
 //!
-//! Eq. 1 (after Dobashi et al.): the rest density falls as the air warms, `ρ0(T) = ρ0 / (1 + σ_ρ T)`,
-//! with `T` in °C as the paper uses it and `σ_ρ = 0.005 /°C`; singular at `T = -1/σ_ρ` (-200 °C).
+//! Eq. 1 (after Domaradzki & Martyn 2014, whom the paper follows): the rest density falls as the
+//! air warms, `ρ0(T) = ρ0 / (1 + σ_ρ T)`, with `T` in °C as the paper uses it and `σ_ρ = 0.005 /°C`;
+//! singular at `T = -1/σ_ρ` (-200 °C).
 //!
 //! Eq. 2: a buoyancy force per unit mass `f = σ_f / (T_max - T) · up`, singular at `T = T_max` and
 //! pointing down above it. dewsph treats `f` as an acceleration (m/s²), with `σ_f` in m s⁻² °C.

@@ -328,3 +328,153 @@ fn warm_blob_rises_and_cold_blob_sinks() {
         "cold blob did not sink by 1 cm: {c0} -> {c1}"
     );
 }
+
+/// The accelerations of one force pass on `p` (neighbour search, density and EOS, forces).
+fn accelerations(sc: &dewsph::scene::Scene, p: dewsph::particles::Particles<2>) -> Vec<Vector<2>> {
+    let mut b = dewsph::backend::cpu::CpuBackend::new(dewsph::run::cpu_config::<2>(sc), p);
+    b.neighbors(false);
+    b.density();
+    b.forces();
+    b.accelerations().to_vec()
+}
+
+/// Eq. 2 alone: with `σ_ρ = 0` (no Eq. 1), no gravity and the air at rest on a regular periodic
+/// lattice (uniform pressure, whose pair forces cancel by symmetry), each particle's acceleration is
+/// the buoyancy `σ_f/(T_max - T)` straight up, to round-off, at every temperature from -20 to 80 °C.
+#[test]
+fn eq2_alone_accelerates_each_particle_by_sigma_f_over_t_max_minus_t() {
+    let sc = scene(
+        &PERIODIC_BOX
+            .replace(
+                "density_coefficient_per_c = 0.005",
+                "density_coefficient_per_c = 0.0",
+            )
+            .replace(
+                "buoyancy_coefficient_m_c_per_s2 = 0.0",
+                "buoyancy_coefficient_m_c_per_s2 = 20.0",
+            ),
+    );
+    let mut p = sc.build::<2>();
+    for i in 0..p.len() {
+        p.temperature[i] = -20.0 + 100.0 * (i % 17) as f64 / 17.0;
+    }
+    let t = p.temperature.clone();
+    let a = accelerations(&sc, p);
+    for i in 0..a.len() {
+        // The paper's Eq. 2 with σ_f = 20 m s⁻² °C and T_max = 100 °C, written out here.
+        let want = 20.0 / (100.0 - t[i]);
+        assert!(
+            a[i][0].abs() < 1e-12 * want && (a[i][1] - want).abs() < 1e-12 * want,
+            "particle {i} at {} °C: acceleration {:?}, Eq. 2 gives (0, {want})",
+            t[i],
+            a[i]
+        );
+    }
+}
+
+/// Eq. 1 and Eq. 2 in one flow, told apart: a warm (50 °C) and a cold (-10 °C) disc in a closed
+/// box of 20 °C air under gravity. At the start, switching Eq. 2 off changes each air particle's
+/// acceleration by exactly its buoyancy term `σ_f/(T_max - T)` up (same state, same pressure).
+/// Over 0.5 s, Eq. 1 alone (`σ_f = 0`: the EOS compares each particle with its own rest density,
+/// and the hydrostatic pressure that builds up floats the lighter disc) and Eq. 2 alone
+/// (`σ_ρ = 0`) each lift the warm disc and sink the cold one by more than 2 mm relative to a run
+/// with neither, in which both discs move together with the air (measured: Eq. 1 +55 and -23 mm,
+/// Eq. 2 +6.0 and -3.3 mm; Eq. 2's relative push is +0.15 and -0.07 m/s² against the ambient's).
+#[test]
+fn eq1_and_eq2_contributions_separate_in_a_flow() {
+    let boxed = |sigma_rho: &str, sigma_f: &str| {
+        let text = format!(
+            "{}\n[[solid_block]]\nmin_m = [-0.03, -0.03]\nmax_m = [0.33, 0.0]\ntemperature_c = 20.0\ndensity_kg_per_m3 = 1000.0\nthermal_conductivity_w_per_m_k = 1.0\nheat_capacity_j_per_kg_k = 1000.0\n[[solid_block]]\nmin_m = [-0.03, 0.3]\nmax_m = [0.33, 0.33]\ntemperature_c = 20.0\ndensity_kg_per_m3 = 1000.0\nthermal_conductivity_w_per_m_k = 1.0\nheat_capacity_j_per_kg_k = 1000.0\n",
+            PERIODIC_BOX
+                .replace("periodic = [true, true]", "periodic = [true, false]")
+                .replace("max_m = [0.2, 0.2]", "max_m = [0.3, 0.3]")
+                .replace(
+                    "gravity_m_per_s2 = [0.0, 0.0]",
+                    "gravity_m_per_s2 = [0.0, -9.81]"
+                )
+                .replace(
+                    "density_coefficient_per_c = 0.005",
+                    &format!("density_coefficient_per_c = {sigma_rho}")
+                )
+                .replace(
+                    "buoyancy_coefficient_m_c_per_s2 = 0.0",
+                    &format!("buoyancy_coefficient_m_c_per_s2 = {sigma_f}")
+                )
+        );
+        scene(&text)
+    };
+    let both = boxed("0.005", "20.0");
+    let mut p = both.build::<2>();
+    let (warm_c, cold_c) = (Vector::<2>::new(0.08, 0.15), Vector::<2>::new(0.22, 0.15));
+    let mut disc = vec![0i8; p.len()];
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Air {
+            continue;
+        }
+        if (p.position[i] - warm_c).norm() < 0.04 {
+            p.temperature[i] = 50.0;
+            disc[i] = 1;
+        } else if (p.position[i] - cold_c).norm() < 0.04 {
+            p.temperature[i] = -10.0;
+            disc[i] = -1;
+        }
+    }
+    let (a, b) = (
+        accelerations(&both, p.clone()),
+        accelerations(&boxed("0.005", "0.0"), p.clone()),
+    );
+    for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Air) {
+        let buoyancy = 20.0 / (100.0 - p.temperature[i]);
+        let d = a[i] - b[i];
+        let scale = a[i].norm().max(1.0);
+        assert!(
+            d[0].abs() < 1e-9 * scale && (d[1] - buoyancy).abs() < 1e-9 * scale,
+            "particle {i}: Eq. 2 alone must account for {d:?} (want (0, {buoyancy}))"
+        );
+    }
+    // Mean height change of each disc over 0.5 s.
+    let rise = |sc: &dewsph::scene::Scene| {
+        let ids: Vec<(u32, i8)> = (0..p.len())
+            .filter(|&i| disc[i] != 0)
+            .map(|i| (p.id[i], disc[i]))
+            .collect();
+        let mean = |q: &dewsph::particles::Particles<2>, which: i8| {
+            let z: Vec<f64> = (0..q.len())
+                .filter(|&i| ids.iter().any(|&(id, d)| id == q.id[i] && d == which))
+                .map(|i| q.position[i][1])
+                .collect();
+            z.iter().sum::<f64>() / z.len() as f64
+        };
+        let mut sim = simulation::<2>(sc, p.clone());
+        let (w0, c0) = (
+            mean(sim.backend.particles(), 1),
+            mean(sim.backend.particles(), -1),
+        );
+        while sim.time_s < 0.5 {
+            sim.advance().unwrap();
+        }
+        let q = sim.backend.particles();
+        (mean(q, 1) - w0, mean(q, -1) - c0)
+    };
+    let (eq1, eq2, neither) = (
+        rise(&boxed("0.005", "0.0")),
+        rise(&boxed("0.0", "20.0")),
+        rise(&boxed("0.0", "0.0")),
+    );
+    eprintln!(
+        "over 0.5 s (warm, cold disc): Eq. 1 alone {eq1:.4?} m, Eq. 2 alone {eq2:.4?} m, neither {neither:.4?} m"
+    );
+    // Without either the discs are plain air and move with it (the weakly compressible box
+    // settles under gravity; the flow issue's subject), together.
+    assert!(
+        (neither.0 - neither.1).abs() < 5e-4,
+        "without Eq. 1 and Eq. 2 the discs moved apart: {neither:?}"
+    );
+    for (name, (w, c)) in [("Eq. 1", eq1), ("Eq. 2", eq2)] {
+        let (w, c) = (w - neither.0, c - neither.1);
+        assert!(
+            w > 2e-3 && c < -2e-3,
+            "{name} alone, relative to neither: warm {w}, cold {c}"
+        );
+    }
+}

@@ -62,7 +62,9 @@ fn on_faces<const D: usize>(coords: &[f64], cells: usize, width: f64) -> Vec<Vec
 fn config() -> ProptestConfig {
     ProptestConfig {
         cases: 64,
-        failure_persistence: None,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::WithSource("regressions"),
+        )),
         ..ProptestConfig::default()
     }
 }

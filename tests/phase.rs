@@ -65,7 +65,7 @@ fn clausius_clapeyron_closed_form_matches_numerical_integration() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 500, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 500, failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::WithSource("regressions"))), ..ProptestConfig::default() })]
 
     /// Eq. 8–9 both ways: T, RH → T_dp → RH returns RH; the dew point never exceeds T, equals it at
     /// 100 %, and rises with RH.

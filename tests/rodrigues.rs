@@ -13,7 +13,9 @@ fn unit(x: f64, y: f64, z: f64) -> Option<Vector3<f64>> {
 fn config() -> ProptestConfig {
     ProptestConfig {
         cases: 2000,
-        failure_persistence: None,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::WithSource("regressions"),
+        )),
         ..ProptestConfig::default()
     }
 }

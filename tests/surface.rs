@@ -183,7 +183,7 @@ fn a_drop_leaving_the_map_is_counted_as_run_off() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 300, failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::WithSource("regressions"))), ..ProptestConfig::default() })]
 
     #[test]
     fn frames_are_orthonormal_and_projection_inverts_the_parameterisation(fu in 0.01f64..0.99, fv in 0.02f64..0.98, shape in 0usize..3) {
@@ -309,7 +309,7 @@ fn smoothing_equals_a_direct_box_average() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::WithSource("regressions"))), ..ProptestConfig::default() })]
 
     /// The disc visits only the rows and columns in reach; it must find exactly the cells a scan
     /// of the whole map finds (nearest image on a periodic `u`, the row's metric along `u`).

@@ -92,10 +92,16 @@ fn a_drop_stays_until_its_weight_exceeds_the_resistance() {
     // A hemisphere of radius r covers about π r² of map: m g = P π r² at (2/3) ρ g r = P.
     let r_star = 1.5 * 20.0 / (WATER_DENSITY * 9.81);
     let m_star = 2.0 / 3.0 * std::f64::consts::PI * WATER_DENSITY * r_star.powi(3);
-    let small = place(0.5 * m_star).unwrap();
-    assert_eq!(small, 0.04, "a light drop must stay");
-    let big = place(3.0 * m_star).unwrap_or(-1.0);
-    assert!(big < 0.04 - 1e-4, "a heavy drop must run down (v {big})");
+    // Eq. 13's resistance grows as r² ∝ m^(2/3) and the weight as m, so the onset is sharp: 10 %
+    // below it the resistance is 3.6 % above the weight, 10 % above it 3.1 % below (the drop then
+    // runs at 0.03 g, 6 mm in the 0.2 s simulated).
+    let small = place(0.9 * m_star).unwrap();
+    assert_eq!(small, 0.04, "a drop 10 % below the onset mass must stay");
+    let big = place(1.1 * m_star).unwrap_or(-1.0);
+    assert!(
+        big < 0.04 - 1e-3,
+        "a drop 10 % above the onset mass must run down (v {big})"
+    );
     // On a horizontal surface nothing runs, however heavy.
     let mut flat = p.clone();
     flat.surface = Surface::Plane {

@@ -453,3 +453,47 @@ pub struct NeighborAgreement {
     pub lists_in_other_order: usize,
     pub adapter: String,
 }
+
+/// `(Σ m c T, Σ_air m c T)`, J: the thermal energy of every particle and of the air alone.
+pub fn thermal<const D: usize>(p: &Particles<D>) -> (f64, f64) {
+    let (mut all, mut air) = (0.0, 0.0);
+    for i in 0..p.len() {
+        let e = p.mass[i] * p.heat_capacity[i] * p.temperature[i];
+        all += e;
+        if p.kind[i] == Kind::Air {
+            air += e;
+        }
+    }
+    (all, air)
+}
+
+/// The heat a run exchanged, on the device against the CPU, for everything and for the air alone
+/// (`E - E₀` from the same start `e0`: the total is dominated by the walls' stored heat, which
+/// would hide a device that conducted nothing). The bounds, relative to the CPU's exchange: f64
+/// `1e-9` both; f32 `1 %` for the air and `f32_total` for everything (what the rounding of slow
+/// heat flow into massive walls loses, stated by each caller). Returns the two relative errors.
+pub fn exchange_agrees(
+    label: &str,
+    precision: Precision,
+    e0: (f64, f64),
+    cpu: (f64, f64),
+    gpu: (f64, f64),
+    f32_total: f64,
+) -> (f64, f64) {
+    let (dc, dg) = ((cpu.0 - e0.0, cpu.1 - e0.1), (gpu.0 - e0.0, gpu.1 - e0.1));
+    let rel = |c: f64, g: f64| (g - c).abs() / c.abs().max(1e-300);
+    let (total, air) = (rel(dc.0, dg.0), rel(dc.1, dg.1));
+    eprintln!(
+        "{label} {precision:?}: heat exchanged {:.4e} J (CPU {:.4e}), air {:.4e} J (CPU {:.4e}): relative errors {total:.2e}, air {air:.2e}",
+        dg.0, dc.0, dg.1, dc.1
+    );
+    let (bound_total, bound_air) = match precision {
+        Precision::F64 => (1e-9, 1e-9),
+        Precision::F32 => (f32_total, 1e-2),
+    };
+    assert!(
+        total <= bound_total && air <= bound_air,
+        "{label} {precision:?}: exchanged heat off by {total:e} (bound {bound_total:e}), air by {air:e} (bound {bound_air:e})"
+    );
+    (total, air)
+}

@@ -54,10 +54,12 @@ fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
     let precisions: Vec<Precision> = contexts().iter().map(|c| c.precision).collect();
     let sc = dewsph::scene::Scene::default_scene();
+    let e0 = thermal(&sc.build::<3>());
     let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
     for _ in 0..60 {
         cpu.advance().unwrap();
     }
+    let e_cpu = thermal(cpu.backend.particles());
     let ta = cpu.time_s;
     let a = diagnostics(&mut cpu, 60, ta, 0.0, "");
     assert!(
@@ -77,6 +79,16 @@ fn a_scene_on_the_gpu_back_end_keeps_the_cpu_invariants() {
     let com_cpu = com(cpu.backend.particles());
     for precision in precisions {
         let (mut gpu, during) = run_on_device(&sc, precision, 60);
+        exchange_agrees(
+            "default scene, 60 steps",
+            precision,
+            e0,
+            e_cpu,
+            thermal(gpu.backend.particles()),
+            // f32 loses a little of the heat entering the 5 °C mirror to rounding (measured
+            // 1.6e-4 of the exchange); a device that conducted nothing would be off by 1.
+            1e-3,
+        );
         let tb = gpu.time_s;
         let b = diagnostics(&mut gpu, 60, tb, 0.0, "");
         let rel = |x: f64, y: f64| (x - y).abs() / x.abs().max(1e-300);
@@ -147,15 +159,26 @@ fn a_run_stays_on_the_device_between_outputs() {
             .step
             .contains(&dewsph::pipeline::Pass::Phase)
     );
+    let e0 = thermal(&sc.build::<3>());
     let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
     for _ in 0..40 {
         cpu.advance().unwrap();
     }
+    let e_cpu = thermal(cpu.backend.particles());
     let t = cpu.time_s;
     let a = diagnostics(&mut cpu, 40, t, 0.0, "");
     for precision in precisions {
         let (mut gpu, during) = run_on_device(&sc, precision, 40);
         assert!(during.small_reads <= 3 * 40, "{precision:?}: {during:?}");
+        exchange_agrees(
+            "flow and heat, 40 steps",
+            precision,
+            e0,
+            e_cpu,
+            thermal(gpu.backend.particles()),
+            // As above (measured 2.4e-4).
+            1e-3,
+        );
         let t = gpu.time_s;
         let b = diagnostics(&mut gpu, 40, t, 0.0, "");
         let after: Transfers = gpu.backend.transfers();
@@ -239,9 +262,11 @@ fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
     assert!(sc.ambient.is_some());
     let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<2>(&sc), sc.build::<2>()));
     let e0 = diagnostics(&mut cpu, 0, 0.0, 0.0, "").thermal_energy_j;
+    let parts0 = thermal(&sc.build::<2>());
     for _ in 0..30 {
         cpu.advance().unwrap();
     }
+    let e_cpu = thermal(cpu.backend.particles());
     let t = cpu.time_s;
     let a = diagnostics(&mut cpu, 30, t, 0.0, "");
     let exchanged = (a.thermal_energy_j - e0).abs();
@@ -256,6 +281,16 @@ fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
         for _ in 0..30 {
             gpu.advance().unwrap();
         }
+        exchange_agrees(
+            "ambient 2D, 30 steps",
+            precision,
+            parts0,
+            e_cpu,
+            thermal(gpu.backend.particles()),
+            // Here the wall takes most of the exchange in increments of a few units in the last
+            // place, and round-to-nearest of them is biased: a fifth is lost (measured 0.196).
+            0.25,
+        );
         let t = gpu.time_s;
         let b = diagnostics(&mut gpu, 30, t, 0.0, "");
         let diff = (a.thermal_energy_j - b.thermal_energy_j).abs();

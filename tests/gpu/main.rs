@@ -6,8 +6,10 @@
 //! one pass at a time; its read-backs give the pass's output. Without any adapter these tests say
 //! that they were skipped and why; with `DEWSPH_REQUIRE_GPU=1` (set by `.ci/run`, which installs
 //! Mesa's lavapipe) a missing adapter, or a missing f64 one, fails them. They run one at a time (a
-//! lock), as GPU tests should. Raw results: `target/reports/gpu/agreement_*.csv`, gathered by
-//! `dewsph report` into `reports/gpu/agreement.csv`.
+//! lock), as GPU tests should. Their agreement rows go under `target/tmp/reports/gpu/`, and the
+//! committed `reports/gpu/agreement_*.csv` are held to them (`harness::write`).
+
+#![cfg(feature = "gpu")]
 
 mod harness;
 mod passes;

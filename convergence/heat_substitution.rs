@@ -132,6 +132,14 @@ struct SubstitutionRow {
     wall_substituted_s: f64,
     max_error_c: f64,
     rms_error_c: f64,
+    /// The insulated control: the high region alone, with no ambient partner across its edge.
+    max_error_control_c: f64,
+}
+
+/// The insulated control: the high region of [`mirror_scene`] alone, its far edge left without
+/// neighbours (no Eq. 11 partner), which Cleary–Monaghan treats as insulating.
+fn control_scene() -> String {
+    mirror_scene(false).replace("max_m = [0.3, 0.1]", "max_m = [0.1, 0.1]")
 }
 
 fn mirror_scene(substituted: bool) -> String {
@@ -206,6 +214,7 @@ fn full_against_substituted(rows: &mut Vec<SubstitutionRow>) {
     let alpha = 2.62 / (1.2 * 1005.0);
     let tau = 0.1f64 * 0.1 / alpha;
     let (mut full, mut sub) = (simulation::<2>(&full_sc), simulation::<2>(&sub_sc));
+    let mut control = simulation::<2>(&scene(&control_scene()));
     let (n_full, n_sub) = (
         full.backend.particles().len(),
         sub.backend.particles().len(),
@@ -237,7 +246,20 @@ fn full_against_substituted(rows: &mut Vec<SubstitutionRow>) {
             full.time_s,
             sub.time_s
         );
+        while control.time_s < t {
+            control.advance().unwrap();
+        }
         let (tf, ts) = (by_position(&mut full), by_position(&mut sub));
+        let tc = by_position(&mut control);
+        assert_eq!(
+            tc.len(),
+            ts.len(),
+            "the control holds the high region's particles"
+        );
+        let max_control = tc
+            .iter()
+            .map(|(key, t)| (t - tf[key]).abs())
+            .fold(0.0f64, f64::max);
         let (mut max, mut sq) = (0.0f64, 0.0);
         for (key, t_sub) in &ts {
             let e = t_sub - tf[key];
@@ -246,7 +268,7 @@ fn full_against_substituted(rows: &mut Vec<SubstitutionRow>) {
         }
         let rms = (sq / ts.len() as f64).sqrt();
         eprintln!(
-            "substitution t/τ = {frac}: max error {max:.3e} °C, rms {rms:.3e} °C; particles {n_full} full / {n_sub} substituted; wall {wall_full:.3} s / {wall_sub:.3} s"
+            "substitution t/τ = {frac}: max error {max:.3e} °C (insulated control {max_control:.3e} °C), rms {rms:.3e} °C; particles {n_full} full / {n_sub} substituted; wall {wall_full:.3} s / {wall_sub:.3} s"
         );
         rows.push(SubstitutionRow {
             case: "mirror_2d_static".into(),
@@ -258,6 +280,7 @@ fn full_against_substituted(rows: &mut Vec<SubstitutionRow>) {
             wall_substituted_s: wall_sub,
             max_error_c: max,
             rms_error_c: rms,
+            max_error_control_c: max_control,
         });
     }
     // While the cold front is well inside the high region, the substitution is exact to round-off:
@@ -266,6 +289,30 @@ fn full_against_substituted(rows: &mut Vec<SubstitutionRow>) {
         rows[0].max_error_c < 1e-9,
         "early error {}",
         rows[0].max_error_c
+    );
+    // The insulated control (no ambient partner at all) is also exact that early: the early check
+    // alone would pass for any coupling. Where the control has drifted from the reference (by more
+    // than 1e-8 °C) and the front is still inside the region (t/τ ≤ 0.05), the substitution must
+    // be at least 1.6 times closer (measured: 3.0 at t/τ = 0.02, 1.9 at 0.05). Beyond, in this
+    // static case, it is no better than insulation (the far air is not held at T_env here, so
+    // Eq. 11's hypothesis does not hold; measured 1.3, 1.1, 1.05 and 0.93 times closer).
+    for r in rows
+        .iter()
+        .filter(|r| r.max_error_control_c > 1e-8 && r.t_over_tau <= 0.05)
+    {
+        assert!(
+            r.max_error_c * 1.6 <= r.max_error_control_c,
+            "t/τ = {}: substituted {} °C is not much closer than the insulated control {} °C",
+            r.t_over_tau,
+            r.max_error_c,
+            r.max_error_control_c
+        );
+    }
+    assert!(
+        rows.iter()
+            .filter(|r| r.max_error_control_c > 1e-8 && r.t_over_tau <= 0.05)
+            .count()
+            >= 2
     );
     // Once the front reaches the region's edge it fails: the frozen ambient feeds heat the real far
     // air no longer has.

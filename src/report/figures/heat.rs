@@ -114,6 +114,7 @@ pub fn heat(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErro
                 "t_over_tau",
                 "max_error_c",
                 "rms_error_c",
+                "max_error_control_c",
                 "particles_full",
                 "particles_substituted",
                 "wall_full_s",
@@ -155,6 +156,14 @@ pub fn heat(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErro
                 points: rows
                     .iter()
                     .map(|r| (t.num(r, "t_over_tau"), t.num(r, "rms_error_c")))
+                    .collect(),
+                markers_only: false,
+            },
+            Series {
+                name: "insulated control: max error [°C]".into(),
+                points: rows
+                    .iter()
+                    .map(|r| (t.num(r, "t_over_tau"), t.num(r, "max_error_control_c")))
                     .collect(),
                 markers_only: false,
             },

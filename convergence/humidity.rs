@@ -14,8 +14,9 @@ use dewsph::kernel::KernelKind;
 use dewsph::physics::humidity::HumidityScheme;
 use dewsph::verify::diffusion::Operator;
 
-use crate::heat::{Scheme, erf_step, gaussian, resolutions, sine, sweep};
+use crate::heat::{erf_step, gaussian, resolutions, sine};
 use crate::report::{full, write};
+use crate::sweep::{Scheme, sweep};
 
 fn schemes() -> Vec<Scheme> {
     vec![

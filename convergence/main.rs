@@ -16,3 +16,4 @@ mod humidity;
 mod kernel_moments;
 mod moment;
 mod phase;
+mod sweep;

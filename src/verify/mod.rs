@@ -3,4 +3,5 @@
 //! (or humidity) operator alone on regular or jittered lattices.
 
 pub mod analytic;
+pub mod composite_slab;
 pub mod diffusion;

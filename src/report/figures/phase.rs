@@ -98,6 +98,7 @@ pub fn phase(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErr
                 "rh_percent",
                 "onset_time_s",
                 "predicted_onset_time_s",
+                "predicted_neighbour_onset_time_s",
                 "condensed_mass_kg",
             ],
         },
@@ -115,8 +116,13 @@ pub fn phase(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportErr
                 markers_only: false,
             },
             Series {
-                name: "predicted: glass surface reaches the dew point".into(),
+                name: "exact conduction: the glass face reaches the dew point".into(),
                 points: col("predicted_onset_time_s"),
+                markers_only: true,
+            },
+            Series {
+                name: "exact conduction: the coldest glass neighbour's depth does".into(),
+                points: col("predicted_neighbour_onset_time_s"),
                 markers_only: true,
             },
         ];

@@ -118,8 +118,9 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
 }
 
 /// The diagnostics row of the current state of a simulation. With a surface, `drops` counts the
-/// surface's drops and `film/drop/residual_mass_kg` say where its water is (run-off is the rest of
-/// `liquid_mass_kg`); without one, `drops` counts the contact-point drops.
+/// surface's drops and `film`, `drop`, `residual`, `runoff` and `off_map_mass_kg` say where its
+/// water is; without one, `drops` counts the contact-point drops and `drop_mass_kg` holds it all.
+/// Either way the five add up to `liquid_mass_kg`.
 pub fn diagnostics<const D: usize, B: Backend<D>>(
     sim: &mut Simulation<D, B>,
     step: u64,
@@ -131,10 +132,13 @@ pub fn diagnostics<const D: usize, B: Backend<D>>(
     let liquid = b.drops().iter().fold(0.0, |s, d| s + d.mass);
     let mut drops = b.drops().len();
     let latent = b.latent_heat_released_j();
-    let (mut film, mut drop_mass, mut residual, mut running) = (0.0, 0.0, 0.0, 0);
+    // Without a surface all the liquid is in the contact-point drops.
+    let (mut film, mut drop_mass, mut residual, mut running) = (0.0, liquid, 0.0, 0);
+    let (mut runoff, mut off_map) = (0.0, 0.0);
     if let Some(s) = sim.surface.as_ref() {
         let a = s.accounting();
         (film, drop_mass, residual) = (a.film, a.drops, a.residuals);
+        (runoff, off_map) = (a.ran_off, a.missed);
         drops = s.drops.iter().filter(|d| !d.residual).count();
         running = s
             .drops
@@ -150,6 +154,8 @@ pub fn diagnostics<const D: usize, B: Backend<D>>(
         film_mass_kg: film,
         drop_mass_kg: drop_mass,
         residual_mass_kg: residual,
+        runoff_mass_kg: runoff,
+        off_map_mass_kg: off_map,
         ..diagnostics_row(sim.backend.particles(), step, time_s, dt_s, limit)
     }
 }
@@ -191,6 +197,8 @@ pub fn diagnostics_row<const D: usize>(
         film_mass_kg: 0.0,
         drop_mass_kg: 0.0,
         residual_mass_kg: 0.0,
+        runoff_mass_kg: 0.0,
+        off_map_mass_kg: 0.0,
         min_temperature_c: tmin,
         max_temperature_c: tmax,
     }

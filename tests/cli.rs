@@ -57,30 +57,46 @@ fn default_scene_with_20_steps_leaves_frames_and_diagnostics() {
         assert!(out.join(f).exists(), "{f} missing");
     }
     let csv = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
-    let header = csv.lines().next().unwrap();
-    for col in [
-        "step",
-        "time_s",
-        "dt_s",
-        "dt_limit",
-        "particles",
-        "total_mass_kg",
-        "kinetic_energy_j",
-        "thermal_energy_j",
-        "vapour_mass_kg",
-        "liquid_mass_kg",
-        "min_temperature_c",
-        "max_temperature_c",
-        "film_mass_kg",
-        "drop_mass_kg",
-        "residual_mass_kg",
-        "drops",
-    ] {
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    // README.md lists every column, in order, and nothing else.
+    let readme = include_str!("../README.md");
+    let line = readme
+        .lines()
+        .find(|l| l.starts_with("| `diagnostics.csv` |"))
+        .expect("README lists the diagnostics columns");
+    let listed: Vec<&str> = line
+        .split("one row per output step: `")
+        .nth(1)
+        .and_then(|rest| rest.split('`').next())
+        .expect("the column list in backticks")
+        .split(", ")
+        .collect();
+    assert_eq!(
+        listed, header,
+        "README's column list against the file's header"
+    );
+    // The books close in every row, step 0 included: the liquid is all somewhere.
+    let mut rows = csv::Reader::from_reader(csv.as_bytes());
+    let cols = rows.headers().unwrap().clone();
+    let col = |name: &str| cols.iter().position(|h| h == name).unwrap();
+    let mut checked = 0;
+    for r in rows.records() {
+        let r = r.unwrap();
+        let num = |name: &str| r[col(name)].parse::<f64>().unwrap();
+        let held = num("film_mass_kg")
+            + num("drop_mass_kg")
+            + num("residual_mass_kg")
+            + num("runoff_mass_kg")
+            + num("off_map_mass_kg");
+        let liquid = num("liquid_mass_kg");
         assert!(
-            header.split(',').any(|h| h == col),
-            "column {col} missing from {header}"
+            (held - liquid).abs() <= 1e-12 * liquid,
+            "step {}: film + drops + residuals + run-off + off-map = {held} kg, liquid {liquid} kg",
+            &r[col("step")]
         );
+        checked += 1;
     }
+    assert_eq!(checked, 2, "rows at steps 0 and 20");
     assert_eq!(
         csv.lines().count(),
         3,

@@ -37,6 +37,12 @@ pub struct Row {
     pub drop_mass_kg: f64,
     /// Mass in residual drops left behind by running ones, kg.
     pub residual_mass_kg: f64,
+    /// Mass of the drops that ran off the surface's map, kg.
+    pub runoff_mass_kg: f64,
+    /// Condensation whose point projects outside the surface's map (so it never reached the
+    /// height map), kg. With the drops, film, residuals and run-off it adds up to
+    /// `liquid_mass_kg`.
+    pub off_map_mass_kg: f64,
     /// Lowest particle temperature, °C.
     pub min_temperature_c: f64,
     /// Highest particle temperature, °C.

@@ -198,7 +198,23 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
         for pass in sim.plan.setup.clone() {
             sim.run_pass(pass, 0.0);
         }
+        // What condensed at set-up is on the surface from step 0, so that its books close there too.
+        sim.deposit_pending();
         sim
+    }
+
+    /// Puts the condensation events the surface has not yet received onto it.
+    fn deposit_pending(&mut self) {
+        if let Some(surface) = self.surface.as_mut() {
+            // Scenes allow a surface only in 3D.
+            for e in &self.events[self.deposited..] {
+                surface.deposit_world(
+                    &nalgebra::Vector3::new(e.position[0], e.position[1], e.position[2]),
+                    e.mass,
+                );
+            }
+            self.deposited = self.events.len();
+        }
     }
 
     fn run_pass(&mut self, pass: Pass, dt: f64) {
@@ -220,15 +236,8 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
                 self.events.extend(new);
             }
             Pass::Surface => {
+                self.deposit_pending();
                 if let Some(surface) = self.surface.as_mut() {
-                    // Scenes allow a surface only in 3D.
-                    for e in &self.events[self.deposited..] {
-                        surface.deposit_world(
-                            &nalgebra::Vector3::new(e.position[0], e.position[1], e.position[2]),
-                            e.mass,
-                        );
-                    }
-                    self.deposited = self.events.len();
                     surface.step(dt);
                 }
             }

@@ -86,6 +86,8 @@ pub struct Accounting {
     pub residuals: f64,
     /// Left the map: drops that ran off, and missed events, kg.
     pub run_off: f64,
+    /// Drops that ran off the map's edge, kg (`run_off` without the missed events).
+    pub ran_off: f64,
     /// Events that fell off the map (their mass is counted as run-off too).
     pub missed: f64,
 }
@@ -226,6 +228,7 @@ impl SurfaceSim {
             drops,
             residuals,
             run_off: self.run_off + self.missed,
+            ran_off: self.run_off,
             missed: self.missed,
         }
     }

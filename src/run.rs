@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 
 use crate::backend::Backend;
 use crate::backend::cpu::{CpuBackend, CpuConfig};
+use crate::io::run_record::{LimitRecord, PassRecord, RunRecord, now_unix_s};
 use crate::io::{self, diagnostics::Row, vtk};
 use crate::kernel::Kernel;
 use crate::particles::{Kind, Particles, Vector};
@@ -37,6 +38,8 @@ pub struct RunOptions {
     pub backend: BackendChoice,
     /// With the GPU back end: f64 shaders instead of f32 (needs the adapter's `SHADER_F64`).
     pub gpu_f64: bool,
+    /// Clear another run's outputs from `out_dir` instead of refusing it.
+    pub force: bool,
 }
 
 /// What a finished run reports.
@@ -211,23 +214,63 @@ fn io_err(path: &Path, e: impl std::fmt::Display) -> RunError {
     }
 }
 
+/// What a run writes into its output folder; a folder that holds any of them holds another run's
+/// outputs.
+pub const OUTPUTS: [&str; 6] = [
+    "frames",
+    "heightmap",
+    "frames.pvd",
+    "diagnostics.csv",
+    "condensation.csv",
+    "run.json",
+];
+
 /// Writes frames, the collection and the diagnostics as a run goes.
 struct Writer {
     out: PathBuf,
-    rows: Vec<Row>,
     frames: Vec<(f64, String)>,
-    events: Vec<io::diagnostics::EventRow>,
+    diagnostics: io::diagnostics::Appender,
+    /// Created at the first condensation event.
+    condensation: Option<io::diagnostics::Appender>,
 }
 
 impl Writer {
-    fn new(out: &Path) -> Result<Self, RunError> {
+    /// Prepares `out`: refuses a folder that holds another run's outputs unless `force`, which
+    /// removes them first (only those: other files in the folder are left alone).
+    fn new(out: &Path, force: bool) -> Result<Self, RunError> {
+        let present: Vec<&str> = OUTPUTS
+            .iter()
+            .copied()
+            .filter(|f| out.join(f).exists())
+            .collect();
+        if !present.is_empty() {
+            if !force {
+                return Err(RunError::Io {
+                    path: out.display().to_string(),
+                    message: format!(
+                        "holds another run's outputs ({}); choose another --out, or add --force to clear them",
+                        present.join(", ")
+                    ),
+                });
+            }
+            for f in present {
+                let p = out.join(f);
+                let removed = if p.is_dir() {
+                    std::fs::remove_dir_all(&p)
+                } else {
+                    std::fs::remove_file(&p)
+                };
+                removed.map_err(|e| io_err(&p, e))?;
+            }
+        }
         let frames = out.join("frames");
         std::fs::create_dir_all(&frames).map_err(|e| io_err(&frames, e))?;
+        let csv = out.join("diagnostics.csv");
         Ok(Writer {
             out: out.to_path_buf(),
-            rows: Vec::new(),
             frames: Vec::new(),
-            events: Vec::new(),
+            diagnostics: io::diagnostics::Appender::create(&csv).map_err(|e| io_err(&csv, e))?,
+            condensation: None,
         })
     }
 
@@ -249,9 +292,10 @@ impl Writer {
             let hpng = hdir.join(format!("{:05}.png", row.step));
             crate::surface::render::write_height(surface, &hpng).map_err(|e| io_err(&hpng, e))?;
         }
-        let new_events = sim.take_events();
-        if !new_events.is_empty() || !self.events.is_empty() {
-            self.events.extend(new_events.iter().map(|e| {
+        let new_events: Vec<io::diagnostics::EventRow> = sim
+            .take_events()
+            .iter()
+            .map(|e| {
                 let mut x = [0.0; 3];
                 for k in 0..D.min(3) {
                     x[k] = e.position[k];
@@ -265,19 +309,28 @@ impl Writer {
                     air_id: e.air,
                     solid_id: e.solid,
                 }
-            }));
+            })
+            .collect();
+        if !new_events.is_empty() {
             let csv = self.out.join("condensation.csv");
-            let bytes = io::diagnostics::to_csv(&self.events).map_err(|e| io_err(&csv, e))?;
-            io::write_atomic(&csv, &bytes).map_err(|e| io_err(&csv, e))?;
+            if self.condensation.is_none() {
+                self.condensation =
+                    Some(io::diagnostics::Appender::create(&csv).map_err(|e| io_err(&csv, e))?);
+            }
+            let appender = self.condensation.as_mut().expect("created above");
+            appender.append(&new_events).map_err(|e| io_err(&csv, e))?;
         }
         self.frames.push((row.time_s, format!("frames/{name}")));
         let pvd = self.out.join("frames.pvd");
         io::write_atomic(&pvd, vtk::collection(&self.frames).as_bytes())
             .map_err(|e| io_err(&pvd, e))?;
-        self.rows.push(row);
         let csv = self.out.join("diagnostics.csv");
-        let bytes = io::diagnostics::to_csv(&self.rows).map_err(|e| io_err(&csv, e))?;
-        io::write_atomic(&csv, &bytes).map_err(|e| io_err(&csv, e))
+        self.diagnostics.append(&[row]).map_err(|e| io_err(&csv, e))
+    }
+
+    fn record(&self, record: &RunRecord) -> Result<(), RunError> {
+        let path = self.out.join("run.json");
+        io::write_atomic(&path, record.to_json().as_bytes()).map_err(|e| io_err(&path, e))
     }
 }
 
@@ -334,7 +387,27 @@ fn run_with<const D: usize, B: Backend<D>>(
     let start = Instant::now();
     let steps = opts.steps.unwrap_or(scene.steps) as u64;
     let mut sim = Simulation::new(scene, backend);
-    let mut writer = Writer::new(&opts.out_dir)?;
+    let mut writer = Writer::new(&opts.out_dir, opts.force)?;
+    let mut record = RunRecord {
+        dewsph_version: env!("CARGO_PKG_VERSION").to_string(),
+        scene: scene.name.clone(),
+        scene_hash: scene.hash_hex(),
+        threads: rayon::current_num_threads(),
+        backend: sim.backend.name().to_string(),
+        precision: if opts.backend == BackendChoice::Gpu && !opts.gpu_f64 {
+            "f32".into()
+        } else {
+            "f64".into()
+        },
+        steps,
+        start_unix_s: now_unix_s(),
+        end_unix_s: None,
+        steps_taken: 0,
+        simulated_s: 0.0,
+        passes: Vec::new(),
+        limits: Vec::new(),
+    };
+    writer.record(&record)?;
     let first = diagnostics(&mut sim, 0, 0.0, 0.0, "none");
     writer.output(&mut sim, first)?;
     while sim.step < steps {
@@ -351,6 +424,27 @@ fn run_with<const D: usize, B: Backend<D>>(
             writer.output(&mut sim, row)?;
         }
     }
+    record.end_unix_s = Some(now_unix_s());
+    record.steps_taken = sim.step;
+    record.simulated_s = sim.time_s;
+    record.passes = sim
+        .stats()
+        .into_iter()
+        .map(|(p, s)| PassRecord {
+            pass: p.name().to_string(),
+            calls: s.calls,
+            wall_s: s.wall.as_secs_f64(),
+        })
+        .collect();
+    record.limits = sim
+        .limit_counts()
+        .into_iter()
+        .map(|(l, n)| LimitRecord {
+            limit: l.name().to_string(),
+            steps: n,
+        })
+        .collect();
+    writer.record(&record)?;
     Ok(Summary {
         steps: sim.step,
         simulated_s: sim.time_s,

@@ -146,6 +146,10 @@ fn outputs_are_byte_identical_with_one_and_two_threads() {
     assert!(fa.len() >= 5);
     for ((na, da), (nb, db)) in fa.iter().zip(&fb) {
         assert_eq!(na, nb);
+        // run.json records the threads and the clock; every output of the run itself is compared.
+        if na.ends_with("run.json") {
+            continue;
+        }
         assert!(da == db, "{na} differs between --threads 1 and --threads 2");
     }
 }
@@ -191,5 +195,61 @@ fn check_prints_the_plan() {
             "step passes:   neighbors, density, forces, heat, humidity, integrate, phase, surface"
         ),
         "{s}"
+    );
+}
+
+/// A second run into a folder that holds a run's outputs is refused with a message naming them and
+/// `--force`; with `--force` the old outputs are cleared first (no stale frame is left for ParaView),
+/// other files are left alone, and `run.json` records what made the new outputs.
+#[test]
+fn a_rerun_into_the_same_folder_is_refused_unless_forced_and_run_json_records_it() {
+    let out_dir = temp("rerun");
+    let out = out_dir.path();
+    let arg = out.to_str().unwrap();
+    let o = dewsph(&["run", "--out", arg, "--steps", "20"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let again = dewsph(&["run", "--out", arg, "--steps", "7"]);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(!again.status.success(), "a second run must be refused");
+    assert!(
+        err.contains("holds another run's outputs") && err.contains("--force"),
+        "{err}"
+    );
+    assert!(
+        out.join("frames/00020.vtu").exists(),
+        "nothing is touched when refused"
+    );
+    let forced = dewsph(&["run", "--out", arg, "--steps", "7", "--force"]);
+    assert!(
+        forced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&forced.stderr)
+    );
+    assert!(
+        !out.join("frames/00020.vtu").exists(),
+        "the old run's frame is gone"
+    );
+    assert!(out.join("frames/00007.vtu").exists());
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    let csv = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "header, step 0 and step 7: {csv}");
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(record["dewsph_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(record["backend"], "cpu");
+    assert_eq!(record["precision"], "f64");
+    assert_eq!(record["steps_taken"], 7);
+    assert_eq!(record["scene_hash"].as_str().unwrap().len(), 16);
+    assert!(record["end_unix_s"].as_f64().unwrap() >= record["start_unix_s"].as_f64().unwrap());
+    let passes = record["passes"].as_array().unwrap();
+    assert!(
+        passes
+            .iter()
+            .any(|p| p["pass"] == "neighbors" && p["calls"].as_u64().unwrap() >= 7),
+        "{passes:?}"
     );
 }

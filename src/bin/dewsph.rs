@@ -54,6 +54,10 @@ enum Command {
         /// Precision of the GPU shaders: `f32`, or `f64` where the adapter offers it.
         #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
         precision: PrecisionArg,
+        /// Clear another run's outputs (frames, diagnostics, ...) from the output folder first;
+        /// without it such a folder is refused.
+        #[arg(long)]
+        force: bool,
     },
     /// Draws every figure from the CSV results under the reports folder (into the same folders).
     Report {
@@ -104,6 +108,7 @@ fn run(
     threads: Option<usize>,
     backend: BackendArg,
     precision: PrecisionArg,
+    force: bool,
 ) -> Result<(), String> {
     if precision == PrecisionArg::F64 && backend == BackendArg::Cpu {
         return Err(
@@ -150,6 +155,7 @@ fn run(
         steps,
         backend,
         gpu_f64: precision == PrecisionArg::F64,
+        force,
     };
     let result = pool.install(|| run_scene(&scene, &opts, &mut |step, _| bar.set_position(step)));
     bar.finish_and_clear();
@@ -256,7 +262,8 @@ fn main() -> ExitCode {
             threads,
             backend,
             precision,
-        } => run(scene, out, steps, threads, backend, precision),
+            force,
+        } => run(scene, out, steps, threads, backend, precision, force),
         Command::Check { scene } => check(scene),
         Command::Figure { name, out, steps } => figure(name, out, steps),
         Command::Report { dir } => report(dir),

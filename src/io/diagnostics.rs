@@ -68,11 +68,26 @@ pub struct EventRow {
     pub solid_id: u32,
 }
 
-/// The CSV text of all rows so far (the file is rewritten atomically at each output).
-pub fn to_csv<R: Serialize>(rows: &[R]) -> Result<Vec<u8>, csv::Error> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r)?;
+/// A CSV file that grows by whole rows: the header with the first row, then each batch appended
+/// and flushed. An interrupted run leaves every row written so far readable, the file is never
+/// rewritten (the cost of an output does not grow with the run), and rows are not kept in memory.
+pub struct Appender {
+    w: csv::Writer<std::fs::File>,
+}
+
+impl Appender {
+    /// Creates (or truncates) the file at `path`.
+    pub fn create(path: &std::path::Path) -> std::io::Result<Appender> {
+        Ok(Appender {
+            w: csv::Writer::from_writer(std::fs::File::create(path)?),
+        })
     }
-    w.into_inner().map_err(|e| e.into_error().into())
+
+    /// Appends `rows` and flushes them to the file.
+    pub fn append<R: Serialize>(&mut self, rows: &[R]) -> Result<(), csv::Error> {
+        for r in rows {
+            self.w.serialize(r)?;
+        }
+        Ok(self.w.flush()?)
+    }
 }

@@ -152,6 +152,16 @@ pub struct Scene {
     pub air_blocks: Vec<AirBlock>,
     /// The solid blocks, in file order (their particles follow the air's).
     pub solid_blocks: Vec<SolidBlock>,
+    /// FNV-1a (64-bit) of the scene's text: which scene a run's outputs came from (`run.json`).
+    pub source_hash: u64,
+}
+
+/// The 64-bit FNV-1a hash: short, stable across platforms and versions, enough to tell scenes
+/// apart (not a defence against anyone).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 impl Scene {
@@ -182,6 +192,13 @@ impl Scene {
                 message: e.message().replace('\n', " ").trim().to_string(),
             }
         })?;
-        Scene::validate(raw, file)
+        let mut scene = Scene::validate(raw, file)?;
+        scene.source_hash = fnv1a(text.as_bytes());
+        Ok(scene)
+    }
+
+    /// [`Scene::source_hash`] as the 16 hex digits `run.json` records.
+    pub fn hash_hex(&self) -> String {
+        format!("{:016x}", self.source_hash)
     }
 }

@@ -325,6 +325,7 @@ impl Scene {
             surface,
             air_blocks,
             solid_blocks,
+            source_hash: 0,
         };
         if !scene.kernel.finite_at_origin(dim) {
             return Err(c.invalid(

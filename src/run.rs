@@ -408,6 +408,14 @@ fn run_with<const D: usize, B: Backend<D>>(
         limits: Vec::new(),
     };
     writer.record(&record)?;
+    log::info!(
+        "scene `{}` (hash {}) on {} threads, {} back end, {}",
+        record.scene,
+        record.scene_hash,
+        record.threads,
+        record.backend,
+        record.precision
+    );
     let first = diagnostics(&mut sim, 0, 0.0, 0.0, "none");
     writer.output(&mut sim, first)?;
     while sim.step < steps {

@@ -253,3 +253,32 @@ fn a_rerun_into_the_same_folder_is_refused_unless_forced_and_run_json_records_it
         "{passes:?}"
     );
 }
+
+/// `dewsph scene --default` prints the embedded default scene, which is `scenes/mirror.toml`.
+#[test]
+fn the_default_scene_can_be_printed_for_a_user_without_the_repository() {
+    let o = dewsph(&["scene", "--default"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(text, include_str!("../scenes/mirror.toml"));
+    assert!(dewsph::scene::Scene::from_str(&text, "printed").is_ok());
+}
+
+/// The `log` facade reaches stderr, at the level `RUST_LOG` asks for (warnings by default).
+#[test]
+fn log_messages_go_to_stderr_under_rust_log() {
+    let run = |level: Option<&str>| {
+        let d = temp("log");
+        let mut c = Command::new(env!("CARGO_BIN_EXE_dewsph"));
+        c.args(["run", "--out", d.path().to_str().unwrap(), "--steps", "1"]);
+        match level {
+            Some(l) => c.env("RUST_LOG", l),
+            None => c.env_remove("RUST_LOG"),
+        };
+        let o = c.output().unwrap();
+        assert!(o.status.success());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    assert!(run(Some("info")).contains("INFO  dewsph::run] scene `mirror`"));
+    assert!(!run(None).contains("INFO"));
+}

@@ -478,3 +478,40 @@ fn eq1_and_eq2_contributions_separate_in_a_flow() {
         );
     }
 }
+
+/// Eq. 1 alone, through the equation of state: air at each temperature from -50 to 150 °C, at
+/// exactly the paper's rest density `ρ0/(1 + σ_ρ T)` (written out here), has zero pressure, and 1 %
+/// denser has Tait's `B (1.01^γ - 1)` with `B = ρ0(T) c²/γ`, both to round-off.
+#[test]
+fn eq1_sets_the_rest_density_the_equation_of_state_compares_with() {
+    use dewsph::physics::convection::ConvectionModel;
+    use dewsph::physics::fluid::{TaitEos, equation_of_state};
+    let conv = ConvectionModel {
+        rest_density: 1.2,
+        density_coefficient: 0.005,
+        buoyancy_coefficient: 0.0,
+        max_temperature: 200.0,
+    };
+    let eos = TaitEos {
+        sound_speed: 10.0,
+        exponent: 7.0,
+    };
+    let t: Vec<f64> = (0..=40).map(|k| -50.0 + 5.0 * k as f64).collect();
+    let rho0: Vec<f64> = t.iter().map(|&t| 1.2 / (1.0 + 0.005 * t)).collect();
+    let kind = vec![Kind::Air; t.len()];
+    for (scale, name) in [(1.0, "at rest density"), (1.01, "1 % compressed")] {
+        let density: Vec<f64> = rho0.iter().map(|r| r * scale).collect();
+        let mut p = vec![f64::NAN; t.len()];
+        equation_of_state(&kind, &density, &t, &eos, &conv, &mut p);
+        for i in 0..t.len() {
+            let b = rho0[i] * 100.0 / 7.0;
+            let want = b * (scale.powi(7) - 1.0);
+            assert!(
+                (p[i] - want).abs() <= 1e-12 * b,
+                "{name} at {} °C: pressure {} Pa, Eq. 1 and Tait give {want} Pa",
+                t[i],
+                p[i]
+            );
+        }
+    }
+}

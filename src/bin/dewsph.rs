@@ -92,6 +92,13 @@ enum Command {
         /// Scene file (TOML).
         scene: PathBuf,
     },
+    /// Prints a scene: `--default` the one embedded in the binary (`scenes/mirror.toml`, commented),
+    /// a starting point for one's own.
+    Scene {
+        /// The embedded default scene.
+        #[arg(long)]
+        default: bool,
+    },
 }
 
 fn load(scene: Option<&PathBuf>) -> Result<Scene, String> {
@@ -253,6 +260,11 @@ fn report(dir: PathBuf) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    // The `log` facade (wgpu's validation warnings go there) to stderr; `RUST_LOG` chooses the
+    // level, warnings and errors by default.
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"))
+        .format_timestamp(None)
+        .init();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run {
@@ -265,6 +277,14 @@ fn main() -> ExitCode {
             force,
         } => run(scene, out, steps, threads, backend, precision, force),
         Command::Check { scene } => check(scene),
+        Command::Scene { default } => {
+            if default {
+                print!("{}", dewsph::scene::DEFAULT_SCENE);
+                Ok(())
+            } else {
+                Err("dewsph scene: say which scene to print (--default)".to_string())
+            }
+        }
         Command::Figure { name, out, steps } => figure(name, out, steps),
         Command::Report { dir } => report(dir),
         Command::Dewpoint { temperature_c, rh } => dewpoint(temperature_c, rh),

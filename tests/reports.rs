@@ -20,6 +20,9 @@ fn a_changed_number_makes_a_committed_report_stale_and_a_wall_clock_column_does_
     assert!(check_or_refresh(&path, b"case,error,wall_s\na,1.0,7.0\n").is_ok());
     // Within the stated relative tolerance (1e-9): a last-place difference.
     assert!(check_or_refresh(&path, b"case,error,wall_s\na,1.0000000000001,7.0\n").is_ok());
+    // The stated tolerance, relative 1e-9: 5e-10 passes, 2e-9 does not.
+    assert!(check_or_refresh(&path, b"case,error,wall_s\na,1.0000000005,3.0\n").is_ok());
+    assert!(check_or_refresh(&path, b"case,error,wall_s\na,1.000000002,3.0\n").is_err());
     // A 1e-6 change is not.
     let err = check_or_refresh(&path, b"case,error,wall_s\na,1.000001,3.0\n").unwrap_err();
     assert!(err.contains("line 2: column `error`"), "{err}");

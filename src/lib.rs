@@ -27,6 +27,7 @@
 //! has support `2h` ([`kernel`]). `r_ij = x_i - x_j`.
 
 pub mod backend;
+pub mod checkpoint;
 pub mod domain;
 pub mod health;
 pub mod io;

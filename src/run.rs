@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 
 use crate::backend::Backend;
 use crate::backend::cpu::{CpuBackend, CpuConfig};
+use crate::checkpoint::{self, Checkpoint, DropState, ParticleState};
 use crate::io::run_record::{LimitRecord, PassRecord, RunRecord, now_unix_s};
 use crate::io::{self, diagnostics::Row, vtk};
 use crate::kernel::Kernel;
@@ -40,6 +41,8 @@ pub struct RunOptions {
     pub gpu_f64: bool,
     /// Clear another run's outputs from `out_dir` instead of refusing it.
     pub force: bool,
+    /// Write a checkpoint (`checkpoint.cbor`) at every output step that is a multiple of this.
+    pub checkpoint_every: Option<u64>,
 }
 
 /// What a finished run reports.
@@ -274,6 +277,56 @@ impl Writer {
         })
     }
 
+    /// Continues writing into `out` from `checkpoint`: the rows and frames `out` holds past the
+    /// checkpoint's step are discarded first, so that what follows joins on exactly.
+    fn resume(out: &Path, checkpoint: &Checkpoint) -> Result<Self, RunError> {
+        let keep_rows = |path: &Path, keep: &dyn Fn(&str) -> bool| -> Result<(), RunError> {
+            let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
+            let mut kept = String::new();
+            for (k, line) in text.lines().enumerate() {
+                if k == 0 || keep(line.split(',').next().unwrap_or("")) {
+                    kept.push_str(line);
+                    kept.push('\n');
+                }
+            }
+            io::write_atomic(path, kept.as_bytes()).map_err(|e| io_err(path, e))
+        };
+        let (step, time_s) = (checkpoint.step, checkpoint.time_s);
+        let csv = out.join("diagnostics.csv");
+        keep_rows(&csv, &|first| first.parse::<u64>().is_ok_and(|s| s <= step))?;
+        let events = out.join("condensation.csv");
+        let condensation = if events.exists() {
+            keep_rows(&events, &|first| {
+                first.parse::<f64>().is_ok_and(|t| t <= time_s)
+            })?;
+            Some(io::diagnostics::Appender::append_to(&events).map_err(|e| io_err(&events, e))?)
+        } else {
+            None
+        };
+        for dir in ["frames", "heightmap"] {
+            let dir = out.join(dir);
+            let Ok(entries) = std::fs::read_dir(&dir) else {
+                continue;
+            };
+            for e in entries {
+                let path = e.map_err(|e| io_err(&dir, e))?.path();
+                let number = path
+                    .file_stem()
+                    .and_then(|n| n.to_str())
+                    .and_then(|n| n.parse::<u64>().ok());
+                if number.is_some_and(|n| n > step) {
+                    std::fs::remove_file(&path).map_err(|e| io_err(&path, e))?;
+                }
+            }
+        }
+        Ok(Writer {
+            out: out.to_path_buf(),
+            frames: checkpoint.frames.clone(),
+            diagnostics: io::diagnostics::Appender::append_to(&csv).map_err(|e| io_err(&csv, e))?,
+            condensation,
+        })
+    }
+
     fn output<const D: usize, B: Backend<D>>(
         &mut self,
         sim: &mut Simulation<D, B>,
@@ -328,6 +381,30 @@ impl Writer {
         self.diagnostics.append(&[row]).map_err(|e| io_err(&csv, e))
     }
 
+    fn checkpoint<const D: usize, B: Backend<D>>(
+        &self,
+        scene: &Scene,
+        sim: &mut Simulation<D, B>,
+    ) -> Result<(), RunError> {
+        let c = Checkpoint {
+            format: checkpoint::FORMAT,
+            dewsph_version: env!("CARGO_PKG_VERSION").to_string(),
+            scene_text: scene.source.clone(),
+            scene_hash: scene.hash_hex(),
+            scene_file: scene.name.clone(),
+            step: sim.step,
+            time_s: sim.time_s,
+            limit_counts: sim.limit_counts().into_iter().map(|(_, n)| n).collect(),
+            drops: sim.backend.drops().iter().map(DropState::of).collect(),
+            latent_heat_j: sim.backend.latent_heat_released_j(),
+            surface: sim.surface.as_ref().map(|s| s.state()),
+            frames: self.frames.clone(),
+            particles: ParticleState::of(sim.backend.particles()),
+        };
+        let path = self.out.join(checkpoint::FILE);
+        c.write(&path).map_err(|e| io_err(&path, e))
+    }
+
     fn record(&self, record: &RunRecord) -> Result<(), RunError> {
         let path = self.out.join("run.json");
         io::write_atomic(&path, record.to_json().as_bytes()).map_err(|e| io_err(&path, e))
@@ -364,30 +441,117 @@ pub fn run_particles<const D: usize>(
     opts: &RunOptions,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<Summary, RunError> {
+    run_from::<D>(scene, particles, None, opts, progress)
+}
+
+/// Continues the run whose checkpoint is in `opts.out_dir` up to `opts.steps` (counted from the
+/// start of the run). `scene`, where given, must be the checkpoint's (same text).
+pub fn resume(
+    scene: Option<&Scene>,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<Summary, RunError> {
+    let path = opts.out_dir.join(checkpoint::FILE);
+    let refuse = |message: String| RunError::Io {
+        path: path.display().to_string(),
+        message,
+    };
+    let c = Checkpoint::read(&path).map_err(|m| RunError::Backend { message: m })?;
+    let stored = Scene::from_str(&c.scene_text, &c.scene_file)
+        .map_err(|e| refuse(format!("its scene no longer validates: {e}")))?;
+    if let Some(s) = scene
+        && s.hash_hex() != c.scene_hash
+    {
+        return Err(refuse(format!(
+            "a checkpoint of scene `{}` (hash {}), not of scene `{}` (hash {}): resume it without a scene, or start a new run",
+            c.scene_file,
+            c.scene_hash,
+            s.name,
+            s.hash_hex()
+        )));
+    }
+    match stored.dimension {
+        1 => resume_dim::<1>(&stored, &c, opts, progress),
+        2 => resume_dim::<2>(&stored, &c, opts, progress),
+        _ => resume_dim::<3>(&stored, &c, opts, progress),
+    }
+}
+
+fn resume_dim<const D: usize>(
+    scene: &Scene,
+    c: &Checkpoint,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<Summary, RunError> {
+    let particles = c
+        .particles
+        .particles::<D>()
+        .map_err(|m| RunError::Backend {
+            message: format!("checkpoint: {m}"),
+        })?;
+    run_from::<D>(scene, particles, Some(c), opts, progress)
+}
+
+fn run_from<const D: usize>(
+    scene: &Scene,
+    particles: Particles<D>,
+    resume: Option<&Checkpoint>,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<Summary, RunError> {
     match opts.backend {
-        BackendChoice::Cpu => run_with(scene, CpuBackend::new(cpu_config::<D>(scene), particles), opts, progress),
+        BackendChoice::Cpu => {
+            let b = CpuBackend::new(cpu_config::<D>(scene), particles);
+            run_with(scene, b, resume, opts, progress)
+        }
         #[cfg(feature = "gpu")]
         BackendChoice::Gpu => {
             use crate::backend::gpu::{GpuBackend, Precision};
             let precision = if opts.gpu_f64 { Precision::F64 } else { Precision::F32 };
-            let b = GpuBackend::with_precision(cpu_config::<D>(scene), particles, precision).map_err(|e| RunError::Backend { message: e.to_string() })?;
-            run_with(scene, b, opts, progress)
+            let b = GpuBackend::with_precision(cpu_config::<D>(scene), particles, precision)
+                .map_err(|e| RunError::Backend { message: e.to_string() })?;
+            run_with(scene, b, resume, opts, progress)
         }
         #[cfg(not(feature = "gpu"))]
-        BackendChoice::Gpu => Err(RunError::Backend { message: "this build has no GPU back end (built without the `gpu` feature); use --backend cpu".into() }),
+        BackendChoice::Gpu => Err(RunError::Backend {
+            message: "this build has no GPU back end (built without the `gpu` feature); use --backend cpu".into(),
+        }),
     }
 }
 
 fn run_with<const D: usize, B: Backend<D>>(
     scene: &Scene,
-    backend: B,
+    mut backend: B,
+    resume: Option<&Checkpoint>,
     opts: &RunOptions,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<Summary, RunError> {
     let start = Instant::now();
     let steps = opts.steps.unwrap_or(scene.steps) as u64;
-    let mut sim = Simulation::new(scene, backend);
-    let mut writer = Writer::new(&opts.out_dir, opts.force)?;
+    let (mut sim, mut writer) = match resume {
+        None => (
+            Simulation::new(scene, backend),
+            Writer::new(&opts.out_dir, opts.force)?,
+        ),
+        Some(c) => {
+            backend.restore_books(
+                c.drops.iter().map(DropState::drop).collect(),
+                c.latent_heat_j,
+            );
+            let sim = Simulation::resume(
+                scene,
+                backend,
+                c.step,
+                c.time_s,
+                &c.limit_counts,
+                c.surface.clone(),
+            )
+            .map_err(|m| RunError::Backend {
+                message: format!("checkpoint: {m}"),
+            })?;
+            (sim, Writer::resume(&opts.out_dir, c)?)
+        }
+    };
     let mut record = RunRecord {
         dewsph_version: env!("CARGO_PKG_VERSION").to_string(),
         scene: scene.name.clone(),
@@ -416,8 +580,10 @@ fn run_with<const D: usize, B: Backend<D>>(
         record.backend,
         record.precision
     );
-    let first = diagnostics(&mut sim, 0, 0.0, 0.0, "none");
-    writer.output(&mut sim, first)?;
+    if resume.is_none() {
+        let first = diagnostics(&mut sim, 0, 0.0, 0.0, "none");
+        writer.output(&mut sim, first)?;
+    }
     while sim.step < steps {
         let info = sim.advance()?;
         progress(info.step, steps);
@@ -430,6 +596,9 @@ fn run_with<const D: usize, B: Backend<D>>(
                 info.limit.name(),
             );
             writer.output(&mut sim, row)?;
+            if opts.checkpoint_every.is_some_and(|n| info.step % n == 0) {
+                writer.checkpoint(scene, &mut sim)?;
+            }
         }
     }
     record.end_unix_s = Some(now_unix_s());

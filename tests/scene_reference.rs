@@ -10,7 +10,9 @@ fn field_names(source: &str) -> Vec<String> {
         let t = t.strip_prefix("pub(super) ").unwrap_or(t);
         if let Some((name, rest)) = t.split_once(':')
             && !name.is_empty()
-            && name.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+            && name
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
             && !rest.starts_with(':')
             && line.starts_with("    ")
             && (line.ends_with(',') || line.ends_with(">,"))
@@ -26,7 +28,9 @@ fn every_scene_key_is_in_the_reference() {
     let doc = include_str!("../docs/scenes.md");
     let schema = include_str!("../src/scene/schema.rs");
     let geometry = include_str!("../src/surface/geometry.rs");
-    let start = geometry.find("pub enum SurfaceFile").expect("the geometry table's type");
+    let start = geometry
+        .find("pub enum SurfaceFile")
+        .expect("the geometry table's type");
     let end = start + geometry[start..].find("\n}\n").expect("its end");
     let mut keys = field_names(schema);
     keys.extend(field_names(&geometry[start..end]));

@@ -336,6 +336,16 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         self.latent_heat
     }
 
+    fn restore_books(&mut self, drops: Vec<Drop<D>>, latent_heat_j: f64) {
+        self.drop_of_solid = drops
+            .iter()
+            .enumerate()
+            .map(|(k, d)| (d.on_solid, k))
+            .collect();
+        self.drops = drops;
+        self.latent_heat = latent_heat_j;
+    }
+
     fn rates(&self) -> Rates {
         self.rates
     }

@@ -52,6 +52,9 @@ pub trait Backend<const D: usize> {
     fn drain_events(&mut self) -> Vec<CondensationEvent<D>>;
     /// Latent heat released so far, J.
     fn latent_heat_released_j(&self) -> f64;
+    /// Puts back the condensation books of a checkpoint: the contact-point drops and the latent
+    /// heat released so far (the particles come with the back end's construction).
+    fn restore_books(&mut self, drops: Vec<Drop<D>>, latent_heat_j: f64);
     /// What the time-step limiter needs, from the last force and heat passes.
     fn rates(&self) -> Rates;
     /// The current particles (a GPU back end copies them back first).

@@ -58,6 +58,15 @@ enum Command {
         /// without it such a folder is refused.
         #[arg(long)]
         force: bool,
+        /// Write a checkpoint (`checkpoint.cbor` in the output folder) at every output step that is
+        /// a multiple of N.
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<u64>,
+        /// Continue the run whose checkpoint is in DIR, in DIR, up to `--steps` (counted from the
+        /// start of the run); its rows and frames past the checkpoint are discarded first. A scene
+        /// given as well must be the checkpoint's.
+        #[arg(long, value_name = "DIR", conflicts_with = "force")]
+        resume: Option<PathBuf>,
     },
     /// Draws every figure from the CSV results under the reports folder (into the same folders).
     Report {
@@ -108,7 +117,8 @@ fn load(scene: Option<&PathBuf>) -> Result<Scene, String> {
     }
 }
 
-fn run(
+/// What `dewsph run` was asked.
+struct RunArgs {
     scene: Option<PathBuf>,
     out: PathBuf,
     steps: Option<usize>,
@@ -116,13 +126,43 @@ fn run(
     backend: BackendArg,
     precision: PrecisionArg,
     force: bool,
-) -> Result<(), String> {
+    checkpoint_every: Option<u64>,
+    resume: Option<PathBuf>,
+}
+
+fn run(args: RunArgs) -> Result<(), String> {
+    let RunArgs {
+        scene,
+        out,
+        steps,
+        threads,
+        backend,
+        precision,
+        force,
+        checkpoint_every,
+        resume,
+    } = args;
+    if checkpoint_every == Some(0) {
+        return Err("--checkpoint-every 0: allowed values are 1 or more".to_string());
+    }
     if precision == PrecisionArg::F64 && backend == BackendArg::Cpu {
         return Err(
             "--precision f64 applies to --backend gpu (the CPU back end is always f64)".to_string(),
         );
     }
-    let scene = load(scene.as_ref())?;
+    // A resumed run continues the checkpoint's scene (a scene given too is checked against it).
+    let given = match (&resume, scene.as_ref()) {
+        (Some(_), None) => None,
+        _ => Some(load(scene.as_ref())?),
+    };
+    let out = resume.clone().unwrap_or(out);
+    let scene = match &resume {
+        Some(dir) => {
+            let c = dewsph::checkpoint::Checkpoint::read(&dir.join(dewsph::checkpoint::FILE))?;
+            Scene::from_str(&c.scene_text, &c.scene_file).map_err(|e| e.to_string())?
+        }
+        None => given.clone().expect("loaded above"),
+    };
     if steps == Some(0) {
         return Err("--steps 0: allowed values are 1 or more".to_string());
     }
@@ -163,8 +203,15 @@ fn run(
         backend,
         gpu_f64: precision == PrecisionArg::F64,
         force,
+        checkpoint_every,
     };
-    let result = pool.install(|| run_scene(&scene, &opts, &mut |step, _| bar.set_position(step)));
+    let result = pool.install(|| {
+        let mut progress = |step, _| bar.set_position(step);
+        match &resume {
+            Some(_) => dewsph::run::resume(given.as_ref(), &opts, &mut progress),
+            None => run_scene(&scene, &opts, &mut progress),
+        }
+    });
     bar.finish_and_clear();
     let summary = result.map_err(|e| e.to_string())?;
     eprintln!(
@@ -275,7 +322,19 @@ fn main() -> ExitCode {
             backend,
             precision,
             force,
-        } => run(scene, out, steps, threads, backend, precision, force),
+            checkpoint_every,
+            resume,
+        } => run(RunArgs {
+            scene,
+            out,
+            steps,
+            threads,
+            backend,
+            precision,
+            force,
+            checkpoint_every,
+            resume,
+        }),
         Command::Check { scene } => check(scene),
         Command::Scene { default } => {
             if default {

@@ -83,6 +83,16 @@ impl Appender {
         })
     }
 
+    /// Opens an existing file to append rows to (its header is already there).
+    pub fn append_to(path: &std::path::Path) -> std::io::Result<Appender> {
+        let file = std::fs::OpenOptions::new().append(true).open(path)?;
+        Ok(Appender {
+            w: csv::WriterBuilder::new()
+                .has_headers(false)
+                .from_writer(file),
+        })
+    }
+
     /// Appends `rows` and flushes them to the file.
     pub fn append<R: Serialize>(&mut self, rows: &[R]) -> Result<(), csv::Error> {
         for r in rows {

@@ -171,6 +171,59 @@ pub struct Simulation<const D: usize, B: Backend<D>> {
 impl<const D: usize, B: Backend<D>> Simulation<D, B> {
     /// Runs the set-up passes of `plan`.
     pub fn new(scene: &Scene, backend: B) -> Self {
+        let mut sim = Self::unstarted(scene, backend);
+        for pass in sim.plan.setup.clone() {
+            sim.run_pass(pass, 0.0);
+        }
+        // What condensed at set-up is on the surface from step 0, so that its books close there too.
+        sim.deposit_pending();
+        sim
+    }
+
+    /// Continues a run from a checkpoint's step, time, limit counts (as [`Simulation::limit_counts`]
+    /// gives them) and surface, on a back end
+    /// built from its particles (with its books restored). The set-up passes rebuild what a
+    /// checkpoint does not keep — the neighbour list (without reordering: the checkpoint's order is
+    /// the run's) and the density — and the set-up condensation, which already happened, does not
+    /// run again.
+    pub fn resume(
+        scene: &Scene,
+        backend: B,
+        step: u64,
+        time_s: f64,
+        limit_counts: &[u64],
+        surface: Option<crate::surface::SurfaceState>,
+    ) -> Result<Self, String> {
+        let mut sim = Self::unstarted(scene, backend);
+        (sim.step, sim.time_s) = (step, time_s);
+        if limit_counts.len() != sim.limit_counts.len() {
+            return Err(format!(
+                "{} time-step limits, expected {}",
+                limit_counts.len(),
+                sim.limit_counts.len()
+            ));
+        }
+        // In the order of `limit_counts()`, which is `DtLimit::ALL`'s.
+        for (l, &n) in DtLimit::ALL.iter().zip(limit_counts) {
+            sim.limit_counts[*l as usize] = n;
+        }
+        match (sim.surface.as_mut(), surface) {
+            (Some(s), Some(state)) => s.restore(state)?,
+            (None, None) => {}
+            _ => return Err("the checkpoint and the scene disagree on having a surface".into()),
+        }
+        for pass in sim.plan.setup.clone() {
+            match pass {
+                Pass::Neighbors => sim.backend.neighbors(false),
+                Pass::Phase => {}
+                other => sim.run_pass(other, 0.0),
+            }
+        }
+        Ok(sim)
+    }
+
+    /// The simulation before its set-up passes.
+    fn unstarted(scene: &Scene, backend: B) -> Self {
         let plan = Plan::for_scene(scene);
         let limits = Limits {
             smoothing_length: scene.smoothing_length,
@@ -180,7 +233,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             conduction: plan.contains(Pass::Heat),
             diffusion: plan.contains(Pass::Humidity),
         };
-        let mut sim = Simulation {
+        Simulation {
             backend,
             plan,
             limits,
@@ -194,13 +247,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             surface: scene.surface.clone().map(crate::surface::SurfaceSim::new),
             events: Vec::new(),
             deposited: 0,
-        };
-        for pass in sim.plan.setup.clone() {
-            sim.run_pass(pass, 0.0);
         }
-        // What condensed at set-up is on the surface from step 0, so that its books close there too.
-        sim.deposit_pending();
-        sim
     }
 
     /// Puts the condensation events the surface has not yet received onto it.

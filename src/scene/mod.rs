@@ -154,6 +154,8 @@ pub struct Scene {
     pub solid_blocks: Vec<SolidBlock>,
     /// FNV-1a (64-bit) of the scene's text: which scene a run's outputs came from (`run.json`).
     pub source_hash: u64,
+    /// The scene's text, kept so that a checkpoint carries the scene it continues.
+    pub source: String,
 }
 
 /// The 64-bit FNV-1a hash: short, stable across platforms and versions, enough to tell scenes
@@ -194,6 +196,7 @@ impl Scene {
         })?;
         let mut scene = Scene::validate(raw, file)?;
         scene.source_hash = fnv1a(text.as_bytes());
+        scene.source = text.to_string();
         Ok(scene)
     }
 

@@ -326,6 +326,7 @@ impl Scene {
             air_blocks,
             solid_blocks,
             source_hash: 0,
+            source: String::new(),
         };
         if !scene.kernel.finite_at_origin(dim) {
             return Err(c.invalid(

@@ -6,7 +6,7 @@
 pub const WATER_DENSITY: f64 = 1000.0;
 
 /// A drop on the height map.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SurfaceDrop {
     /// Unique, increasing in order of creation; merges keep the surviving drop's id.
     pub id: u32,

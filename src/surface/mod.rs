@@ -136,6 +136,32 @@ struct DropCache {
     resist: f64,
 }
 
+/// What a checkpoint keeps of a surface: every field the next step reads, but the parameters (the
+/// scene gives them) and the per-step caches (the next footprint pass rebuilds them, to the bit).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SurfaceState {
+    /// Film mass per cell, kg.
+    pub film: Vec<f64>,
+    /// The `μ` map.
+    pub mu: Vec<f64>,
+    /// The id map.
+    pub id: Vec<u32>,
+    /// Rendered heights, m.
+    pub height: Vec<f64>,
+    /// Every drop, residuals included.
+    pub drops: Vec<SurfaceDrop>,
+    /// The next drop id.
+    pub next_id: u32,
+    /// Steps taken (they seed the residual draws).
+    pub steps: u64,
+    /// The books: deposited, run off, missed, kg.
+    pub deposited: f64,
+    /// See `deposited`.
+    pub run_off: f64,
+    /// See `deposited`.
+    pub missed: f64,
+}
+
 /// The surface model's state.
 #[derive(Clone)]
 pub struct SurfaceSim {
@@ -194,6 +220,41 @@ impl SurfaceSim {
             in_id_order: true,
             counters: StepCounters::default(),
         }
+    }
+
+    /// The state to checkpoint.
+    pub fn state(&self) -> SurfaceState {
+        SurfaceState {
+            film: self.map.film.clone(),
+            mu: self.map.mu.clone(),
+            id: self.map.id.clone(),
+            height: self.map.height.clone(),
+            drops: self.drops.clone(),
+            next_id: self.next_id,
+            steps: self.steps,
+            deposited: self.deposited,
+            run_off: self.run_off,
+            missed: self.missed,
+        }
+    }
+
+    /// Puts back a checkpointed state on a surface made from the same parameters; `Err` names what
+    /// does not fit.
+    pub fn restore(&mut self, s: SurfaceState) -> Result<(), String> {
+        let cells = self.map.film.len();
+        if [s.film.len(), s.mu.len(), s.id.len(), s.height.len()] != [cells; 4] {
+            return Err(format!(
+                "the checkpoint's height map has {} cells, the scene's {cells}",
+                s.film.len()
+            ));
+        }
+        (self.map.film, self.map.mu, self.map.id, self.map.height) = (s.film, s.mu, s.id, s.height);
+        self.drops = s.drops;
+        (self.next_id, self.steps) = (s.next_id, s.steps);
+        (self.deposited, self.run_off, self.missed) = (s.deposited, s.run_off, s.missed);
+        self.cache.clear();
+        self.footprint_cells.clear();
+        Ok(())
     }
 
     /// Adds condensed `mass` at the world point `x` (projected onto the surface).

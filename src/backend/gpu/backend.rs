@@ -555,6 +555,10 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
         self.cpu.latent_heat_released_j()
     }
 
+    fn restore_books(&mut self, drops: Vec<Drop<D>>, latent_heat_j: f64) {
+        self.cpu.restore_books(drops, latent_heat_j)
+    }
+
     fn rates(&self) -> Rates {
         if let Some(r) = self.rates.get() {
             return r;

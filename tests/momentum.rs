@@ -1,0 +1,305 @@
+//! Each term of the momentum equation alone, on a regular 2D lattice, against a reference written
+//! here from the kernel's own functions (never through `physics::fluid`): the symmetric pressure
+//! gradient of a linear pressure field (`-m_g ∇p/ρ`, `m_g` the lattice gradient moment), the
+//! Morris viscosity of a shear wave (`-ν S(k) u`, `S` the lattice symbol of the Brookshaw weight),
+//! Monaghan's artificial viscosity of a compressive wave (its `Π_ij` summed from the 1992 formula),
+//! and Akinci's wall pressure: a wall at the air's rest density and volume is indistinguishable
+//! from more air at the same pressure, so air at uniform pressure next to it feels no net force.
+
+use dewsph::domain::Domain;
+use dewsph::kernel::{Kernel, KernelKind};
+use dewsph::neighbor::UniformGrid;
+use dewsph::particles::{Kind, Vector};
+use dewsph::physics::Neighborhood;
+use dewsph::physics::convection::ConvectionModel;
+use dewsph::physics::fluid::{MomentumParams, momentum};
+
+const DX: f64 = 0.01;
+const H: f64 = 0.013;
+const RHO: f64 = 1.2;
+
+/// A periodic `n × n` lattice of spacing `DX`.
+fn lattice(n: usize) -> (Vec<Vector<2>>, Domain<2>) {
+    let l = n as f64 * DX;
+    let pos = (0..n * n)
+        .map(|k| Vector::<2>::new(((k % n) as f64 + 0.5) * DX, ((k / n) as f64 + 0.5) * DX))
+        .collect();
+    (pos, Domain::periodic(Vector::zeros(), Vector::repeat(l)))
+}
+
+fn params(viscosity: f64, artificial: f64) -> MomentumParams<2> {
+    MomentumParams {
+        gravity: Vector::zeros(),
+        up: Vector::<2>::new(0.0, 1.0),
+        viscosity,
+        artificial_viscosity: artificial,
+        sound_speed: 10.0,
+        smoothing_length: H,
+        convection: ConvectionModel {
+            rest_density: RHO,
+            density_coefficient: 0.0,
+            buoyancy_coefficient: 0.0,
+            max_temperature: 100.0,
+        },
+    }
+}
+
+struct Case {
+    pos: Vec<Vector<2>>,
+    domain: Domain<2>,
+    kind: Vec<Kind>,
+    mass: Vec<f64>,
+    density: Vec<f64>,
+}
+
+impl Case {
+    fn air(pos: Vec<Vector<2>>, domain: Domain<2>) -> Case {
+        let n = pos.len();
+        Case {
+            pos,
+            domain,
+            kind: vec![Kind::Air; n],
+            mass: vec![RHO * DX * DX; n],
+            density: vec![RHO; n],
+        }
+    }
+
+    fn accelerations(
+        &self,
+        pressure: &[f64],
+        velocity: &[Vector<2>],
+        p: &MomentumParams<2>,
+    ) -> Vec<Vector<2>> {
+        let kernel = Kernel::<2>::new(KernelKind::CubicSpline, H);
+        let mut grid = UniformGrid::new(self.domain, kernel.support_radius());
+        grid.bin(&self.pos);
+        let nbrs = grid.neighbors(&self.pos);
+        let nb = Neighborhood {
+            position: &self.pos,
+            neighbors: &nbrs,
+            kernel: &kernel,
+            domain: &self.domain,
+        };
+        let t = vec![20.0; self.pos.len()];
+        let mut a = vec![Vector::zeros(); self.pos.len()];
+        momentum(
+            &nb,
+            &self.kind,
+            &self.mass,
+            &self.density,
+            pressure,
+            velocity,
+            &t,
+            p,
+            &mut a,
+        );
+        a
+    }
+}
+
+/// Lattice offsets `(x, y)` (in m) of every neighbour within the support, the centre excluded.
+fn offsets() -> Vec<Vector<2>> {
+    let reach = (2.0 * H / DX).ceil() as i64;
+    let mut out = Vec::new();
+    for j in -reach..=reach {
+        for i in -reach..=reach {
+            let x = Vector::<2>::new(i as f64 * DX, j as f64 * DX);
+            if (i, j) != (0, 0) && x.norm() < 2.0 * H {
+                out.push(x);
+            }
+        }
+    }
+    out
+}
+
+/// The symmetric SPH pressure gradient of `p = p0 + G x` is `-m_g G/ρ` on a regular lattice, with
+/// `m_g = Σ V (x_j - x_i)_x ∂_x W` (the 2 p_i Σ ∇W part vanishes by symmetry), at every particle
+/// far from the edges of a non-periodic lattice.
+#[test]
+fn the_pressure_force_of_a_linear_pressure_is_the_lattice_gradient_moment() {
+    let n = 24;
+    let (pos, _) = lattice(n);
+    let domain = Domain::new(
+        Vector::zeros(),
+        Vector::repeat(n as f64 * DX),
+        [false, false],
+    );
+    let case = Case::air(pos, domain);
+    let (p0, g) = (50.0, 300.0);
+    let pressure: Vec<f64> = case.pos.iter().map(|x| p0 + g * x[0]).collect();
+    let a = case.accelerations(
+        &pressure,
+        &vec![Vector::zeros(); case.pos.len()],
+        &params(0.0, 0.0),
+    );
+    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, H);
+    // ∇_i W(x_i - x_j) with x_j - x_i = d: -d/|d| W'(|d|).
+    let m_g: f64 = offsets()
+        .iter()
+        .map(|d| DX * DX * d[0] * (-d[0] / d.norm() * kernel.dw_dr(d.norm())))
+        .sum();
+    let want = -m_g * g / RHO;
+    let mut checked = 0;
+    for (x, a) in case.pos.iter().zip(&a) {
+        if x.iter()
+            .all(|&c| c > 3.0 * H && c < n as f64 * DX - 3.0 * H)
+        {
+            assert!(
+                (a[0] - want).abs() < 1e-9 * want.abs() && a[1].abs() < 1e-9 * want.abs(),
+                "at {x:?}: {a:?}, want ({want}, 0)"
+            );
+            checked += 1;
+        }
+    }
+    assert!(
+        checked > 100 && (m_g - 1.0).abs() < 0.02,
+        "{checked} particles, m_g = {m_g}"
+    );
+}
+
+/// Morris viscosity of the shear wave `u_x = U sin(k y)` at rest density: `a_x = -ν S(k) u_x`, with
+/// the lattice symbol `S(k) = Σ_j 2 V (1 - cos(k y_j)) (-r W'/(r² + η²))`, `η² = 0.01 h²` (Eq. 10's
+/// regulariser, written here), to round-off.
+#[test]
+fn the_viscous_force_of_a_shear_wave_is_its_lattice_symbol() {
+    let n = 20;
+    let (pos, domain) = lattice(n);
+    let case = Case::air(pos, domain);
+    let k = std::f64::consts::TAU / (n as f64 * DX);
+    let u: Vec<Vector<2>> = case
+        .pos
+        .iter()
+        .map(|x| Vector::<2>::new(0.1 * (k * x[1]).sin(), 0.0))
+        .collect();
+    let nu = 1.5e-5;
+    let a = case.accelerations(&vec![0.0; u.len()], &u, &params(nu, 0.0));
+    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, H);
+    let eta2 = 0.01 * H * H;
+    let symbol: f64 = offsets()
+        .iter()
+        .map(|d| {
+            let r = d.norm();
+            2.0 * DX * DX * (1.0 - (k * d[1]).cos()) * (-r * kernel.dw_dr(r) / (r * r + eta2))
+        })
+        .sum();
+    for i in 0..u.len() {
+        let want = -nu * symbol * u[i][0];
+        assert!(
+            (a[i][0] - want).abs() < 1e-9 * nu * symbol * 0.1 && a[i][1].abs() < 1e-12,
+            "particle {i}: {:?}, want ({want}, 0)",
+            a[i]
+        );
+    }
+    // The symbol is the continuum k² to the lattice moment (within 2 %).
+    assert!(
+        (symbol / (k * k) - 1.0).abs() < 0.02,
+        "S(k)/k² = {}",
+        symbol / (k * k)
+    );
+}
+
+/// Monaghan's (1992) artificial viscosity of the compressive wave `u_x = U sin(k x)`: on approaching
+/// pairs (`v_ij · r_ij < 0`) `Π_ij = -α c h v_ij·r_ij / (ρ̄ (r² + η²))`, and `a_i = -Σ m_j Π_ij ∇_i W`,
+/// summed here over the lattice offsets.
+#[test]
+fn the_artificial_viscosity_of_a_compressive_wave_is_monaghans_sum() {
+    let n = 20;
+    let (pos, domain) = lattice(n);
+    let case = Case::air(pos, domain);
+    let k = std::f64::consts::TAU / (n as f64 * DX);
+    let amp = 0.1;
+    let u: Vec<Vector<2>> = case
+        .pos
+        .iter()
+        .map(|x| Vector::<2>::new(amp * (k * x[0]).sin(), 0.0))
+        .collect();
+    let (alpha, c) = (0.1, 10.0);
+    let a = case.accelerations(&vec![0.0; u.len()], &u, &params(0.0, alpha));
+    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, H);
+    let eta2 = 0.01 * H * H;
+    let mut nonzero = 0;
+    for i in 0..u.len() {
+        let xi = case.pos[i];
+        let mut want = Vector::<2>::zeros();
+        for d in offsets() {
+            // j at x_i + d; r_ij = -d.
+            let vj = Vector::<2>::new(amp * (k * (xi[0] + d[0])).sin(), 0.0);
+            let (v_ij, r_ij) = (u[i] - vj, -d);
+            let vr = v_ij.dot(&r_ij);
+            if vr < 0.0 {
+                let r = d.norm();
+                let pi = -alpha * c * H * vr / (RHO * (r * r + eta2));
+                let grad = r_ij * (kernel.dw_dr(r) / r);
+                want -= grad * (RHO * DX * DX * pi);
+            }
+        }
+        assert!(
+            (a[i] - want).norm() <= 1e-9 * want.norm().max(1e-12),
+            "particle {i}: {:?}, want {want:?}",
+            a[i]
+        );
+        nonzero += (want.norm() > 1e-6) as usize;
+    }
+    assert!(
+        nonzero > 100,
+        "the wave must be damped somewhere ({nonzero})"
+    );
+}
+
+/// Akinci et al. (2012): a wall whose particles have the air's rest density times their volume as
+/// pseudo-mass pushes like air at the particle's own pressure. So with uniform pressure, air next to
+/// such a wall (three layers below a periodic strip of air) feels no net force — exactly what it
+/// would feel if the wall were more air — to round-off of the one-sided push.
+#[test]
+fn a_wall_at_the_airs_rest_density_pushes_like_more_air() {
+    let (n, layers) = (16usize, 3usize);
+    let l = n as f64 * DX;
+    let mut pos = Vec::new();
+    let mut kind = Vec::new();
+    for j in 0..n + layers {
+        for i in 0..n {
+            pos.push(Vector::<2>::new(
+                (i as f64 + 0.5) * DX,
+                (j as f64 + 0.5 - layers as f64) * DX,
+            ));
+            kind.push(if j < layers { Kind::Solid } else { Kind::Air });
+        }
+    }
+    let domain = Domain::new(
+        Vector::<2>::new(0.0, -(layers as f64) * DX),
+        Vector::<2>::new(l, l + 1.0),
+        [true, false],
+    );
+    let wall_density = 2500.0;
+    let count = pos.len();
+    let mut case = Case::air(pos, domain);
+    for i in 0..count {
+        if kind[i] == Kind::Solid {
+            // m_b = ρ_b V_b: the wall term uses ρ0 m_b/ρ_b = ρ0 V_b, the air mass of the same cell.
+            case.mass[i] = wall_density * DX * DX;
+            case.density[i] = wall_density;
+        }
+    }
+    case.kind = kind;
+    let p = 80.0;
+    let pressure = vec![p; count];
+    let a = case.accelerations(&pressure, &vec![Vector::zeros(); count], &params(0.0, 0.0));
+    // One side's push on a particle at the wall: about 2 p/(ρ h), the scale of round-off.
+    let scale = 2.0 * p / (RHO * H);
+    let mut next_to_wall = 0;
+    for i in 0..count {
+        if case.kind[i] == Kind::Air && case.pos[i][1] < 2.0 * H {
+            assert!(
+                a[i].norm() < 1e-9 * scale,
+                "air at {:?} next to the wall: {:?}",
+                case.pos[i],
+                a[i]
+            );
+            next_to_wall += 1;
+        }
+    }
+    assert!(
+        next_to_wall >= 2 * n,
+        "{next_to_wall} particles next to the wall"
+    );
+}

@@ -515,3 +515,41 @@ fn eq1_sets_the_rest_density_the_equation_of_state_compares_with() {
         }
     }
 }
+
+/// The integrator alone: one air particle, alone in a periodic box under gravity (no neighbour,
+/// no pressure: its summation density is below the rest density), takes symplectic Euler steps,
+/// `v ← v + g dt` then `x ← x + v dt`, to round-off of each update.
+#[test]
+fn one_free_particle_falls_by_symplectic_euler() {
+    let sc = scene(
+        &PERIODIC_BOX
+            .replace(
+                "gravity_m_per_s2 = [0.0, 0.0]",
+                "gravity_m_per_s2 = [0.0, -9.81]",
+            )
+            .replace(
+                "[[air_block]]\nmin_m = [0.0, 0.0]\nmax_m = [0.2, 0.2]",
+                "[[air_block]]\nmin_m = [0.1, 0.1]\nmax_m = [0.11, 0.11]\nvelocity_m_per_s = [0.3, 0.2]",
+            ),
+    );
+    let p = sc.build::<2>();
+    assert_eq!(p.len(), 1);
+    let mut b = dewsph::backend::cpu::CpuBackend::new(dewsph::run::cpu_config::<2>(&sc), p);
+    let (mut x, mut v) = (Vector::<2>::new(0.105, 0.105), Vector::<2>::new(0.3, 0.2));
+    let dt = 1e-3;
+    for step in 0..50 {
+        b.neighbors(false);
+        b.density();
+        b.forces();
+        b.integrate(dt);
+        v[1] -= 9.81 * dt;
+        x += v * dt;
+        let q = b.particles();
+        let (got_x, got_v) = (q.position[0], q.velocity[0]);
+        assert!(
+            (got_v - v).norm() <= 1e-15 * (step + 1) as f64
+                && (got_x - x).norm() <= 1e-15 * (step + 1) as f64,
+            "step {step}: x {got_x:?} v {got_v:?}, symplectic Euler gives x {x:?} v {v:?}"
+        );
+    }
+}

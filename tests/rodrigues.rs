@@ -68,6 +68,7 @@ fn exactly_antiparallel_vectors_rotate_by_pi() {
         let (k, theta) = axis_angle_between(&a, &(-a));
         assert!((theta - std::f64::consts::PI).abs() < 1e-15);
         assert!(k.dot(&a).abs() < 1e-15, "axis must be perpendicular to a");
-        assert!((rotate(&a, &k, theta) + a).norm() < 1e-15);
+        // Vectors compare through approx (nalgebra implements its traits).
+        approx::assert_abs_diff_eq!(rotate(&a, &k, theta), -a, epsilon = 1e-15);
     }
 }

@@ -109,7 +109,8 @@ fn default_scene_with_20_steps_leaves_frames_and_diagnostics() {
             && stderr.contains("time step bound by"),
         "{stderr}"
     );
-    let frame = std::fs::read_to_string(out.join("frames/00020.vtu")).unwrap();
+    let frame =
+        String::from_utf8_lossy(&std::fs::read(out.join("frames/00020.vtu")).unwrap()).into_owned();
     for field in [
         "velocity",
         "density",

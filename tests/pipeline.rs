@@ -222,7 +222,8 @@ fn a_non_finite_state_stops_the_run_and_leaves_readable_files() {
         msg.starts_with("step 1: particle ") && msg.contains("temperature became NaN"),
         "{msg}"
     );
-    let frame = std::fs::read_to_string(out.join("frames/00000.vtu")).unwrap();
+    let frame =
+        String::from_utf8_lossy(&std::fs::read(out.join("frames/00000.vtu")).unwrap()).into_owned();
     assert!(frame.trim_end().ends_with("</VTKFile>"));
     let mut rows = csv::Reader::from_path(out.join("diagnostics.csv")).unwrap();
     assert_eq!(rows.records().count(), 1);

@@ -342,7 +342,7 @@ fn run_with<const D: usize, B: Backend<D>>(
     let (mut sim, mut writer) = match resume {
         None => (
             Simulation::new(scene, backend),
-            Writer::new(&opts.out_dir, opts.force)?,
+            Writer::new(&opts.out_dir, opts.force, scene.output.clone())?,
         ),
         Some(c) => {
             backend.restore_books(
@@ -360,7 +360,7 @@ fn run_with<const D: usize, B: Backend<D>>(
             .map_err(|m| RunError::Backend {
                 message: format!("checkpoint: {m}"),
             })?;
-            (sim, Writer::resume(&opts.out_dir, c)?)
+            (sim, Writer::resume(&opts.out_dir, c, scene.output.clone())?)
         }
     };
     let mut record = RunRecord {

@@ -14,10 +14,11 @@ use crate::scene::Scene;
 
 /// What a run writes into its output folder; a folder that holds any of them holds another run's
 /// outputs.
-pub const OUTPUTS: [&str; 6] = [
+pub const OUTPUTS: [&str; 7] = [
     "frames",
     "heightmap",
     "frames.pvd",
+    "drops.pvd",
     "diagnostics.csv",
     "condensation.csv",
     "run.json",
@@ -27,6 +28,8 @@ pub const OUTPUTS: [&str; 6] = [
 pub(super) struct Writer {
     out: PathBuf,
     pub(super) frames: Vec<(f64, String)>,
+    /// How frames are written (the scene's `[output]`).
+    format: vtk::FrameFormat,
     diagnostics: io::diagnostics::Appender,
     /// Created at the first condensation event.
     condensation: Option<io::diagnostics::Appender>,
@@ -35,7 +38,7 @@ pub(super) struct Writer {
 impl Writer {
     /// Prepares `out`: refuses a folder that holds another run's outputs unless `force`, which
     /// removes them first (only those: other files in the folder are left alone).
-    pub(super) fn new(out: &Path, force: bool) -> Result<Self, RunError> {
+    pub(super) fn new(out: &Path, force: bool, format: vtk::FrameFormat) -> Result<Self, RunError> {
         let present: Vec<&str> = OUTPUTS
             .iter()
             .copied()
@@ -67,6 +70,7 @@ impl Writer {
         Ok(Writer {
             out: out.to_path_buf(),
             frames: Vec::new(),
+            format,
             diagnostics: io::diagnostics::Appender::create(&csv).map_err(|e| io_err(&csv, e))?,
             condensation: None,
         })
@@ -74,7 +78,11 @@ impl Writer {
 
     /// Continues writing into `out` from `checkpoint`: the rows and frames `out` holds past the
     /// checkpoint's step are discarded first, so that what follows joins on exactly.
-    pub(super) fn resume(out: &Path, checkpoint: &Checkpoint) -> Result<Self, RunError> {
+    pub(super) fn resume(
+        out: &Path,
+        checkpoint: &Checkpoint,
+        format: vtk::FrameFormat,
+    ) -> Result<Self, RunError> {
         let keep_rows = |path: &Path, keep: &dyn Fn(&str) -> bool| -> Result<(), RunError> {
             let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
             let mut kept = String::new();
@@ -105,10 +113,11 @@ impl Writer {
             };
             for e in entries {
                 let path = e.map_err(|e| io_err(&dir, e))?.path();
-                let number = path
-                    .file_stem()
-                    .and_then(|n| n.to_str())
-                    .and_then(|n| n.parse::<u64>().ok());
+                // `NNNNN.vtu`, `NNNNN.png`, `NNNNN_drops.vtu`: the step is the leading digits.
+                let number = path.file_name().and_then(|n| n.to_str()).and_then(|n| {
+                    let digits: String = n.chars().take_while(|c| c.is_ascii_digit()).collect();
+                    digits.parse::<u64>().ok()
+                });
                 if number.is_some_and(|n| n > step) {
                     std::fs::remove_file(&path).map_err(|e| io_err(&path, e))?;
                 }
@@ -117,6 +126,7 @@ impl Writer {
         Ok(Writer {
             out: out.to_path_buf(),
             frames: checkpoint.frames.clone(),
+            format,
             diagnostics: io::diagnostics::Appender::append_to(&csv).map_err(|e| io_err(&csv, e))?,
             condensation,
         })
@@ -129,9 +139,13 @@ impl Writer {
     ) -> Result<(), RunError> {
         let name = format!("{:05}.vtu", row.step);
         let path = self.out.join("frames").join(&name);
-        let drops = sim.backend.drops().to_vec();
-        let text = vtk::frame(sim.backend.particles(), &drops, row.time_s);
-        io::write_atomic(&path, text.as_bytes()).map_err(|e| io_err(&path, e))?;
+        let bytes = vtk::frame(sim.backend.particles(), row.time_s, &self.format);
+        io::write_atomic(&path, &bytes).map_err(|e| io_err(&path, e))?;
+        let drops_name = format!("{:05}_drops.vtu", row.step);
+        let drops_path = self.out.join("frames").join(&drops_name);
+        let (points, arrays) = drop_arrays(sim);
+        let bytes = vtk::grid(&points, &arrays, row.time_s, &self.format);
+        io::write_atomic(&drops_path, &bytes).map_err(|e| io_err(&drops_path, e))?;
         if let Some(surface) = sim.surface.as_ref() {
             let png = self.out.join("frames").join(format!("{:05}.png", row.step));
             crate::surface::render::write_frame(surface, &png).map_err(|e| io_err(&png, e))?;
@@ -172,6 +186,14 @@ impl Writer {
         let pvd = self.out.join("frames.pvd");
         io::write_atomic(&pvd, vtk::collection(&self.frames).as_bytes())
             .map_err(|e| io_err(&pvd, e))?;
+        let drop_frames: Vec<(f64, String)> = self
+            .frames
+            .iter()
+            .map(|(t, f)| (*t, f.replace(".vtu", "_drops.vtu")))
+            .collect();
+        let pvd = self.out.join("drops.pvd");
+        io::write_atomic(&pvd, vtk::collection(&drop_frames).as_bytes())
+            .map_err(|e| io_err(&pvd, e))?;
         let csv = self.out.join("diagnostics.csv");
         self.diagnostics.append(&[row]).map_err(|e| io_err(&csv, e))
     }
@@ -204,4 +226,60 @@ impl Writer {
         let path = self.out.join("run.json");
         io::write_atomic(&path, record.to_json().as_bytes()).map_err(|e| io_err(&path, e))
     }
+}
+
+/// The drops' own frame: with a surface its drops (at their world points, with mass, radius,
+/// world velocity, and whether residual), otherwise the contact-point drops (mass, radius as a
+/// hemisphere, zero velocity: they do not move), each with the id it is known by.
+fn drop_arrays<const D: usize, B: Backend<D>>(
+    sim: &mut Simulation<D, B>,
+) -> (Vec<[f64; 3]>, Vec<vtk::Array>) {
+    use crate::surface::drops::radius;
+    let (mut points, mut mass, mut r, mut vel, mut residual, mut id) = (
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+    );
+    if let Some(s) = sim.surface.as_ref() {
+        let g = &s.params.surface;
+        for d in &s.drops {
+            let x = g.point(d.u, d.v);
+            let (tu, tv, _) = g.frame(d.u, d.v);
+            let v = tu * d.vel_u + tv * d.vel_v;
+            points.push([x[0], x[1], x[2]]);
+            mass.push(d.mass);
+            r.push(radius(d.mass, s.params.hemispheres));
+            vel.extend([v[0], v[1], v[2]]);
+            residual.push(d.residual as i32);
+            id.push(d.id);
+        }
+    } else {
+        for d in sim.backend.drops() {
+            points.push(vtk::pad3(&d.position));
+            mass.push(d.mass);
+            r.push(radius(d.mass, 1.0));
+            vel.extend([0.0; 3]);
+            residual.push(0);
+            id.push(d.on_solid);
+        }
+    }
+    let arrays = vec![
+        vtk::Array::real("mass", 1, mass),
+        vtk::Array::real("radius", 1, r),
+        vtk::Array::real("velocity", 3, vel),
+        vtk::Array {
+            name: "residual".into(),
+            components: 1,
+            values: vtk::Values::Int(residual),
+        },
+        vtk::Array {
+            name: "id".into(),
+            components: 1,
+            values: vtk::Values::UInt(id),
+        },
+    ];
+    (points, arrays)
 }

@@ -156,6 +156,8 @@ pub struct Scene {
     pub source_hash: u64,
     /// The scene's text, kept so that a checkpoint carries the scene it continues.
     pub source: String,
+    /// How frames are written (`[output]`).
+    pub output: crate::io::vtk::FrameFormat,
 }
 
 /// The 64-bit FNV-1a hash: short, stable across platforms and versions, enough to tell scenes

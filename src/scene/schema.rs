@@ -26,6 +26,7 @@ pub(super) struct File {
     pub(super) ambient: Option<AmbientFile>,
     pub(super) humidity: Option<HumidityFile>,
     pub(super) surface: Option<SurfaceTableFile>,
+    pub(super) output: Option<OutputFile>,
     #[serde(default)]
     pub(super) air_block: Vec<AirBlockFile>,
     #[serde(default)]
@@ -149,6 +150,14 @@ pub(super) struct SolidBlockFile {
     pub(super) thermal_conductivity_w_per_m_k: f64,
     pub(super) heat_capacity_j_per_kg_k: f64,
     pub(super) fixed_temperature: Option<bool>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub(super) struct OutputFile {
+    pub(super) format: Option<crate::io::vtk::Encoding>,
+    pub(super) precision: Option<crate::io::vtk::Real>,
+    pub(super) fields: Option<Vec<crate::io::vtk::Field>>,
 }
 
 /// Byte offset to 1-based line number.

@@ -327,6 +327,7 @@ impl Scene {
             solid_blocks,
             source_hash: 0,
             source: String::new(),
+            output: Self::validate_output(&c, raw.output.as_ref())?,
         };
         if !scene.kernel.finite_at_origin(dim) {
             return Err(c.invalid(
@@ -348,6 +349,30 @@ impl Scene {
             return Err(c.invalid("particles.spacing_m", spacing, format!("a spacing that builds at most {MAX_PARTICLES} particles (this one builds {total})")));
         }
         Ok(scene)
+    }
+
+    fn validate_output(
+        c: &Checker,
+        o: Option<&OutputFile>,
+    ) -> Result<crate::io::vtk::FrameFormat, SceneError> {
+        let mut f = crate::io::vtk::FrameFormat::default();
+        let Some(o) = o else {
+            return Ok(f);
+        };
+        f.encoding = o.format.unwrap_or(f.encoding);
+        f.real = o.precision.unwrap_or(f.real);
+        if let Some(fields) = &o.fields {
+            let names: Vec<&str> = fields.iter().map(|x| x.name()).collect();
+            if let Some(k) = (1..fields.len()).find(|&k| fields[..k].contains(&fields[k])) {
+                return Err(c.invalid(
+                    "output.fields",
+                    format!("{names:?}"),
+                    format!("each field once (`{}` is repeated)", names[k]),
+                ));
+            }
+            f.fields = fields.clone();
+        }
+        Ok(f)
     }
 
     fn validate_surface(

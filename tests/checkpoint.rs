@@ -5,6 +5,8 @@
 //! 30) are discarded. A checkpoint is refused for another scene or another dewsph version, with a
 //! message saying which.
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -22,21 +24,10 @@ fn ok(o: Output) -> Output {
 
 /// Every file under `dir` but `run.json`, as (relative path, bytes), sorted.
 fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else if p.file_name().unwrap() != "run.json" {
-                let name = p.strip_prefix(dir).unwrap().display().to_string();
-                out.push((name, std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    out.sort();
-    out
+    common::files_under(dir)
+        .into_iter()
+        .filter(|(name, _)| name != "run.json")
+        .collect()
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! The `dewsph` binary as a user meets it: the default scene runs and leaves frames, bad input gives
 //! a one-line error and a non-zero exit, and outputs are byte-identical with 1 and 2 threads.
 
-use std::path::Path;
+mod common;
+
 use std::process::{Command, Output};
 
 fn dewsph(args: &[&str]) -> Output {
@@ -17,26 +18,6 @@ fn temp(name: &str) -> tempfile::TempDir {
         .prefix(&format!("dewsph-cli-{name}-"))
         .tempdir_in(env!("CARGO_TARGET_TMPDIR"))
         .unwrap()
-}
-
-fn all_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                out.push((
-                    p.strip_prefix(dir).unwrap().display().to_string(),
-                    std::fs::read(&p).unwrap(),
-                ));
-            }
-        }
-    }
-    out.sort();
-    out
 }
 
 #[test]
@@ -142,7 +123,7 @@ fn outputs_are_byte_identical_with_one_and_two_threads() {
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
-    let (fa, fb) = (all_files(&a), all_files(&b));
+    let (fa, fb) = (common::files_under(&a), common::files_under(&b));
     assert_eq!(fa.len(), fb.len());
     assert!(fa.len() >= 5);
     for ((na, da), (nb, db)) in fa.iter().zip(&fb) {

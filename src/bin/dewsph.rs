@@ -35,39 +35,7 @@ enum FigureArg {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Runs a scene and writes frames/*.vtu, frames.pvd and diagnostics.csv into the output folder.
-    Run {
-        /// Scene file (TOML). Without it, the embedded default scene (scenes/mirror.toml) runs.
-        scene: Option<PathBuf>,
-        /// Output folder.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-        /// Number of steps, overriding the scene's `time.steps`.
-        #[arg(long)]
-        steps: Option<usize>,
-        /// Worker threads (results are bit-identical for any count). Default: all cores.
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Back end of the particle passes: `cpu` (the f64 reference) or `gpu` (the particles stay
-        /// on the GPU for the whole run).
-        #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
-        backend: BackendArg,
-        /// Precision of the GPU shaders: `f32`, or `f64` where the adapter offers it.
-        #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
-        precision: PrecisionArg,
-        /// Clear another run's outputs (frames, diagnostics, ...) from the output folder first;
-        /// without it such a folder is refused.
-        #[arg(long)]
-        force: bool,
-        /// Write a checkpoint (`checkpoint.cbor` in the output folder) at every output step that is
-        /// a multiple of N.
-        #[arg(long, value_name = "N")]
-        checkpoint_every: Option<u64>,
-        /// Continue the run whose checkpoint is in DIR, in DIR, up to `--steps` (counted from the
-        /// start of the run); its rows and frames past the checkpoint are discarded first. A scene
-        /// given as well must be the checkpoint's.
-        #[arg(long, value_name = "DIR", conflicts_with = "force")]
-        resume: Option<PathBuf>,
-    },
+    Run(RunArgs),
     /// Draws every figure from the CSV results under the reports folder (into the same folders).
     Report {
         /// The reports folder.
@@ -118,15 +86,38 @@ fn load(scene: Option<&PathBuf>) -> Result<Scene, String> {
 }
 
 /// What `dewsph run` was asked.
+#[derive(clap::Args, Debug)]
 struct RunArgs {
+    /// Scene file (TOML). Without it, the embedded default scene (scenes/mirror.toml) runs.
     scene: Option<PathBuf>,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Number of steps, overriding the scene's `time.steps`.
+    #[arg(long)]
     steps: Option<usize>,
+    /// Worker threads (results are bit-identical for any count). Default: all cores.
+    #[arg(long)]
     threads: Option<usize>,
+    /// Back end of the particle passes: `cpu` (the f64 reference) or `gpu` (the particles stay
+    /// on the GPU for the whole run).
+    #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
     backend: BackendArg,
+    /// Precision of the GPU shaders: `f32`, or `f64` where the adapter offers it.
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
     precision: PrecisionArg,
+    /// Clear another run's outputs (frames, diagnostics, ...) from the output folder first;
+    /// without it such a folder is refused.
+    #[arg(long)]
     force: bool,
+    /// Write a checkpoint (`checkpoint.cbor` in the output folder) at every output step that is
+    /// a multiple of N.
+    #[arg(long, value_name = "N")]
     checkpoint_every: Option<u64>,
+    /// Continue the run whose checkpoint is in DIR, in DIR, up to `--steps` (counted from the
+    /// start of the run); its rows and frames past the checkpoint are discarded first. A scene
+    /// given as well must be the checkpoint's.
+    #[arg(long, value_name = "DIR", conflicts_with = "force")]
     resume: Option<PathBuf>,
 }
 
@@ -314,27 +305,7 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run {
-            scene,
-            out,
-            steps,
-            threads,
-            backend,
-            precision,
-            force,
-            checkpoint_every,
-            resume,
-        } => run(RunArgs {
-            scene,
-            out,
-            steps,
-            threads,
-            backend,
-            precision,
-            force,
-            checkpoint_every,
-            resume,
-        }),
+        Command::Run(args) => run(args),
         Command::Check { scene } => check(scene),
         Command::Scene { default } => {
             if default {

@@ -43,3 +43,24 @@ pub fn simulation<const D: usize>(
 ) -> Simulation<D, CpuBackend<D>> {
     Simulation::new(scene, CpuBackend::new(cpu_config::<D>(scene), particles))
 }
+
+/// Every file under `dir`, as (path relative to `dir`, bytes), sorted by path.
+pub fn files_under(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push((
+                    p.strip_prefix(dir).unwrap().display().to_string(),
+                    std::fs::read(&p).unwrap(),
+                ));
+            }
+        }
+    }
+    out.sort();
+    out
+}

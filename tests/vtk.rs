@@ -176,6 +176,7 @@ fn a_run_writes_the_drops_in_their_own_file_and_an_output_table_is_checked() {
     let opts = dewsph::run::RunOptions {
         out_dir: tmp.path().to_path_buf(),
         steps: Some(120),
+        checkpoint_every: Some(120),
         ..Default::default()
     };
     dewsph::run::run_scene(&sc, &opts, &mut |_, _| {}).unwrap();
@@ -203,6 +204,33 @@ fn a_run_writes_the_drops_in_their_own_file_and_an_output_table_is_checked() {
         assert!((r - want).abs() <= 1e-6 * want, "radius {r} for mass {m}");
     }
     assert!(tmp.path().join("drops.pvd").exists());
+    // The height map as ImageData: one value per cell, u fastest, the state's own numbers (the
+    // checkpoint at the same step holds them).
+    let vti = std::fs::read(tmp.path().join("heightmap/00120.vti")).unwrap();
+    let header = String::from_utf8_lossy(&vti[..400]).into_owned();
+    let surface = dewsph::checkpoint::Checkpoint::read(&tmp.path().join(dewsph::checkpoint::FILE))
+        .unwrap()
+        .surface
+        .unwrap();
+    let map = read(&vti);
+    let height = &map.iter().find(|a| a.name == "height").unwrap().values;
+    let mu = &map.iter().find(|a| a.name == "mu").unwrap().values;
+    let ids = &map.iter().find(|a| a.name == "drop_id").unwrap().values;
+    assert_eq!(height.len(), surface.height.len());
+    assert!(
+        header.contains("<ImageData WholeExtent=\"0 127 0 255 0 0\""),
+        "{header}"
+    );
+    for c in 0..height.len() {
+        // f32 frames: the map's values to f32 rounding; ids exactly.
+        assert_eq!(height[c], surface.height[c] as f32 as f64);
+        assert_eq!(mu[c], surface.mu[c] as f32 as f64);
+        assert_eq!(ids[c], surface.id[c] as f64);
+    }
+    assert!(
+        height.iter().any(|&h| h > 0.0),
+        "the mirror has water on it by step 120"
+    );
     let bad = format!(
         "{}\n[output]\nfields = [\"id\", \"id\"]\n",
         dewsph::scene::DEFAULT_SCENE

@@ -138,107 +138,185 @@ impl Array {
     }
 }
 
-/// `points` (3D) as vertex cells with `arrays`, at `time_s`, in `format`'s encoding and precision.
-pub fn grid(points: &[[f64; 3]], arrays: &[Array], time_s: f64, format: &FrameFormat) -> Vec<u8> {
-    let n = points.len();
-    let real = match format.real {
+/// One array ready to write: its VTK type, name, components, little-endian bytes and ASCII text.
+struct Encoded {
+    ty: &'static str,
+    name: String,
+    components: usize,
+    bytes: Vec<u8>,
+    text: String,
+}
+
+fn encode_reals(name: &str, components: usize, v: &[f64], format: &FrameFormat) -> Encoded {
+    let mut bytes = Vec::with_capacity(v.len() * 8);
+    let mut text = String::new();
+    for &x in v {
+        match format.real {
+            Real::F32 => bytes.extend_from_slice(&(x as f32).to_le_bytes()),
+            Real::F64 => bytes.extend_from_slice(&x.to_le_bytes()),
+        }
+        if format.encoding == Encoding::Ascii {
+            match format.real {
+                Real::F32 => write!(text, "{:e} ", x as f32),
+                Real::F64 => write!(text, "{x:e} "),
+            }
+            .expect("writing to a string");
+        }
+    }
+    let ty = match format.real {
         Real::F32 => "Float32",
         Real::F64 => "Float64",
     };
-    // Every array as (type, name, components, little-endian bytes, ASCII text).
-    let mut all: Vec<(&str, String, usize, Vec<u8>, String)> = Vec::new();
-    let reals = |v: &[f64]| -> (Vec<u8>, String) {
-        let mut b = Vec::with_capacity(v.len() * 8);
-        let mut t = String::new();
-        for &x in v {
-            match format.real {
-                Real::F32 => b.extend_from_slice(&(x as f32).to_le_bytes()),
-                Real::F64 => b.extend_from_slice(&x.to_le_bytes()),
-            }
-            if format.encoding == Encoding::Ascii {
-                match format.real {
-                    Real::F32 => write!(t, "{:e} ", x as f32),
-                    Real::F64 => write!(t, "{x:e} "),
-                }
-                .expect("writing to a string");
-            }
-        }
-        (b, t)
-    };
-    let flat: Vec<f64> = points.iter().flatten().copied().collect();
-    let (b, t) = reals(&flat);
-    all.push((real, "Points".into(), 3, b, t));
-    let ints = |v: &mut dyn Iterator<Item = i64>, bytes: usize| -> (Vec<u8>, String) {
-        let (mut b, mut t) = (Vec::new(), String::new());
-        for x in v {
-            b.extend_from_slice(&x.to_le_bytes()[..bytes]);
-            if format.encoding == Encoding::Ascii {
-                write!(t, "{x} ").expect("writing to a string");
-            }
-        }
-        (b, t)
-    };
-    let (b, t) = ints(&mut (0..n as i64), 8);
-    all.push(("Int64", "connectivity".into(), 1, b, t));
-    let (b, t) = ints(&mut (1..=n as i64), 8);
-    all.push(("Int64", "offsets".into(), 1, b, t));
-    let (b, t) = ints(&mut std::iter::repeat_n(1, n), 1); // VTK_VERTEX
-    all.push(("UInt8", "types".into(), 1, b, t));
-    for a in arrays {
-        let (ty, (b, t)) = match &a.values {
-            Values::Real(v) => (real, reals(v)),
-            Values::Int(v) => ("Int32", ints(&mut v.iter().map(|&x| x as i64), 4)),
-            Values::UInt(v) => ("UInt32", ints(&mut v.iter().map(|&x| x as i64), 4)),
-        };
-        all.push((ty, a.name.clone(), a.components, b, t));
+    Encoded {
+        ty,
+        name: name.into(),
+        components,
+        bytes,
+        text,
     }
-    let mut s = String::new();
-    s.push_str("<?xml version=\"1.0\"?>\n");
-    s.push_str("<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<UnstructuredGrid>\n");
-    let _ = writeln!(
+}
+
+/// Integers of `width` bytes (1, 4 or 8) as VTK type `ty`.
+fn encode_ints(
+    name: &str,
+    ty: &'static str,
+    width: usize,
+    v: impl Iterator<Item = i64>,
+    format: &FrameFormat,
+) -> Encoded {
+    let (mut bytes, mut text) = (Vec::new(), String::new());
+    for x in v {
+        bytes.extend_from_slice(&x.to_le_bytes()[..width]);
+        if format.encoding == Encoding::Ascii {
+            write!(text, "{x} ").expect("writing to a string");
+        }
+    }
+    Encoded {
+        ty,
+        name: name.into(),
+        components: 1,
+        bytes,
+        text,
+    }
+}
+
+fn encode(a: &Array, format: &FrameFormat) -> Encoded {
+    let mut e = match &a.values {
+        Values::Real(v) => encode_reals(&a.name, a.components, v, format),
+        Values::Int(v) => encode_ints(&a.name, "Int32", 4, v.iter().map(|&x| x as i64), format),
+        Values::UInt(v) => encode_ints(&a.name, "UInt32", 4, v.iter().map(|&x| x as i64), format),
+    };
+    e.components = a.components;
+    e
+}
+
+/// Writes one `DataArray` tag: inline ASCII, or a reference at `offset` into the appended block
+/// (which it then advances past this array's byte count and data).
+fn tag(s: &mut String, e: &Encoded, format: &FrameFormat, offset: &mut usize) {
+    let _ = write!(
         s,
-        "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{time_s:e}</DataArray></FieldData>"
+        "<DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\"",
+        e.ty, e.name, e.components
     );
-    let _ = writeln!(s, "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">");
-    let mut offset = 0usize;
-    let mut tag = |s: &mut String, k: usize| {
-        let (ty, name, comps, bytes, text) = &all[k];
-        let _ = write!(
-            s,
-            "<DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{comps}\""
-        );
-        match format.encoding {
-            Encoding::Binary => {
-                let _ = writeln!(s, " format=\"appended\" offset=\"{offset}\"/>");
-                offset += 8 + bytes.len();
-            }
-            Encoding::Ascii => {
-                let _ = writeln!(s, " format=\"ascii\">\n{text}\n</DataArray>");
-            }
+    match format.encoding {
+        Encoding::Binary => {
+            let _ = writeln!(s, " format=\"appended\" offset=\"{offset}\"/>");
+            *offset += 8 + e.bytes.len();
         }
-    };
-    s.push_str("<Points>\n");
-    tag(&mut s, 0);
-    s.push_str("</Points>\n<Cells>\n");
-    for k in 1..4 {
-        tag(&mut s, k);
+        Encoding::Ascii => {
+            let _ = writeln!(s, " format=\"ascii\">\n{}\n</DataArray>", e.text);
+        }
     }
-    s.push_str("</Cells>\n<PointData>\n");
-    for k in 4..all.len() {
-        tag(&mut s, k);
-    }
-    s.push_str("</PointData>\n</Piece>\n</UnstructuredGrid>\n");
-    let mut out = s.into_bytes();
+}
+
+/// The file: `xml` (up to the dataset's closing tag), then the appended block of `arrays` in the
+/// order their tags were written, and the closing `</VTKFile>`.
+fn finish(xml: String, arrays: &[Encoded], format: &FrameFormat) -> Vec<u8> {
+    let mut out = xml.into_bytes();
     if format.encoding == Encoding::Binary {
         out.extend_from_slice(b"<AppendedData encoding=\"raw\">\n_");
-        for (_, _, _, bytes, _) in &all {
-            out.extend_from_slice(&(bytes.len() as u64).to_le_bytes());
-            out.extend_from_slice(bytes);
+        for e in arrays {
+            out.extend_from_slice(&(e.bytes.len() as u64).to_le_bytes());
+            out.extend_from_slice(&e.bytes);
         }
         out.extend_from_slice(b"\n</AppendedData>\n");
     }
     out.extend_from_slice(b"</VTKFile>\n");
     out
+}
+
+fn header(s: &mut String, kind: &str, extra: &str, time_s: f64) {
+    s.push_str("<?xml version=\"1.0\"?>\n");
+    let _ = writeln!(
+        s,
+        "<VTKFile type=\"{kind}\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">"
+    );
+    let _ = writeln!(s, "<{kind}{extra}>");
+    let _ = writeln!(
+        s,
+        "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{time_s:e}</DataArray></FieldData>"
+    );
+}
+
+/// `points` (3D) as vertex cells with `arrays`, at `time_s`, in `format`'s encoding and precision.
+pub fn grid(points: &[[f64; 3]], arrays: &[Array], time_s: f64, format: &FrameFormat) -> Vec<u8> {
+    let n = points.len();
+    let flat: Vec<f64> = points.iter().flatten().copied().collect();
+    let mut all = vec![
+        encode_reals("Points", 3, &flat, format),
+        encode_ints("connectivity", "Int64", 8, 0..n as i64, format),
+        encode_ints("offsets", "Int64", 8, 1..=n as i64, format),
+        // VTK_VERTEX.
+        encode_ints("types", "UInt8", 1, std::iter::repeat_n(1, n), format),
+    ];
+    all.extend(arrays.iter().map(|a| encode(a, format)));
+    let mut s = String::new();
+    header(&mut s, "UnstructuredGrid", "", time_s);
+    let _ = writeln!(s, "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">");
+    let mut offset = 0;
+    s.push_str("<Points>\n");
+    tag(&mut s, &all[0], format, &mut offset);
+    s.push_str("</Points>\n<Cells>\n");
+    for e in &all[1..4] {
+        tag(&mut s, e, format, &mut offset);
+    }
+    s.push_str("</Cells>\n<PointData>\n");
+    for e in &all[4..] {
+        tag(&mut s, e, format, &mut offset);
+    }
+    s.push_str("</PointData>\n</Piece>\n</UnstructuredGrid>\n");
+    finish(s, &all, format)
+}
+
+/// A regular `nu × nv` map (`.vti`, VTK ImageData) of cell spacing `du × dv` with `arrays` as
+/// point data, one value per map cell in row-major order (`u` fastest), at `time_s`.
+pub fn image(
+    (nu, nv): (usize, usize),
+    (du, dv): (f64, f64),
+    arrays: &[Array],
+    time_s: f64,
+    format: &FrameFormat,
+) -> Vec<u8> {
+    let all: Vec<Encoded> = arrays.iter().map(|a| encode(a, format)).collect();
+    let extent = format!("0 {} 0 {} 0 0", nu.saturating_sub(1), nv.saturating_sub(1));
+    let mut s = String::new();
+    header(
+        &mut s,
+        "ImageData",
+        &format!(
+            " WholeExtent=\"{extent}\" Origin=\"{:e} {:e} 0\" Spacing=\"{du:e} {dv:e} 1\"",
+            0.5 * du,
+            0.5 * dv
+        ),
+        time_s,
+    );
+    let _ = writeln!(s, "<Piece Extent=\"{extent}\">\n<PointData>");
+    let mut offset = 0;
+    for e in &all {
+        tag(&mut s, e, format, &mut offset);
+    }
+    s.push_str("</PointData>\n</Piece>\n</ImageData>\n");
+    finish(s, &all, format)
 }
 
 /// A vector padded to 3D with zeros.

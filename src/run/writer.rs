@@ -152,6 +152,31 @@ impl Writer {
             let hdir = self.out.join("heightmap");
             std::fs::create_dir_all(&hdir).map_err(|e| io_err(&hdir, e))?;
             let hpng = hdir.join(format!("{:05}.png", row.step));
+            let vti = hdir.join(format!("{:05}.vti", row.step));
+            let m = &surface.map;
+            let cells = m.nu * m.nv;
+            let arrays = [
+                vtk::Array::real("height", 1, m.height.clone()),
+                vtk::Array::real(
+                    "film_thickness",
+                    1,
+                    (0..cells).map(|c| m.film_height(c)).collect(),
+                ),
+                vtk::Array::real("mu", 1, m.mu.clone()),
+                vtk::Array {
+                    name: "drop_id".into(),
+                    components: 1,
+                    values: vtk::Values::UInt(m.id.clone()),
+                },
+            ];
+            let bytes = vtk::image(
+                (m.nu, m.nv),
+                (m.du, m.dv),
+                &arrays,
+                row.time_s,
+                &self.format,
+            );
+            io::write_atomic(&vti, &bytes).map_err(|e| io_err(&vti, e))?;
             crate::surface::render::write_height(surface, &hpng).map_err(|e| io_err(&hpng, e))?;
         }
         let new_events: Vec<io::diagnostics::EventRow> = sim

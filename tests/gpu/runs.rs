@@ -308,3 +308,51 @@ fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
         }
     }
 }
+
+/// A resumed run on the device agrees with one that never stopped: 40 steps of the default scene in
+/// f64 straight, and 20 steps with a checkpoint then a resume to 40, give diagnostics within 1e-12
+/// (relative) in every energy and mass column.
+#[test]
+fn a_resumed_run_on_the_device_agrees_with_a_straight_one() {
+    use dewsph::run::{BackendChoice, RunOptions, resume, run_scene};
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    if !contexts().iter().any(|c| c.precision == Precision::F64) {
+        return;
+    }
+    let sc = dewsph::scene::Scene::default_scene();
+    let root = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
+    let opts = |dir: &str, steps: usize| RunOptions {
+        out_dir: root.path().join(dir),
+        steps: Some(steps),
+        backend: BackendChoice::Gpu,
+        gpu_f64: true,
+        checkpoint_every: Some(20),
+        ..Default::default()
+    };
+    run_scene(&sc, &opts("straight", 40), &mut |_, _| {}).unwrap();
+    run_scene(&sc, &opts("resumed", 20), &mut |_, _| {}).unwrap();
+    resume(None, &opts("resumed", 40), &mut |_, _| {}).unwrap();
+    let last = |dir: &str| {
+        let mut r = csv::Reader::from_path(root.path().join(dir).join("diagnostics.csv")).unwrap();
+        let h = r.headers().unwrap().clone();
+        let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+        assert_eq!(rows.len(), 3, "{dir}: steps 0, 20 and 40");
+        (h, rows.last().unwrap().clone())
+    };
+    let ((h, a), (_, b)) = (last("straight"), last("resumed"));
+    for col in [
+        "total_mass_kg",
+        "kinetic_energy_j",
+        "thermal_energy_j",
+        "vapour_mass_kg",
+        "liquid_mass_kg",
+        "latent_heat_released_j",
+    ] {
+        let k = h.iter().position(|c| c == col).unwrap();
+        let (x, y): (f64, f64) = (a[k].parse().unwrap(), b[k].parse().unwrap());
+        assert!(
+            (x - y).abs() <= 1e-12 * x.abs().max(1e-300),
+            "{col}: straight {x}, resumed {y}"
+        );
+    }
+}

@@ -91,6 +91,10 @@ pub struct Checkpoint {
     pub drops: Vec<DropState>,
     /// Latent heat released so far, J.
     pub latent_heat_j: f64,
+    /// Heat taken by thermostats and supplied by the ambient so far, J.
+    pub thermostat_heat_j: f64,
+    /// See `thermostat_heat_j`.
+    pub ambient_heat_j: f64,
     /// The surface, where the scene has one.
     pub surface: Option<SurfaceState>,
     /// The frames written so far: simulated time and file (for `frames.pvd`).

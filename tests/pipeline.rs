@@ -290,3 +290,59 @@ fn the_default_scene_accounts_for_every_condensed_kilogram() {
         "film + drops + residuals + run-off = {on_surface}, condensed {l1}"
     );
 }
+
+/// The thermal energy's books close on the CPU: over 60 steps of the default scene (Cleary–Monaghan
+/// heat, a condensing mirror held at 5 °C) and 30 of a 2D flowing scene with an Eq. 11 ambient
+/// (Cleary–Monaghan too), the change
+/// of `Σ m c T` equals the latent heat released, less the heat the thermostats took, plus the heat
+/// the ambient gave, to 1e-9 of the heat that crossed the boundaries.
+#[test]
+fn the_thermal_energy_books_close_with_thermostats_latent_heat_and_the_ambient() {
+    fn thermal<const D: usize>(p: &dewsph::particles::Particles<D>) -> f64 {
+        (0..p.len())
+            .map(|i| p.mass[i] * p.heat_capacity[i] * p.temperature[i])
+            .sum()
+    }
+    fn check<const D: usize>(
+        sc: &dewsph::scene::Scene,
+        steps: usize,
+        thermostat: bool,
+        ambient: bool,
+    ) {
+        let mut sim = simulation::<D>(sc, sc.build::<D>());
+        let e0 = thermal(&sc.build::<D>());
+        for _ in 0..steps {
+            sim.advance().unwrap();
+        }
+        let books = sim.backend.heat_books().unwrap();
+        let latent = sim.backend.latent_heat_released_j();
+        let change = thermal(sim.backend.particles()) - e0;
+        let crossed = books.thermostat_j.abs() + books.ambient_j.abs() + latent;
+        let residual = change - (latent - books.thermostat_j + books.ambient_j);
+        eprintln!(
+            "{}: Δ thermal {change:.6e} J, latent {latent:.3e}, thermostats {:.6e}, ambient {:.6e}: residual {residual:.2e} J",
+            sc.name, books.thermostat_j, books.ambient_j
+        );
+        assert_eq!(
+            (books.thermostat_j != 0.0, books.ambient_j != 0.0),
+            (thermostat, ambient)
+        );
+        assert!(
+            residual.abs() <= 1e-9 * crossed,
+            "{}: residual {residual} of {crossed} J",
+            sc.name
+        );
+    }
+    let sc = dewsph::scene::Scene::default_scene();
+    check::<3>(&sc, 60, true, false);
+    let text = include_str!("scenes/bad/ambient_negative_conductivity.toml")
+        .replace(
+            "conductivity_w_per_m_k = -1.0",
+            "conductivity_w_per_m_k = 0.0262",
+        )
+        // Eq. 10 is not conservative once densities differ (its drift is measured in
+        // tests/heat.rs); the books close for Cleary–Monaghan.
+        .replace("scheme = \"eq10\"", "scheme = \"cleary_monaghan\"");
+    let sc = dewsph::scene::Scene::from_str(&text, "ambient_2d").unwrap();
+    check::<2>(&sc, 30, false, true);
+}

@@ -1,7 +1,7 @@
 //! The CPU reference back end: f64, rayon, and the same bits with any number of threads (every pass
 //! gathers over a fixed neighbour order; no atomics, no order-dependent reductions).
 
-use super::{Backend, Rates};
+use super::{Backend, HeatBooks, Rates};
 use crate::domain::Domain;
 use crate::kernel::Kernel;
 use crate::neighbor::{NeighborList, UniformGrid};
@@ -58,6 +58,9 @@ pub struct CpuBackend<const D: usize> {
     pub(crate) events: Vec<CondensationEvent<D>>,
     pub(crate) latent_heat: f64,
     pub(crate) rates: Rates,
+    /// The boundary heat so far, and the powers of the last heat pass (W) it grows by each step.
+    pub(crate) books: HeatBooks,
+    pub(crate) boundary_power: HeatBooks,
 }
 
 impl<const D: usize> CpuBackend<D> {
@@ -79,6 +82,8 @@ impl<const D: usize> CpuBackend<D> {
             drop_of_solid: std::collections::HashMap::new(),
             events: Vec::new(),
             latent_heat: 0.0,
+            books: HeatBooks::default(),
+            boundary_power: HeatBooks::default(),
             rates: Rates::default(),
         }
     }
@@ -228,14 +233,44 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             layer,
             time_s,
         });
-        self.rates.conduction_stiffness = heat::conduction_rate(
+        let nb = Neighborhood {
+            position: &self.p.position,
+            neighbors: &self.nbrs,
+            kernel: &self.cfg.kernel,
+            domain: &self.cfg.domain,
+        };
+        let stiffness = heat::conduction_rate(
             self.cfg.heat,
-            &self.neighborhood(),
+            &nb,
             &fields,
             |i| !fixed[id[i] as usize],
             ambient.as_ref(),
             &mut rate,
         );
+        // The powers across the boundaries, serially in particle order (the same bits with any
+        // thread count): what each fixed particle would gain from its neighbours, and what the
+        // ambient gives the air it couples to.
+        let mut power = HeatBooks::default();
+        for j in (0..self.p.len()).filter(|&j| fixed[id[j] as usize]) {
+            let mcj = self.p.mass[j] * self.p.heat_capacity[j];
+            nb.for_each(j, |i, _, r| {
+                let c = heat::pair_coefficient(self.cfg.heat, &nb, &fields, j, i, r);
+                power.thermostat_j += mcj * c * (fields.temperature[i] - fields.temperature[j]);
+            });
+        }
+        if let Some(amb) = ambient.as_ref() {
+            let t_env = amb.model.temperature_at(time_s);
+            for i in (0..self.p.len()).filter(|&i| self.p.kind[i] == Kind::Air) {
+                let g = amb.layer.coupling(&self.p.position[i], &self.cfg.kernel);
+                if g > 0.0 && !fixed[id[i] as usize] {
+                    power.ambient_j += self.p.mass[i] * amb.model.conductivity / self.p.density[i]
+                        * g
+                        * (t_env - self.p.temperature[i]);
+                }
+            }
+        }
+        self.rates.conduction_stiffness = stiffness;
+        self.boundary_power = power;
         self.heat_rate = rate;
     }
 
@@ -263,6 +298,8 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             .par_iter_mut()
             .enumerate()
             .for_each(|(i, t)| *t += rate[i] * dt);
+        self.books.thermostat_j += self.boundary_power.thermostat_j * dt;
+        self.books.ambient_j += self.boundary_power.ambient_j * dt;
         if self.cfg.humidity.is_some() {
             // The pair exchanges of dm_v/dt cancel in the sum: vapour mass is conserved.
             let vr = &self.vapour_rate;
@@ -317,7 +354,9 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             self.dew_point[air] = phase::dew_point_of(q);
             let q = phase::latent_heat(self.p.temperature[solid]) * e.mass;
             let sid = self.p.id[solid];
-            if !self.cfg.fixed_temperature[sid as usize] {
+            if self.cfg.fixed_temperature[sid as usize] {
+                self.books.thermostat_j += q;
+            } else {
                 self.p.temperature[solid] += q / (self.p.mass[solid] * self.p.heat_capacity[solid]);
             }
             self.book_condensation(air, solid, e.mass, q, time_s);
@@ -336,7 +375,12 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         self.latent_heat
     }
 
-    fn restore_books(&mut self, drops: Vec<Drop<D>>, latent_heat_j: f64) {
+    fn heat_books(&self) -> Option<HeatBooks> {
+        Some(self.books)
+    }
+
+    fn restore_books(&mut self, drops: Vec<Drop<D>>, latent_heat_j: f64, heat: HeatBooks) {
+        self.books = heat;
         self.drop_of_solid = drops
             .iter()
             .enumerate()

@@ -26,6 +26,17 @@ pub struct Rates {
     pub diffusion_stiffness: f64,
 }
 
+/// Heat that crossed the model's boundaries so far, J: what makes the thermal energy's books close,
+/// `Σ m c T (t) - Σ m c T (0) = latent - thermostats + ambient`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct HeatBooks {
+    /// Taken by fixed-temperature solids (thermostats): the conduction into them, and the latent
+    /// heat released onto them.
+    pub thermostat_j: f64,
+    /// Supplied by the Eq. 11 ambient.
+    pub ambient_j: f64,
+}
+
 /// One implementation of the particle passes.
 pub trait Backend<const D: usize> {
     /// Name for summaries (`cpu`, `gpu`).
@@ -52,9 +63,13 @@ pub trait Backend<const D: usize> {
     fn drain_events(&mut self) -> Vec<CondensationEvent<D>>;
     /// Latent heat released so far, J.
     fn latent_heat_released_j(&self) -> f64;
-    /// Puts back the condensation books of a checkpoint: the contact-point drops and the latent
-    /// heat released so far (the particles come with the back end's construction).
-    fn restore_books(&mut self, drops: Vec<Drop<D>>, latent_heat_j: f64);
+    /// The heat that crossed the boundaries so far (`None` where a back end does not keep it).
+    fn heat_books(&self) -> Option<HeatBooks> {
+        None
+    }
+    /// Puts back the books of a checkpoint: the contact-point drops, the latent heat released so
+    /// far and the boundary heat (the particles come with the back end's construction).
+    fn restore_books(&mut self, drops: Vec<Drop<D>>, latent_heat_j: f64, heat: HeatBooks);
     /// What the time-step limiter needs, from the last force and heat passes.
     fn rates(&self) -> Rates;
     /// The current particles (a GPU back end copies them back first).

@@ -43,6 +43,12 @@ pub struct Row {
     /// height map), kg. With the drops, film, residuals and run-off it adds up to
     /// `liquid_mass_kg`.
     pub off_map_mass_kg: f64,
+    /// Heat taken so far by fixed-temperature solids (thermostats), J: conduction into them and
+    /// the latent heat released onto them (NaN on a back end that does not keep it, the GPU's).
+    pub thermostat_heat_j: f64,
+    /// Heat supplied so far by the Eq. 11 ambient, J (NaN likewise). With the latent heat they
+    /// close the thermal energy's books: `Δ thermal = latent - thermostat + ambient`.
+    pub ambient_heat_j: f64,
     /// Lowest particle temperature, °C.
     pub min_temperature_c: f64,
     /// Highest particle temperature, °C.

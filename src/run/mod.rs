@@ -143,6 +143,10 @@ pub fn diagnostics<const D: usize, B: Backend<D>>(
     let liquid = b.drops().iter().fold(0.0, |s, d| s + d.mass);
     let mut drops = b.drops().len();
     let latent = b.latent_heat_released_j();
+    // NaN where the back end does not keep the boundary heat (the GPU's).
+    let books = b.heat_books();
+    let (thermostat, ambient) =
+        books.map_or((f64::NAN, f64::NAN), |h| (h.thermostat_j, h.ambient_j));
     // Without a surface all the liquid is in the contact-point drops.
     let (mut film, mut drop_mass, mut residual, mut running) = (0.0, liquid, 0.0, 0);
     let (mut runoff, mut off_map) = (0.0, 0.0);
@@ -167,6 +171,8 @@ pub fn diagnostics<const D: usize, B: Backend<D>>(
         residual_mass_kg: residual,
         runoff_mass_kg: runoff,
         off_map_mass_kg: off_map,
+        thermostat_heat_j: thermostat,
+        ambient_heat_j: ambient,
         ..diagnostics_row(sim.backend.particles(), step, time_s, dt_s, limit)
     }
 }
@@ -210,6 +216,8 @@ pub fn diagnostics_row<const D: usize>(
         residual_mass_kg: 0.0,
         runoff_mass_kg: 0.0,
         off_map_mass_kg: 0.0,
+        thermostat_heat_j: 0.0,
+        ambient_heat_j: 0.0,
         min_temperature_c: tmin,
         max_temperature_c: tmax,
     }
@@ -348,6 +356,10 @@ fn run_with<const D: usize, B: Backend<D>>(
             backend.restore_books(
                 c.drops.iter().map(DropState::drop).collect(),
                 c.latent_heat_j,
+                crate::backend::HeatBooks {
+                    thermostat_j: c.thermostat_heat_j,
+                    ambient_j: c.ambient_heat_j,
+                },
             );
             let sim = Simulation::resume(
                 scene,

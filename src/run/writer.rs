@@ -228,6 +228,7 @@ impl Writer {
         scene: &Scene,
         sim: &mut Simulation<D, B>,
     ) -> Result<(), RunError> {
+        let books = sim.backend.heat_books().unwrap_or_default();
         let c = Checkpoint {
             format: checkpoint::FORMAT,
             dewsph_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -239,6 +240,8 @@ impl Writer {
             limit_counts: sim.limit_counts().into_iter().map(|(_, n)| n).collect(),
             drops: sim.backend.drops().iter().map(DropState::of).collect(),
             latent_heat_j: sim.backend.latent_heat_released_j(),
+            thermostat_heat_j: books.thermostat_j,
+            ambient_heat_j: books.ambient_j,
             surface: sim.surface.as_ref().map(|s| s.state()),
             frames: self.frames.clone(),
             particles: ParticleState::of(sim.backend.particles()),

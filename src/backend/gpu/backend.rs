@@ -17,7 +17,7 @@ use std::sync::Arc;
 use super::state::DeviceState;
 use super::{GpuContext, GpuError, Precision};
 use crate::backend::cpu::{CpuBackend, CpuConfig};
-use crate::backend::{Backend, Rates};
+use crate::backend::{Backend, HeatBooks, Rates};
 use crate::health::RunError;
 use crate::kernel::KernelKind;
 use crate::neighbor::NeighborList;
@@ -555,8 +555,8 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
         self.cpu.latent_heat_released_j()
     }
 
-    fn restore_books(&mut self, drops: Vec<Drop<D>>, latent_heat_j: f64) {
-        self.cpu.restore_books(drops, latent_heat_j)
+    fn restore_books(&mut self, drops: Vec<Drop<D>>, latent_heat_j: f64, heat: HeatBooks) {
+        self.cpu.restore_books(drops, latent_heat_j, heat)
     }
 
     fn rates(&self) -> Rates {

@@ -136,11 +136,13 @@ fn frames_read_back_exactly_in_every_format() {
                 "Float32"
             }
         );
-        if encoding == Encoding::Binary && real == Real::F64 {
-            // 3 + 3 + 5 reals, connectivity and offset, kind, id and the type byte: 113 bytes a
-            // particle, and the header.
-            let per = bytes.len() as f64 / n;
-            assert!((113.0..114.0).contains(&per), "{per} bytes a particle");
+        // 3 + 3 + 5 reals, connectivity and offset (8 bytes each), kind, id (4 each) and the type
+        // byte: 113 bytes a particle in f64, 69 in f32, and the header.
+        let per = bytes.len() as f64 / n;
+        match (encoding, real) {
+            (Encoding::Binary, Real::F64) => assert!((113.0..114.0).contains(&per), "{per}"),
+            (Encoding::Binary, Real::F32) => assert!((69.0..70.0).contains(&per), "{per}"),
+            _ => {}
         }
     }
     // A choice of fields: only those are written.

@@ -81,16 +81,12 @@ pub fn write(suite_dir: &str, file: &str, rows: &[Row]) {
 /// `.ci/check-full-sweep`, outside CI), and a refresh records the command and commit that made
 /// them beside them (`*_full.provenance`).
 pub fn write_rows<R: Serialize>(suite_dir: &str, file: &str, rows: &[R]) {
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR"))
+    let fresh = Path::new(env!("CARGO_TARGET_TMPDIR"))
         .join("reports")
-        .join(suite_dir);
-    std::fs::create_dir_all(&out).unwrap();
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r).unwrap();
-    }
-    let bytes = w.into_inner().unwrap();
-    dewsph::io::write_atomic(&out.join(file), &bytes).unwrap();
+        .join(suite_dir)
+        .join(file);
+    let bytes =
+        dewsph::report::committed::write_fresh(rows, &fresh).unwrap_or_else(|e| panic!("{e}"));
     let is_full_file = file.ends_with("_full.csv");
     if full() != is_full_file {
         return;

@@ -1,6 +1,8 @@
 //! The CPU reference back end: f64, rayon, and the same bits with any number of threads (every pass
 //! gathers over a fixed neighbour order; no atomics, no order-dependent reductions).
 
+use rayon::prelude::*;
+
 use super::{Backend, HeatBooks, Rates};
 use crate::domain::Domain;
 use crate::kernel::Kernel;
@@ -250,14 +252,24 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         // The powers across the boundaries, serially in particle order (the same bits with any
         // thread count): what each fixed particle would gain from its neighbours, and what the
         // ambient gives the air it couples to.
-        let mut power = HeatBooks::default();
-        for j in (0..self.p.len()).filter(|&j| fixed[id[j] as usize]) {
-            let mcj = self.p.mass[j] * self.p.heat_capacity[j];
-            nb.for_each(j, |i, _, r| {
-                let c = heat::pair_coefficient(self.cfg.heat, &nb, &fields, j, i, r);
-                power.thermostat_j += mcj * c * (fields.temperature[i] - fields.temperature[j]);
-            });
-        }
+        // Each fixed particle's power in parallel, then summed in particle order.
+        let scheme = self.cfg.heat;
+        let into_fixed: Vec<f64> = (0..self.p.len())
+            .into_par_iter()
+            .filter(|&j| fixed[id[j] as usize])
+            .map(|j| {
+                let mut w = 0.0;
+                nb.for_each(j, |i, _, r| {
+                    let c = heat::pair_coefficient(scheme, &nb, &fields, j, i, r);
+                    w += c * (fields.temperature[i] - fields.temperature[j]);
+                });
+                fields.mass[j] * fields.heat_capacity[j] * w
+            })
+            .collect();
+        let mut power = HeatBooks {
+            thermostat_j: into_fixed.iter().sum(),
+            ambient_j: 0.0,
+        };
         if let Some(amb) = ambient.as_ref() {
             let t_env = amb.model.temperature_at(time_s);
             for i in (0..self.p.len()).filter(|&i| self.p.kind[i] == Kind::Air) {

@@ -29,6 +29,22 @@ pub fn skipped(column: &str) -> bool {
     column.starts_with("wall") || column == "adapter"
 }
 
+/// Writes `rows` as CSV (header first) to `path` under `target/`, making its folder, and returns the
+/// bytes, for [`check_or_refresh`] to hold the committed file to.
+pub fn write_fresh<R: serde::Serialize>(rows: &[R], path: &Path) -> Result<Vec<u8>, String> {
+    let err = |e: String| format!("{}: {e}", path.display());
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).map_err(|e| err(e.to_string()))?;
+    }
+    let bytes = w.into_inner().map_err(|e| err(e.to_string()))?;
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
+    }
+    crate::io::write_atomic(path, &bytes).map_err(|e| err(e.to_string()))?;
+    Ok(bytes)
+}
+
 /// Compares `fresh` (CSV bytes, header first) with the committed file at `committed`, or, when
 /// [`refreshing`], writes `fresh` there. Errors say what differs and how to refresh.
 pub fn check_or_refresh(committed: &Path, fresh: &[u8]) -> Result<(), String> {

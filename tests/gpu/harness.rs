@@ -367,14 +367,11 @@ pub fn write<R: Serialize>(rows: &[R], file: &str) {
     if rows.is_empty() {
         return;
     }
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r).unwrap();
-    }
-    let bytes = w.into_inner().unwrap();
-    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("reports/gpu");
-    std::fs::create_dir_all(&out).unwrap();
-    dewsph::io::write_atomic(&out.join(file), &bytes).unwrap();
+    let fresh = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("reports/gpu")
+        .join(file);
+    let bytes =
+        dewsph::report::committed::write_fresh(rows, &fresh).unwrap_or_else(|e| panic!("{e}"));
     let committed = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("reports/gpu")
         .join(file);

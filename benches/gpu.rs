@@ -33,6 +33,7 @@ heat_capacity_j_per_kg_k = 1005.0
 sound_speed_m_per_s = 2.0
 kinematic_viscosity_m2_per_s = 1.0e-4
 gravity_m_per_s2 = [0.0, 0.0, -9.81]
+waive_sound_speed_rule = "a per-pass timing bench of one step"
 [heat]
 scheme = "cleary_monaghan"
 [[air_block]]

@@ -78,9 +78,21 @@ fn bench(c: &mut Criterion) {
         let kind = vec![Kind::Air; n];
         let mass = vec![1.2e-6; n];
         let current = vec![1.2; n];
+        let volume = cl.kernel.lattice_volume(0.01);
+        let wall_rest = vec![1.2; n];
         let mut density = vec![1.2; n];
         g.bench_function(BenchmarkId::new("density", n), |b| {
-            b.iter(|| fluid::summation_density(&nb, &kind, &mass, 1.2, &current, &mut density))
+            b.iter(|| {
+                fluid::summation_density(
+                    &nb,
+                    &kind,
+                    &mass,
+                    &wall_rest,
+                    volume,
+                    &current,
+                    &mut density,
+                )
+            })
         });
         let conv = ConvectionModel {
             rest_density: 1.2,
@@ -91,11 +103,8 @@ fn bench(c: &mut Criterion) {
         let eos = TaitEos {
             sound_speed: 2.0,
             exponent: 7.0,
+            clamp_negative: false,
         };
-        let temperature = vec![20.0; n];
-        let mut pressure = vec![0.0; n];
-        fluid::equation_of_state(&kind, &density, &temperature, &eos, &conv, &mut pressure);
-        let velocity = vec![Vector::<3>::zeros(); n];
         let params = MomentumParams {
             gravity: Vector::<3>::new(0.0, 0.0, -9.81),
             up: Vector::<3>::new(0.0, 0.0, 1.0),
@@ -104,7 +113,29 @@ fn bench(c: &mut Criterion) {
             sound_speed: 2.0,
             smoothing_length: cl.kernel.smoothing_length(),
             convection: conv,
+            body_force: fluid::BodyForce::FullGravity,
+            lattice_volume: volume,
+            no_slip: true,
         };
+        let temperature = vec![20.0; n];
+        let mut pressure = vec![0.0; n];
+        fluid::equation_of_state(&kind, &density, &temperature, &eos, &params, &mut pressure);
+        let velocity = vec![Vector::<3>::zeros(); n];
+        let mut wall = fluid::WallState::default();
+        let id: Vec<u32> = (0..n as u32).collect();
+        let faces = vec![None; n];
+        fluid::wall_state(
+            &nb,
+            &kind,
+            &id,
+            &faces,
+            &mass,
+            &temperature,
+            &velocity,
+            &params,
+            &eos,
+            &mut wall,
+        );
         let mut acc = vec![Vector::<3>::zeros(); n];
         g.bench_function(BenchmarkId::new("forces", n), |b| {
             b.iter(|| {
@@ -116,6 +147,7 @@ fn bench(c: &mut Criterion) {
                     &pressure,
                     &velocity,
                     &temperature,
+                    &wall,
                     &params,
                     &mut acc,
                 )

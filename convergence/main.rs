@@ -8,6 +8,7 @@
 
 mod report;
 
+mod cavity;
 mod heat;
 mod heat_stability;
 mod heat_substitution;

@@ -81,13 +81,22 @@ pub fn write(suite_dir: &str, file: &str, rows: &[Row]) {
 /// `.ci/check-full-sweep`, outside CI), and a refresh records the command and commit that made
 /// them beside them (`*_full.provenance`).
 pub fn write_rows<R: Serialize>(suite_dir: &str, file: &str, rows: &[R]) {
+    record(suite_dir, file, rows, file.ends_with("_full.csv"))
+}
+
+/// As [`write_rows`] for a table only the full sweep computes whole, whatever its name (the CI
+/// run of its suite checks the rows it computes itself).
+pub fn write_full<R: Serialize>(suite_dir: &str, file: &str, rows: &[R]) {
+    record(suite_dir, file, rows, true)
+}
+
+fn record<R: Serialize>(suite_dir: &str, file: &str, rows: &[R], is_full_file: bool) {
     let fresh = Path::new(env!("CARGO_TARGET_TMPDIR"))
         .join("reports")
         .join(suite_dir)
         .join(file);
     let bytes =
         dewsph::report::committed::write_fresh(rows, &fresh).unwrap_or_else(|e| panic!("{e}"));
-    let is_full_file = file.ends_with("_full.csv");
     if full() != is_full_file {
         return;
     }

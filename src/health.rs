@@ -34,6 +34,22 @@ pub enum RunError {
         /// Which equation is singular there (`Eq. 1` or `Eq. 2`).
         equation: &'static str,
     },
+    /// The weakly compressible flow left its range: a Mach number or a density variation past the
+    /// scene's threshold.
+    Compressibility {
+        /// Step at which the check failed.
+        step: u64,
+        /// Id of the worst particle (stable across reorders).
+        particle: u32,
+        /// Which quantity passed its threshold.
+        quantity: &'static str,
+        /// Its value at that particle.
+        value: f64,
+        /// The threshold.
+        limit: f64,
+        /// The scene key that sets the threshold.
+        key: &'static str,
+    },
     /// An output file could not be written.
     Io {
         /// The file that could not be written.
@@ -71,6 +87,17 @@ impl fmt::Display for RunError {
             } => write!(
                 f,
                 "step {step}: particle {particle}: temperature {temperature_c} °C reached the singularity of {equation} at {limit_c} °C; the run stopped"
+            ),
+            RunError::Compressibility {
+                step,
+                particle,
+                quantity,
+                value,
+                limit,
+                key,
+            } => write!(
+                f,
+                "step {step}: particle {particle}: {quantity} = {value:.4} passed {limit} ({key}); the weakly compressible flow is no longer near-incompressible, so the run stopped (frames written so far are intact; raise fluid.sound_speed_m_per_s, or set fluid.on_compressibility_violation = \"warn\")"
             ),
             RunError::Io { path, message } => write!(f, "{path}: cannot write: {message}"),
             RunError::Backend { message } => f.write_str(message),

@@ -30,6 +30,7 @@ sound_speed_m_per_s = 20.0
 kinematic_viscosity_m2_per_s = 1.0e-6
 artificial_viscosity = 0.5
 gravity_m_per_s2 = [0.0, -9.81]
+negative_pressure = "clamp"
 [[air_block]]
 min_m = [0.0, 0.0]
 max_m = [0.2, 0.4]
@@ -58,37 +59,22 @@ thermal_conductivity_w_per_m_k = 1.0
 heat_capacity_j_per_kg_k = 1000.0
 "#;
 
-/// Hydrostatic column: the particles start compressed to the hydrostatic density of the Tait EOS
-/// (so the column starts near equilibrium), run for 1 s (12 acoustic periods `4H/c`), and then must
+/// Hydrostatic column: the particles start at the hydrostatic density of the Tait EOS (so the
+/// column starts near equilibrium), run for 1 s (12 acoustic periods `4H/c`), and then must
 /// be at rest with the pressure profile `ρ0 g depth`.
 ///
 /// Tolerance: the mean pressure of each 2 cm layer within 5 % of `ρ0 g H` below the top three layers
-/// (summation density is deficient at the free surface); below them, the rms speed under 1.5 % and the
-/// largest speed under 5 % of `√(gH)` (measured: 2.1 %, 0.9 % and 3.2 %; the speeds are acoustic noise).
+/// (summation density is deficient at the free surface); below them, the rms speed under 0.5 % and the
+/// largest speed under 1 % of `√(gH)` (measured: 1.8 %, 0.24 % and 0.34 %; twice that for the speeds.
+/// The mirrored-pressure walls used before, which pump energy, gave 0.9 % and 3.2 %).
 #[test]
 fn hydrostatic_column_stays_at_rest_with_rho_g_h_pressure() {
     let sc = scene(COLUMN);
-    let (rho0, g, c, depth) = (1000.0, 9.81, 20.0, 0.4);
-    let b = rho0 * c * c / 7.0;
-    let mut p = sc.build::<2>();
-    // Rows from the bottom: compress row spacing by the hydrostatic density ratio.
-    let rows = 40;
-    let mut y_of_row = vec![0.0; rows];
-    let mut y = 0.0;
-    for r in 0..rows {
-        let depth_here = depth - (r as f64 + 0.5) * 0.01;
-        let ratio = (1.0 + rho0 * g * depth_here / b).powf(1.0 / 7.0);
-        let dy = 0.01 / ratio;
-        y_of_row[r] = y + 0.5 * dy;
-        y += dy;
-    }
-    for i in 0..p.len() {
-        if p.kind[i] == Kind::Air {
-            let r = (p.position[i][1] / 0.01).floor() as usize;
-            p.position[i][1] = y_of_row[r];
-        }
-    }
-    let top = y;
+    let (rho0, g, depth) = (1000.0, 9.81, 0.4);
+    // The scene builds the column at the hydrostatic density of the Tait EOS (particle masses
+    // `ρ_h(depth) V` on the lattice), so it starts near equilibrium.
+    let p = sc.build::<2>();
+    let half = 0.005;
     let mut sim = simulation::<2>(&sc, p);
     // Settle for 1 s (12 acoustic periods 4H/c), then average each band's pressure over 0.5 s:
     // weakly compressible SPH keeps acoustic noise of about ±10 % of ρgH at c = 10 √(gH), and the
@@ -109,7 +95,7 @@ fn hydrostatic_column_stays_at_rest_with_rho_g_h_pressure() {
             .filter(|&i| parts.kind[i] == Kind::Air)
             .map(|i| parts.position[i][1])
             .fold(f64::MIN, f64::max);
-        top_sum += surface + 0.5 * (top - y_of_row[rows - 1]);
+        top_sum += surface + half;
         samples += 1;
         for i in 0..parts.len() {
             let b = (parts.position[i][1] / band).floor();
@@ -171,11 +157,11 @@ fn hydrostatic_column_stays_at_rest_with_rho_g_h_pressure() {
         "layer pressure differs from ρ g depth by {worst} of ρgH"
     );
     assert!(
-        vrms < 0.015 * vref,
+        vrms < 0.005 * vref,
         "column not at rest: rms speed {vrms} m/s"
     );
     assert!(
-        vmax < 0.05 * vref,
+        vmax < 0.01 * vref,
         "column not at rest: max speed {vmax} m/s below the surface"
     );
 }
@@ -203,6 +189,10 @@ sound_speed_m_per_s = 5.0
 kinematic_viscosity_m2_per_s = 1.0e-3
 artificial_viscosity = 0.1
 gravity_m_per_s2 = [0.0, 0.0]
+# These tests set temperatures after the build and follow single passes or half a second: they
+# test the forces, not a near-incompressible flow.
+waive_sound_speed_rule = "tests of single force terms, not of a flow"
+on_compressibility_violation = "warn"
 [convection]
 density_coefficient_per_c = 0.005
 buoyancy_coefficient_m_c_per_s2 = 0.0
@@ -363,8 +353,12 @@ fn eq2_alone_accelerates_each_particle_by_sigma_f_over_t_max_minus_t() {
     for i in 0..a.len() {
         // The paper's Eq. 2 with σ_f = 20 m s⁻² °C and T_max = 100 °C, written out here.
         let want = 20.0 / (100.0 - t[i]);
+        // At rest density the pressure is zero up to the round-off of the density sum, `γ B u`
+        // (`B = ρ0 c²/γ`), whose pair forces cancel by symmetry only to `~ c² u / h` per pair.
+        let roundoff = 100.0 * 25.0 * f64::EPSILON / 0.013;
+        let tol = 1e-12 * want + roundoff;
         assert!(
-            a[i][0].abs() < 1e-12 * want && (a[i][1] - want).abs() < 1e-12 * want,
+            a[i][0].abs() < tol && (a[i][1] - want).abs() < tol,
             "particle {i} at {} °C: acceleration {:?}, Eq. 2 gives (0, {want})",
             t[i],
             a[i]
@@ -485,16 +479,28 @@ fn eq1_and_eq2_contributions_separate_in_a_flow() {
 #[test]
 fn eq1_sets_the_rest_density_the_equation_of_state_compares_with() {
     use dewsph::physics::convection::ConvectionModel;
-    use dewsph::physics::fluid::{TaitEos, equation_of_state};
-    let conv = ConvectionModel {
-        rest_density: 1.2,
-        density_coefficient: 0.005,
-        buoyancy_coefficient: 0.0,
-        max_temperature: 200.0,
+    use dewsph::physics::fluid::{BodyForce, MomentumParams, TaitEos, equation_of_state};
+    let conv = MomentumParams::<2> {
+        gravity: Vector::zeros(),
+        up: Vector::<2>::new(0.0, 1.0),
+        viscosity: 0.0,
+        artificial_viscosity: 0.0,
+        sound_speed: 10.0,
+        smoothing_length: 0.013,
+        convection: ConvectionModel {
+            rest_density: 1.2,
+            density_coefficient: 0.005,
+            buoyancy_coefficient: 0.0,
+            max_temperature: 200.0,
+        },
+        body_force: BodyForce::FullGravity,
+        lattice_volume: 1e-4,
+        no_slip: true,
     };
     let eos = TaitEos {
         sound_speed: 10.0,
         exponent: 7.0,
+        clamp_negative: true,
     };
     let t: Vec<f64> = (0..=40).map(|k| -50.0 + 5.0 * k as f64).collect();
     let rho0: Vec<f64> = t.iter().map(|&t| 1.2 / (1.0 + 0.005 * t)).collect();

@@ -3,8 +3,10 @@
 //! gradient of a linear pressure field (`-m_g ∇p/ρ`, `m_g` the lattice gradient moment), the
 //! Morris viscosity of a shear wave (`-ν S(k) u`, `S` the lattice symbol of the Brookshaw weight),
 //! Monaghan's artificial viscosity of a compressive wave (its `Π_ij` summed from the 1992 formula),
-//! and Akinci's wall pressure: a wall at the air's rest density and volume is indistinguishable
-//! from more air at the same pressure, so air at uniform pressure next to it feels no net force.
+//! and the walls: warm air at rest against a cold wall (walls as fixed fluid particles at the
+//! surrounding air's rest density) feels no wall-normal force, and the wall's no-slip velocity
+//! makes the viscous force of a shear flow against it that of air continuing into the wall with
+//! the velocity mirrored.
 
 use dewsph::domain::Domain;
 use dewsph::kernel::{Kernel, KernelKind};
@@ -12,7 +14,11 @@ use dewsph::neighbor::UniformGrid;
 use dewsph::particles::{Kind, Vector};
 use dewsph::physics::Neighborhood;
 use dewsph::physics::convection::ConvectionModel;
-use dewsph::physics::fluid::{MomentumParams, momentum};
+use dewsph::physics::fluid::{
+    BodyForce, MomentumParams, TaitEos, WallState, equation_of_state, momentum, summation_density,
+    wall_state,
+};
+use dewsph::physics::heat::face::FacePlane;
 
 const DX: f64 = 0.01;
 const H: f64 = 0.013;
@@ -41,6 +47,9 @@ fn params(viscosity: f64, artificial: f64) -> MomentumParams<2> {
             buoyancy_coefficient: 0.0,
             max_temperature: 100.0,
         },
+        body_force: BodyForce::FullGravity,
+        lattice_volume: DX * DX,
+        no_slip: true,
     }
 }
 
@@ -90,6 +99,7 @@ impl Case {
             pressure,
             velocity,
             &t,
+            &WallState::default(),
             p,
             &mut a,
         );
@@ -246,14 +256,160 @@ fn the_artificial_viscosity_of_a_compressive_wave_is_monaghans_sum() {
     );
 }
 
-/// Akinci et al. (2012): a wall whose particles have the air's rest density times their volume as
-/// pseudo-mass pushes like air at the particle's own pressure. So with uniform pressure, air next to
-/// such a wall (three layers below a periodic strip of air) feels no net force — exactly what it
-/// would feel if the wall were more air — to round-off of the one-sided push.
+/// The walls' face: the plane y = 0, air above.
+fn wall_faces(kind: &[Kind]) -> Vec<Option<FacePlane>> {
+    kind.iter()
+        .map(|&k| {
+            (k == Kind::Solid).then_some(FacePlane {
+                axis: 1,
+                coordinate: 0.0,
+                outward: 1.0,
+            })
+        })
+        .collect()
+}
+
+/// A periodic strip of air at 25 °C above three layers of wall at 5 °C, on the lattice, with Eq. 1
+/// active (σ_ρ = 0.005 /°C, so the wall's own temperature would give a rest density 9 % above the
+/// air's). The air carries `ρ0(25 °C) V` with `V` the lattice volume. Through the real passes (wall
+/// state, summation density, equation of state, momentum, no gravity), the air at rest must feel
+/// no force at all: the wall counts at the surrounding air's rest density, not its own. Scale: a
+/// one-sided pressure push `p/(ρ h)` with `p = ρ c² · 1 %`.
 #[test]
-fn a_wall_at_the_airs_rest_density_pushes_like_more_air() {
+fn warm_air_at_rest_against_a_cold_wall_feels_no_wall_normal_force() {
     let (n, layers) = (16usize, 3usize);
     let l = n as f64 * DX;
+    let (t_air, t_wall) = (25.0, 5.0);
+    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, H);
+    let v = kernel.lattice_volume(DX);
+    let mut pos = Vec::new();
+    let mut kind = Vec::new();
+    let mut temperature = Vec::new();
+    for j in 0..n + layers {
+        for i in 0..n {
+            pos.push(Vector::<2>::new(
+                (i as f64 + 0.5) * DX,
+                (j as f64 + 0.5 - layers as f64) * DX,
+            ));
+            let wall = j < layers;
+            kind.push(if wall { Kind::Solid } else { Kind::Air });
+            temperature.push(if wall { t_wall } else { t_air });
+        }
+    }
+    let domain = Domain::new(
+        Vector::<2>::new(0.0, -(layers as f64) * DX),
+        Vector::<2>::new(l, l + 1.0),
+        [true, false],
+    );
+    let mut prm = params(1e-4, 0.0);
+    prm.convection.density_coefficient = 0.005;
+    prm.lattice_volume = v;
+    let rest_air = prm.convection.rest_density_at(t_air);
+    let count = pos.len();
+    let mass: Vec<f64> = kind
+        .iter()
+        .map(|&k| {
+            if k == Kind::Air {
+                rest_air * v
+            } else {
+                2500.0 * v
+            }
+        })
+        .collect();
+    let material: Vec<f64> = kind
+        .iter()
+        .map(|&k| if k == Kind::Air { rest_air } else { 2500.0 })
+        .collect();
+    let mut grid = UniformGrid::new(domain, kernel.support_radius());
+    grid.bin(&pos);
+    let nbrs = grid.neighbors(&pos);
+    let nb = Neighborhood {
+        position: &pos,
+        neighbors: &nbrs,
+        kernel: &kernel,
+        domain: &domain,
+    };
+    let eos = TaitEos {
+        sound_speed: 10.0,
+        exponent: 7.0,
+        clamp_negative: false,
+    };
+    let velocity = vec![Vector::zeros(); count];
+    let mut wall = WallState::default();
+    let id: Vec<u32> = (0..count as u32).collect();
+    let faces = wall_faces(&kind);
+    wall_state(
+        &nb,
+        &kind,
+        &id,
+        &faces,
+        &mass,
+        &temperature,
+        &velocity,
+        &prm,
+        &eos,
+        &mut wall,
+    );
+    let mut density = vec![0.0; count];
+    summation_density(
+        &nb,
+        &kind,
+        &mass,
+        &wall.rest_density,
+        v,
+        &material,
+        &mut density,
+    );
+    let mut pressure = vec![0.0; count];
+    equation_of_state(&kind, &density, &temperature, &eos, &prm, &mut pressure);
+    let mut a = vec![Vector::zeros(); count];
+    momentum(
+        &nb,
+        &kind,
+        &mass,
+        &density,
+        &pressure,
+        &velocity,
+        &temperature,
+        &wall,
+        &prm,
+        &mut a,
+    );
+    let scale = rest_air * 10.0 * 10.0 * 0.01 / (rest_air * H);
+    let mut next_to_wall = 0;
+    // The strip's top is a free surface (deficient density, tension); only its lower half, which
+    // sees the wall and full air above, is at rest by construction.
+    for i in 0..count {
+        if kind[i] == Kind::Air && pos[i][1] < 0.5 * l {
+            assert!(
+                a[i].norm() < 1e-9 * scale,
+                "air at {:?}: {:?} (density {}, pressure {})",
+                pos[i],
+                a[i],
+                density[i],
+                pressure[i]
+            );
+            next_to_wall += (pos[i][1] < 2.0 * H) as usize;
+        }
+    }
+    assert!(
+        next_to_wall >= 2 * n,
+        "{next_to_wall} particles next to the wall"
+    );
+}
+
+/// The no-slip wall: air in a linear shear `u_x = G y` above a wall whose face is `y = 0`. The
+/// wall's velocity is extrapolated through the face, `−ṽ_b d_b/d̄_b`, which for a linear profile
+/// through zero at the face is the profile continued into the wall, `G y_b`, exactly. So the
+/// viscous force on the air next to the wall is that of the bulk, zero for a linear shear (to the
+/// walls' density deficit, below); a free-slip wall (the wall term switched off) leaves a force.
+/// Reference: the continued profile, written here.
+#[test]
+fn a_no_slip_wall_continues_a_linear_shear_through_its_face() {
+    let (n, layers) = (16usize, 3usize);
+    let l = n as f64 * DX;
+    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, H);
+    let v = kernel.lattice_volume(DX);
     let mut pos = Vec::new();
     let mut kind = Vec::new();
     for j in 0..n + layers {
@@ -270,36 +426,96 @@ fn a_wall_at_the_airs_rest_density_pushes_like_more_air() {
         Vector::<2>::new(l, l + 1.0),
         [true, false],
     );
-    let wall_density = 2500.0;
     let count = pos.len();
-    let mut case = Case::air(pos, domain);
-    for i in 0..count {
-        if kind[i] == Kind::Solid {
-            // m_b = ρ_b V_b: the wall term uses ρ0 m_b/ρ_b = ρ0 V_b, the air mass of the same cell.
-            case.mass[i] = wall_density * DX * DX;
-            case.density[i] = wall_density;
-        }
+    let mass = vec![RHO * v; count];
+    let material = vec![RHO; count];
+    let temperature = vec![20.0; count];
+    let g = 2.0;
+    let velocity: Vec<Vector<2>> = (0..count)
+        .map(|i| {
+            if kind[i] == Kind::Air {
+                Vector::<2>::new(g * pos[i][1], 0.0)
+            } else {
+                Vector::zeros()
+            }
+        })
+        .collect();
+    let mut grid = UniformGrid::new(domain, kernel.support_radius());
+    grid.bin(&pos);
+    let nbrs = grid.neighbors(&pos);
+    let nb = Neighborhood {
+        position: &pos,
+        neighbors: &nbrs,
+        kernel: &kernel,
+        domain: &domain,
+    };
+    let eos = TaitEos {
+        sound_speed: 10.0,
+        exponent: 7.0,
+        clamp_negative: false,
+    };
+    let force = |no_slip: bool| {
+        let mut prm = params(1e-3, 0.0);
+        prm.lattice_volume = v;
+        prm.no_slip = no_slip;
+        let mut wall = WallState::default();
+        let id: Vec<u32> = (0..count as u32).collect();
+        let faces = wall_faces(&kind);
+        wall_state(
+            &nb,
+            &kind,
+            &id,
+            &faces,
+            &mass,
+            &temperature,
+            &velocity,
+            &prm,
+            &eos,
+            &mut wall,
+        );
+        let pressure = vec![0.0; count];
+        let mut a = vec![Vector::zeros(); count];
+        momentum(
+            &nb,
+            &kind,
+            &mass,
+            &material,
+            &pressure,
+            &velocity,
+            &temperature,
+            &wall,
+            &prm,
+            &mut a,
+        );
+        (a, wall)
+    };
+    let (a, wall) = force(true);
+    let (free, _) = force(false);
+    // Every wall layer within reach of air (the first air layer is at DX/2) continues the shear.
+    for b in (0..count).filter(|&b| kind[b] == Kind::Solid && pos[b][1] > 0.5 * DX - 2.0 * H) {
+        let want = g * pos[b][1];
+        assert!(
+            (wall.velocity[b][0] - want).abs() < 1e-12 * g * DX
+                && wall.velocity[b][1].abs() < 1e-12,
+            "wall at {:?}: velocity {:?}, the continued shear {want}",
+            pos[b],
+            wall.velocity[b]
+        );
     }
-    case.kind = kind;
-    let p = 80.0;
-    let pressure = vec![p; count];
-    let a = case.accelerations(&pressure, &vec![Vector::zeros(); count], &params(0.0, 0.0));
-    // One side's push on a particle at the wall: about 2 p/(ρ h), the scale of round-off.
-    let scale = 2.0 * p / (RHO * H);
-    let mut next_to_wall = 0;
-    for i in 0..count {
-        if case.kind[i] == Kind::Air && case.pos[i][1] < 2.0 * H {
-            assert!(
-                a[i].norm() < 1e-9 * scale,
-                "air at {:?} next to the wall: {:?}",
-                case.pos[i],
-                a[i]
-            );
-            next_to_wall += 1;
-        }
-    }
+    let first: Vec<usize> = (0..count)
+        .filter(|&i| kind[i] == Kind::Air && pos[i][1] < DX)
+        .collect();
+    let worst = first.iter().map(|&i| a[i][0].abs()).fold(0.0, f64::max);
+    let slip = first
+        .iter()
+        .map(|&i| free[i][0].abs())
+        .fold(f64::INFINITY, f64::min);
+    assert!(slip > 0.0, "a free-slip wall leaves a force on sheared air");
+    // Not to round-off: the deepest wall layer lacks neighbours beyond the wall, so its summation
+    // density, and with it the pair's weight (ρ_i + ρ_b)/(ρ_i ρ_b), is a little low (measured
+    // 6e-4 of the free-slip force).
     assert!(
-        next_to_wall >= 2 * n,
-        "{next_to_wall} particles next to the wall"
+        worst < 1e-2 * slip,
+        "no-slip force on the first layer {worst}, free-slip {slip}"
     );
 }

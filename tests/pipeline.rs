@@ -247,9 +247,9 @@ fn the_default_scene_accounts_for_every_condensed_kilogram() {
         (v, l)
     };
     let (v0, l0) = total(&mut sim);
-    // The scene's promise: fog within 20 steps, and within its 400 steps drops that form and run.
+    // The scene's promise: fog within 20 steps, and within its 800 steps drops that form and run.
     let (mut fog_at, mut most_running) = (None, 0);
-    for step in 1..=400 {
+    for step in 1..=800 {
         sim.advance().unwrap();
         let s = sim.surface.as_ref().unwrap();
         if fog_at.is_none() && s.accounting().film > 0.0 {

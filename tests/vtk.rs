@@ -177,12 +177,12 @@ fn a_run_writes_the_drops_in_their_own_file_and_an_output_table_is_checked() {
     let sc = Scene::from_str(&text, "with output").unwrap();
     let opts = dewsph::run::RunOptions {
         out_dir: tmp.path().to_path_buf(),
-        steps: Some(120),
-        checkpoint_every: Some(120),
+        steps: Some(360),
+        checkpoint_every: Some(360),
         ..Default::default()
     };
     dewsph::run::run_scene(&sc, &opts, &mut |_, _| {}).unwrap();
-    let particles = read(&std::fs::read(tmp.path().join("frames/00120.vtu")).unwrap());
+    let particles = read(&std::fs::read(tmp.path().join("frames/00360.vtu")).unwrap());
     let names: Vec<&str> = particles.iter().map(|a| a.name.as_str()).collect();
     assert_eq!(
         names,
@@ -196,10 +196,10 @@ fn a_run_writes_the_drops_in_their_own_file_and_an_output_table_is_checked() {
         ]
     );
     assert_eq!(particles[4].ty, "Float32");
-    let drops = read(&std::fs::read(tmp.path().join("frames/00120_drops.vtu")).unwrap());
+    let drops = read(&std::fs::read(tmp.path().join("frames/00360_drops.vtu")).unwrap());
     let mass = &drops.iter().find(|a| a.name == "mass").unwrap().values;
     let radius = &drops.iter().find(|a| a.name == "radius").unwrap().values;
-    assert!(!mass.is_empty(), "the default scene has drops by step 120");
+    assert!(!mass.is_empty(), "the default scene has drops by step 360");
     for (m, r) in mass.iter().zip(radius) {
         // A hemisphere of water: m = (2/3) π ρ r³ (the scene's one hemisphere per drop).
         let want = (3.0 * m / (2.0 * std::f64::consts::PI * 1000.0)).cbrt();
@@ -208,7 +208,7 @@ fn a_run_writes_the_drops_in_their_own_file_and_an_output_table_is_checked() {
     assert!(tmp.path().join("drops.pvd").exists());
     // The height map as ImageData: one value per cell, u fastest, the state's own numbers (the
     // checkpoint at the same step holds them).
-    let vti = std::fs::read(tmp.path().join("heightmap/00120.vti")).unwrap();
+    let vti = std::fs::read(tmp.path().join("heightmap/00360.vti")).unwrap();
     let header = String::from_utf8_lossy(&vti[..400]).into_owned();
     let surface = dewsph::checkpoint::Checkpoint::read(&tmp.path().join(dewsph::checkpoint::FILE))
         .unwrap()
@@ -231,7 +231,7 @@ fn a_run_writes_the_drops_in_their_own_file_and_an_output_table_is_checked() {
     }
     assert!(
         height.iter().any(|&h| h > 0.0),
-        "the mirror has water on it by step 120"
+        "the mirror has water on it by step 360"
     );
     let bad = format!(
         "{}\n[output]\nfields = [\"id\", \"id\"]\n",

@@ -9,7 +9,7 @@ use crate::kernel::Kernel;
 use crate::neighbor::{NeighborList, UniformGrid};
 use crate::particles::{CondensationEvent, Drop, Kind, Particles, Vector};
 use crate::physics::Neighborhood;
-use crate::physics::fluid::{self, MomentumParams, TaitEos};
+use crate::physics::fluid::{self, MomentumParams, TaitEos, WallState};
 use crate::physics::heat::ambient::{AmbientLayer, AmbientModel, AmbientTerm};
 use crate::physics::heat::{self, HeatScheme, ThermalFields};
 use crate::physics::humidity::{self, HumidityScheme};
@@ -30,8 +30,16 @@ pub struct CpuConfig<const D: usize> {
     pub heat: HeatScheme,
     /// Whether air particles move (false in pure-diffusion scenes).
     pub moving: bool,
+    /// The particle-shifting coefficient `A` (0: no shifting), [`crate::physics::shifting`].
+    pub shifting: f64,
     /// Indexed by particle id: temperature held fixed (thermostat solids).
     pub fixed_temperature: Vec<bool>,
+    /// Indexed by particle id: the face a thermostat holds its temperature at (`None`: at its
+    /// particles), [`crate::physics::heat::face`].
+    pub faces: Vec<Option<crate::physics::heat::face::FaceCondition>>,
+    /// Indexed by particle id: the face of each solid particle's block that air touches (the
+    /// walls' no-slip velocity is extrapolated through it).
+    pub face_planes: Vec<Option<crate::physics::heat::face::FacePlane>>,
     /// Eq. 11: the ambient and the ideal low-region lattice around the high region.
     pub ambient: Option<(AmbientModel, AmbientLayer<D>)>,
     /// Humidity operator and vapour diffusivity (m²/s).
@@ -49,10 +57,14 @@ pub struct CpuBackend<const D: usize> {
     pub(crate) grid: UniformGrid<D>,
     pub(crate) nbrs: NeighborList,
     pub(crate) acceleration: Vec<Vector<D>>,
+    /// The walls' fluid state of the last density pass.
+    pub(crate) wall: WallState<D>,
     pub(crate) heat_rate: Vec<f64>,
     pub(crate) vapour_rate: Vec<f64>,
     /// Reused output buffer of the density pass.
     pub(crate) scratch: Vec<f64>,
+    /// Reused buffer of the face-held thermostats' exchange temperatures.
+    pub(crate) face_scratch: Vec<f64>,
     pub(crate) dew_point: Vec<f64>,
     pub(crate) drops: Vec<Drop<D>>,
     /// Index into `drops` by solid particle id.
@@ -76,9 +88,11 @@ impl<const D: usize> CpuBackend<D> {
             p: particles,
             nbrs: NeighborList::default(),
             acceleration: vec![Vector::zeros(); n],
+            wall: WallState::default(),
             heat_rate: vec![0.0; n],
             vapour_rate: vec![0.0; n],
             scratch: Vec::new(),
+            face_scratch: Vec::new(),
             dew_point: vec![f64::NEG_INFINITY; n],
             drops: Vec::new(),
             drop_of_solid: std::collections::HashMap::new(),
@@ -107,6 +121,43 @@ impl<const D: usize> CpuBackend<D> {
     /// Accelerations of the last force pass.
     pub fn accelerations(&self) -> &[Vector<D>] {
         &self.acceleration
+    }
+
+    /// Particle shifting after the positions moved (with the neighbour list and densities of this
+    /// step's start).
+    fn shift(&mut self) {
+        let p = &mut self.p;
+        let volume: Vec<f64> = (0..p.len()).map(|i| p.mass[i] / p.density[i]).collect();
+        let mut q: Vec<f64> = (0..p.len()).map(|i| p.vapour[i] / p.mass[i]).collect();
+        let positions = p.position.clone();
+        let nb = Neighborhood {
+            position: &positions,
+            neighbors: &self.nbrs,
+            kernel: &self.cfg.kernel,
+            domain: &self.cfg.domain,
+        };
+        crate::physics::shifting::shift(
+            &nb,
+            &p.kind,
+            &volume,
+            self.cfg.momentum.lattice_volume,
+            self.cfg.shifting,
+            &mut p.position,
+            &mut p.velocity,
+            &mut p.temperature,
+            &mut q,
+        );
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Air {
+                self.cfg.domain.wrap(&mut p.position[i]);
+                p.vapour[i] = q[i] * p.mass[i];
+            }
+        }
+    }
+
+    /// The walls' fluid state of the last density pass.
+    pub fn wall_state(&self) -> &WallState<D> {
+        &self.wall
     }
 
     /// Heat rates of the last heat pass, K/s.
@@ -170,13 +221,28 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
     }
 
     fn density(&mut self) {
+        let mut wall = std::mem::take(&mut self.wall);
+        fluid::wall_state(
+            &self.neighborhood(),
+            &self.p.kind,
+            &self.p.id,
+            &self.cfg.face_planes,
+            &self.p.mass,
+            &self.p.temperature,
+            &self.p.velocity,
+            &self.cfg.momentum,
+            &self.cfg.eos,
+            &mut wall,
+        );
+        self.wall = wall;
         let mut out = std::mem::take(&mut self.scratch);
         out.resize(self.p.len(), 0.0);
         fluid::summation_density(
             &self.neighborhood(),
             &self.p.kind,
             &self.p.mass,
-            self.cfg.momentum.convection.rest_density,
+            &self.wall.rest_density,
+            self.cfg.momentum.lattice_volume,
             &self.p.density,
             &mut out,
         );
@@ -187,7 +253,7 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             &self.p.density,
             &self.p.temperature,
             &self.cfg.eos,
-            &self.cfg.momentum.convection,
+            &self.cfg.momentum,
             &mut pressure,
         );
         self.p.pressure = pressure;
@@ -203,6 +269,7 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             &self.p.pressure,
             &self.p.velocity,
             &self.p.temperature,
+            &self.wall,
             &self.cfg.momentum,
             &mut acc,
         );
@@ -220,13 +287,28 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
 
     fn heat(&mut self, time_s: f64) {
         let mut rate = std::mem::take(&mut self.heat_rate);
+        // Thermostats held at their face exchange heat at the extrapolated temperature.
+        let mut exchanged = std::mem::take(&mut self.face_scratch);
+        let temperature = if self.cfg.faces.iter().any(Option::is_some) {
+            heat::face::face_temperatures(
+                &self.neighborhood(),
+                &self.p.kind,
+                &self.p.id,
+                &self.p.temperature,
+                &self.cfg.faces,
+                &mut exchanged,
+            );
+            &exchanged
+        } else {
+            &self.p.temperature
+        };
         let fields = ThermalFields {
             kind: &self.p.kind,
             mass: &self.p.mass,
             density: &self.p.density,
             heat_capacity: &self.p.heat_capacity,
             conductivity: &self.p.conductivity,
-            temperature: &self.p.temperature,
+            temperature,
         };
         let fixed = &self.cfg.fixed_temperature;
         let id = &self.p.id;
@@ -284,6 +366,23 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         self.rates.conduction_stiffness = stiffness;
         self.boundary_power = power;
         self.heat_rate = rate;
+        self.face_scratch = exchanged;
+    }
+
+    fn max_density_variation(&mut self, compression_only: bool) -> f64 {
+        let m = &self.cfg.momentum;
+        let p = &self.p;
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Air)
+            .map(|i| {
+                let d = p.density[i] / m.rest_density_at(p.temperature[i]) - 1.0;
+                if compression_only {
+                    d.max(0.0)
+                } else {
+                    d.abs()
+                }
+            })
+            .fold(0.0, f64::max)
     }
 
     fn integrate(&mut self, dt: f64) {
@@ -304,6 +403,9 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
                     domain.wrap(x);
                 }
             });
+        if moving && self.cfg.shifting > 0.0 {
+            self.shift();
+        }
         let rate = &self.heat_rate;
         self.p
             .temperature

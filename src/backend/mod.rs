@@ -76,6 +76,10 @@ pub trait Backend<const D: usize> {
     fn particles(&mut self) -> &Particles<D>;
     /// Number of neighbour pairs in the last neighbour pass.
     fn pairs(&self) -> usize;
+    /// The largest density variation `|ρ/ρ_rest − 1|` of an air particle in the current state
+    /// (with `compression_only`, the largest `ρ/ρ_rest − 1`, at least 0); a device back end answers
+    /// from its last [`Backend::check`]; 0 without air.
+    fn max_density_variation(&mut self, compression_only: bool) -> f64;
     /// Stops the run where the state went non-finite or reached a singularity of Eq. 1–2
     /// ([`crate::health::check_state`]); a device back end checks on the device and copies the
     /// particles back only to name what went wrong.

@@ -250,7 +250,55 @@ fn check(path: PathBuf) -> Result<(), String> {
     );
     println!("set-up passes: {}", names(&plan.setup));
     println!("step passes:   {}", names(&plan.step));
+    if let (Some(n), Some(f)) = (scene.flow_numbers(), scene.fluid.as_ref()) {
+        print_flow(&n, f);
+    }
     Ok(())
+}
+
+/// The flow numbers `dewsph check` prints: the scales of the sound-speed rule and the
+/// dimensionless groups, each with what it was computed from.
+fn print_flow(n: &dewsph::scene::FlowNumbers, f: &dewsph::scene::Fluid) {
+    let form = match f.body_force {
+        dewsph::scene::BodyForceKind::FullGravity => "full gravity".to_string(),
+        dewsph::scene::BodyForceKind::Boussinesq => {
+            format!("Boussinesq, T_ref = {:.3} °C", n.reference_temperature_c)
+        }
+    };
+    println!("flow ({form}):");
+    println!(
+        "  scales: H = {:.4} m (the air's extent along gravity), ΔT = {:.3} K (every initial and held temperature), β = {:.6} /K (Eq. 1 at {:.3} °C)",
+        n.height_m, n.delta_t_k, n.beta_per_k, n.reference_temperature_c
+    );
+    println!(
+        "  speeds: buoyant √((g β ΔT + Δa₂) H) = {:.4} m/s, initial {:.4} m/s, hydrostatic √(g H) = {:.4} m/s",
+        n.buoyant_speed, n.initial_speed, n.hydrostatic_speed
+    );
+    println!(
+        "  sound speed: c = {} m/s, the rule c ≥ 10 max(U, √(g H)) asks {:.4} m/s: {}; expected density variation {:.3} %",
+        n.sound_speed,
+        n.required_sound_speed,
+        match (&f.waive_sound_speed_rule, n.keeps_rule()) {
+            (_, true) => "kept".to_string(),
+            (Some(r), false) => format!("waived ({r})"),
+            (None, false) => "broken".to_string(),
+        },
+        100.0 * n.expected_density_variation
+    );
+    let opt = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.4e}"));
+    println!(
+        "  diffusivities (the scene's, effective): α = k/(ρ0 c_p) = {:.4e} m²/s, ν = {:.4e} m²/s, D = {}",
+        n.thermal_diffusivity,
+        n.viscosity,
+        n.vapour_diffusivity
+            .map_or("n/a".to_string(), |d| format!("{d:.4e} m²/s"))
+    );
+    println!(
+        "  Ra = g β ΔT H³/(ν α) = {}, Pr = ν/α = {:.4}, Le = α/D = {}",
+        opt(n.rayleigh),
+        n.prandtl,
+        opt(n.lewis)
+    );
 }
 
 fn dewpoint(t: f64, rh: f64) -> Result<(), String> {

@@ -117,6 +117,34 @@ impl<const D: usize> Kernel<D> {
         2.0 * self.smoothing_length
     }
 
+    /// The volume a particle of a full cubic lattice of spacing `dx` stands for as the kernel sees
+    /// it: `1 / Σ_k W(|k| dx)` over every lattice offset `k ∈ ℤ^D` (itself included). It differs
+    /// from `dx^D` by the lattice sum's error (−0.27 % for the cubic spline at `h = 1.3 dx` in 3D,
+    /// for instance), so particles of mass `ρ V` on the lattice read exactly `ρ` by summation, and
+    /// a fluid at rest starts at its rest density with zero pressure.
+    pub fn lattice_volume(&self, dx: f64) -> f64 {
+        let reach = (self.support_radius() / dx).ceil() as i64;
+        let mut sum = 0.0;
+        let mut k = [-reach; D];
+        loop {
+            let r2: f64 = k.iter().map(|&c| (c as f64 * dx).powi(2)).sum();
+            sum += self.w(r2.sqrt());
+            // The next offset, odometer style.
+            let mut axis = 0;
+            while axis < D {
+                k[axis] += 1;
+                if k[axis] <= reach {
+                    break;
+                }
+                k[axis] = -reach;
+                axis += 1;
+            }
+            if axis == D {
+                return 1.0 / sum;
+            }
+        }
+    }
+
     /// `W(r)`.
     #[inline]
     pub fn w(&self, r: f64) -> f64 {

@@ -1,92 +1,55 @@
 //! Weakly compressible SPH (Monaghan 1994; Becker & Teschner 2007): summation density, the Tait
-//! equation of state, symmetric pressure forces, Morris et al. 1997 laminar viscosity, gravity and the
-//! buoyancy of Eq. 2.
+//! equation of state, symmetric pressure forces, Morris et al. 1997 laminar viscosity, gravity (in
+//! full or in the Boussinesq form) and the buoyancy of Eq. 2.
 //!
-//! Solid walls are several layers of fixed particles on the fluid's lattice (dummy particles, as in
-//! Adami, Hu & Adams 2012, J. Comput. Phys. 231, 7057), so a wall particle `b` stands for its lattice
-//! volume `V_b = m_b/ρ_b`. It contributes `ρ0 V_b W_ib` to the density of an air neighbour (the
-//! fluid that would fill the wall, Akinci et al. 2012's `Ψ_b = ρ0 V_b`) and the pressure force of a
-//! mirrored particle, `p_b/ρ_b² = p_i/ρ_i²`: `-ρ0 V_b · 2 p_i/ρ_i² · ∇W_ib`. Akinci's
-//! `V_b = 1/Σ_b W` is meant for a single layer; on a multi-layer lattice it over-counts the surface
-//! layer and compresses the fluid against the wall (the hydrostatic test caught this).
+//! **Walls** are several layers of fixed particles on the fluid's lattice. Each wall particle `b`
+//! near air is a fixed *fluid* particle (the dynamic boundary particles of Crespo et al. 2007, with
+//! summation density): it carries the fluid mass `M_b = ρ_w,b V` (`V` the lattice volume the kernel
+//! sees, [`crate::kernel::Kernel::lattice_volume`]), has its own summation density `ρ_b` and the
+//! pressure of the equation of state, and the pressure force between air `i` and wall `b` is the
+//! same symmetric pair force as between two air particles. The whole scheme is then the gradient
+//! of one energy `Σ m u(ρ)` (`du/dρ = p/ρ²`, walls included), so it conserves energy, and it is
+//! consistent: a uniform pressure exerts no net force next to a wall. The mirrored-pressure wall
+//! used before (`p_b = p_i`, Adami et al. 2012's idea without its extrapolation) is consistent but
+//! not the gradient of any energy, and it pumped energy into air at rest (`docs/numerics.md`,
+//! "Walls").
+//!
+//! The wall's rest density `ρ_w,b` is the Shepard average of the rest density of the air around it
+//! (Eq. 1 at each air particle's temperature, or the Boussinesq reference), so warm air at rest
+//! against a cold wall is at rest density on both sides and feels no wall-normal force. Its velocity
+//! for the viscous term is the no-slip extrapolation through the wall's face (a wall at rest):
+//! `v_b = −ṽ_b d_b / d̄_b`, `ṽ_b` and `d̄_b` the Shepard averages of the air velocities around it
+//! and of their heights above the face, `d_b` its depth below the face. That continues any linear
+//! profile with zero velocity at the face exactly; Adami et al. 2012's `v_b = −ṽ_b` mirrors about
+//! the air's mean position instead, which moves the no-slip point into the air (the cavity's
+//! velocities were 22 % low with it at 20 particles across). Without a face (a solid no air block
+//! touches), `v_b = −ṽ_b`.
 
 use rayon::prelude::*;
 
 use super::Neighborhood;
 use super::convection::ConvectionModel;
+use super::heat::face::FacePlane;
 use crate::particles::{Kind, Vector};
 
-/// Summation density of the air particles into `out`:
-/// `ρ_i = Σ_{air j, i included} m_j W_ij + Σ_{solid b} ρ0 V_b W_ib`, `V_b = m_b/ρ_b` with the solid
-/// densities read from `density` (the current state); solids copy their density to `out`.
-pub fn summation_density<const D: usize>(
-    nb: &Neighborhood<D>,
-    kind: &[Kind],
-    mass: &[f64],
-    rest_density: f64,
-    density: &[f64],
-    out: &mut [f64],
-) {
-    let w0 = nb.kernel.w(0.0);
-    out.par_iter_mut().enumerate().for_each(|(i, rho)| {
-        if kind[i] != Kind::Air {
-            *rho = density[i];
-            return;
-        }
-        let mut sum = mass[i] * w0;
-        nb.for_each(i, |j, _, r| {
-            let m = if kind[j] == Kind::Air {
-                mass[j]
-            } else {
-                rest_density * mass[j] / density[j]
-            };
-            sum += m * nb.kernel.w(r);
-        });
-        *rho = sum;
-    });
-}
-
-/// The Tait equation of state with a temperature-dependent rest density (Eq. 1),
-/// `p = B ((ρ / ρ0(T))^γ - 1)`, `B = ρ0 c² / γ`, clamped at zero: summation density is deficient at
-/// free surfaces and walls, and tension there makes particles clump (as in SPlisHSPlasH's WCSPH).
+/// How gravity enters the momentum equation.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TaitEos {
-    /// Numerical sound speed `c` of the weakly compressible air, m/s, setting the stiffness
-    /// `B = ρ0 c²/γ` (a model parameter, not the physical speed of sound).
-    pub sound_speed: f64,
-    /// Tait exponent `γ` (dimensionless).
-    pub exponent: f64,
+pub enum BodyForce {
+    /// The paper's form: gravity `g` in full, and Eq. 1's `ρ0(T)` as each particle's rest density
+    /// in the equation of state, so buoyancy arises from the pressure field. Air at rest is
+    /// stratified by `g H / c²`, which the sound-speed rule must keep small.
+    FullGravity,
+    /// The hydrostatic part removed (Boussinesq): every air particle's rest density is the
+    /// reference `ρ_ref = ρ0(T_ref)` and the body force is `g (ρ0(T)/ρ_ref − 1)`, Eq. 1's density
+    /// contrast, `≈ −g β (T − T_ref)` with `β = σ_ρ/(1 + σ_ρ T_ref)`. Air at rest is not
+    /// stratified, so `c` need only exceed the flow speed.
+    Boussinesq {
+        /// `ρ_ref`, kg/m³.
+        reference_density: f64,
+    },
 }
 
-impl TaitEos {
-    /// Pressure `B ((ρ/ρ0)^γ - 1)`, clamped at 0, of air at `density` with rest density
-    /// `rest_density` (both kg/m³), Pa.
-    #[inline]
-    pub fn pressure(&self, density: f64, rest_density: f64) -> f64 {
-        let b = rest_density * self.sound_speed * self.sound_speed / self.exponent;
-        (b * ((density / rest_density).powf(self.exponent) - 1.0)).max(0.0)
-    }
-}
-
-/// Pressure of every air particle from its density and temperature (solids: 0, unused).
-pub fn equation_of_state(
-    kind: &[Kind],
-    density: &[f64],
-    temperature: &[f64],
-    eos: &TaitEos,
-    convection: &ConvectionModel,
-    pressure: &mut [f64],
-) {
-    pressure.par_iter_mut().enumerate().for_each(|(i, p)| {
-        *p = if kind[i] == Kind::Air {
-            eos.pressure(density[i], convection.rest_density_at(temperature[i]))
-        } else {
-            0.0
-        };
-    });
-}
-
-/// Body forces and material constants the momentum pass needs.
+/// Body forces, material constants and wall treatment of the flow passes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MomentumParams<const D: usize> {
     /// Gravitational acceleration, m/s².
@@ -102,16 +65,223 @@ pub struct MomentumParams<const D: usize> {
     pub sound_speed: f64,
     /// Smoothing length `h` of the artificial viscosity and the regulariser `η² = 0.01 h²`, m.
     pub smoothing_length: f64,
-    /// Eq. 1–2: the rest density `ρ0` (also the walls' density contribution) and the buoyancy.
+    /// Eq. 1–2: the rest density `ρ0(T)` and the buoyancy.
     pub convection: ConvectionModel,
+    /// Gravity in full or in the Boussinesq form.
+    pub body_force: BodyForce,
+    /// The volume `V` a lattice particle stands for (the walls' fluid mass is `ρ_w V`), m^D.
+    pub lattice_volume: f64,
+    /// Whether walls hold the air by the no-slip viscous term (else they are free-slip).
+    pub no_slip: bool,
+}
+
+/// The rest density the equation of state compares air at `t` °C with: Eq. 1's `ρ0(T)` in the
+/// full-gravity form, the reference in the Boussinesq form.
+#[inline]
+pub fn rest_density(body_force: &BodyForce, convection: &ConvectionModel, t: f64) -> f64 {
+    match *body_force {
+        BodyForce::FullGravity => convection.rest_density_at(t),
+        BodyForce::Boussinesq { reference_density } => reference_density,
+    }
+}
+
+impl<const D: usize> MomentumParams<D> {
+    /// [`rest_density`] of this flow at `t` °C.
+    #[inline]
+    pub fn rest_density_at(&self, t: f64) -> f64 {
+        rest_density(&self.body_force, &self.convection, t)
+    }
+
+    /// The body acceleration of air at `t` °C: gravity (or its Boussinesq part) and Eq. 2.
+    #[inline]
+    pub fn body_acceleration(&self, t: f64) -> Vector<D> {
+        let g = match self.body_force {
+            BodyForce::FullGravity => self.gravity,
+            BodyForce::Boussinesq { reference_density } => {
+                self.gravity * (self.convection.rest_density_at(t) / reference_density - 1.0)
+            }
+        };
+        g + self.up * self.convection.buoyancy_at(t)
+    }
+}
+
+/// The state of the wall particles the flow passes read, recomputed by every density pass (indexed
+/// by particle; entries of air particles are unused).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WallState<const D: usize> {
+    /// `ρ_w`, the Shepard average of the surrounding air's rest density, kg/m³.
+    pub rest_density: Vec<f64>,
+    /// `ρ_b`, the wall particle's summation density as a fluid particle, kg/m³.
+    pub density: Vec<f64>,
+    /// `p_b`, the equation of state at `ρ_b` against `ρ_w`, clamped at 0 (the outer layers of a
+    /// wall are deficient in neighbours and must not pull), Pa.
+    pub pressure: Vec<f64>,
+    /// `v_b = −ṽ_b d_b/d̄_b`, the no-slip extrapolation of the surrounding air's velocity, m/s.
+    pub velocity: Vec<Vector<D>>,
+}
+
+/// The wall particles' fluid state from the air around them (see the module documentation). A
+/// wall particle with no air in reach gets its own temperature's rest density, zero pressure and
+/// zero velocity; no air particle reads it.
+#[allow(clippy::too_many_arguments)]
+pub fn wall_state<const D: usize>(
+    nb: &Neighborhood<D>,
+    kind: &[Kind],
+    id: &[u32],
+    faces: &[Option<FacePlane>],
+    mass: &[f64],
+    temperature: &[f64],
+    velocity: &[Vector<D>],
+    params: &MomentumParams<D>,
+    eos: &TaitEos,
+    out: &mut WallState<D>,
+) {
+    let n = kind.len();
+    out.rest_density.resize(n, 0.0);
+    out.density.resize(n, 0.0);
+    out.pressure.resize(n, 0.0);
+    out.velocity.resize(n, Vector::zeros());
+    let v = params.lattice_volume;
+    let w0 = nb.kernel.w(0.0);
+    (
+        &mut out.rest_density,
+        &mut out.density,
+        &mut out.pressure,
+        &mut out.velocity,
+    )
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(b, (rest, rho, p, vel))| {
+            if kind[b] == Kind::Air {
+                (*rest, *rho, *p, *vel) = (0.0, 0.0, 0.0, Vector::zeros());
+                return;
+            }
+            let (mut w_air, mut rest_sum, mut m_air, mut w_wall) = (0.0, 0.0, 0.0, w0);
+            let mut v_sum = Vector::<D>::zeros();
+            let face = faces[id[b] as usize];
+            let mut h_sum = 0.0;
+            nb.for_each(b, |j, r_bj, r| {
+                let w = nb.kernel.w(r);
+                if kind[j] == Kind::Air {
+                    w_air += w;
+                    rest_sum += w * params.rest_density_at(temperature[j]);
+                    m_air += w * mass[j];
+                    v_sum += velocity[j] * w;
+                    if let Some(f) = face {
+                        h_sum += w * f.height(nb.position[b][f.axis] - r_bj[f.axis]);
+                    }
+                } else {
+                    w_wall += w;
+                }
+            });
+            if w_air > 0.0 {
+                *rest = rest_sum / w_air;
+                // Wall neighbours count at this particle's own rest density: walls do not move, so
+                // their part of ρ_b is a constant and any choice keeps the energy structure; this one
+                // makes a wall next to air at rest read exactly its rest density.
+                *rho = m_air + *rest * v * w_wall;
+                *p = eos.pressure(*rho, *rest).max(0.0);
+                // Through the face when there is one (and the air's mean lies above it).
+                let scale = match face {
+                    Some(f) if h_sum > 0.0 => {
+                        (-f.height(nb.position[b][f.axis])).max(0.0) / (h_sum / w_air)
+                    }
+                    _ => 1.0,
+                };
+                *vel = -v_sum * (scale / w_air);
+            } else {
+                *rest = params.rest_density_at(temperature[b]);
+                (*rho, *p, *vel) = (*rest, 0.0, Vector::zeros());
+            }
+        });
+}
+
+/// Summation density of the air particles into `out`:
+/// `ρ_i = Σ_{air j, i included} m_j W_ij + Σ_{wall b} ρ_w,b V W_ib`, with the walls' rest densities
+/// `wall_rest` (from [`wall_state`]) and the lattice volume `lattice_volume`; solids copy their
+/// (material) density from `density` to `out`.
+pub fn summation_density<const D: usize>(
+    nb: &Neighborhood<D>,
+    kind: &[Kind],
+    mass: &[f64],
+    wall_rest: &[f64],
+    lattice_volume: f64,
+    density: &[f64],
+    out: &mut [f64],
+) {
+    let w0 = nb.kernel.w(0.0);
+    out.par_iter_mut().enumerate().for_each(|(i, rho)| {
+        if kind[i] != Kind::Air {
+            *rho = density[i];
+            return;
+        }
+        let mut sum = mass[i] * w0;
+        nb.for_each(i, |j, _, r| {
+            let m = if kind[j] == Kind::Air {
+                mass[j]
+            } else {
+                wall_rest[j] * lattice_volume
+            };
+            sum += m * nb.kernel.w(r);
+        });
+        *rho = sum;
+    });
+}
+
+/// The Tait equation of state with a temperature-dependent rest density (Eq. 1),
+/// `p = B ((ρ / ρ0(T))^γ - 1)`, `B = ρ0 c² / γ`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaitEos {
+    /// Numerical sound speed `c` of the weakly compressible air, m/s, setting the stiffness
+    /// `B = ρ0 c²/γ` (a model parameter, not the physical speed of sound).
+    pub sound_speed: f64,
+    /// Tait exponent `γ` (dimensionless).
+    pub exponent: f64,
+    /// Whether pressure is clamped at 0. A free surface needs it (summation density is deficient
+    /// there, and tension would make particles clump, as in SPlisHSPlasH's WCSPH); air filling a
+    /// closed box does not, and there the clamp would leave expanded air with no restoring force.
+    pub clamp_negative: bool,
+}
+
+impl TaitEos {
+    /// Pressure `B ((ρ/ρ0)^γ - 1)` (clamped at 0 when the state says so) of air at `density` with
+    /// rest density `rest_density` (both kg/m³), Pa.
+    #[inline]
+    pub fn pressure(&self, density: f64, rest_density: f64) -> f64 {
+        let b = rest_density * self.sound_speed * self.sound_speed / self.exponent;
+        let p = b * ((density / rest_density).powf(self.exponent) - 1.0);
+        if self.clamp_negative { p.max(0.0) } else { p }
+    }
+}
+
+/// Pressure of every air particle from its density and temperature (solids: 0; the walls' own
+/// pressure is in [`WallState`]).
+pub fn equation_of_state<const D: usize>(
+    kind: &[Kind],
+    density: &[f64],
+    temperature: &[f64],
+    eos: &TaitEos,
+    params: &MomentumParams<D>,
+    pressure: &mut [f64],
+) {
+    pressure.par_iter_mut().enumerate().for_each(|(i, p)| {
+        *p = if kind[i] == Kind::Air {
+            eos.pressure(density[i], params.rest_density_at(temperature[i]))
+        } else {
+            0.0
+        };
+    });
 }
 
 /// Acceleration of every air particle (solids: zero):
-/// `a_i = -Σ_air m_j (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij - Σ_solid ρ0 V_b (p_i/ρ_i²) ∇W_ib`
-///       `+ Σ_air m_j ν (ρ_i+ρ_j)/(ρ_i ρ_j) F_ij v_ij - Σ_air m_j Π_ij ∇W_ij + g + σ_f/(T_max - T_i) up`,
-/// with Monaghan 1992 (Annu. Rev. Astron. Astrophys. 30, 543) artificial viscosity
-/// `Π_ij = -α c h (v_ij·r_ij) / (ρ̄_ij (r² + η²))` for approaching pairs (`v_ij·r_ij < 0`), else 0.
-/// The air–air terms are antisymmetric in (i, j), so momentum is conserved to round-off without walls.
+/// `a_i = -Σ_air m_j (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij - Σ_wall M_b (p_i/ρ_i² + p_b/ρ_b²) ∇W_ib`
+///       `+ Σ_{air, wall} m_j ν (ρ_i+ρ_j)/(ρ_i ρ_j) F_ij v_ij - Σ_air m_j Π_ij ∇W_ij + b(T_i)`,
+/// with `M_b = ρ_w,b V`, the walls' density, pressure and velocity from [`wall_state`] (the wall
+/// viscous term only when `no_slip`), `F_ij = r W'/(r² + η²)`, Monaghan 1992 (Annu. Rev. Astron.
+/// Astrophys. 30, 543) artificial viscosity `Π_ij = -α c h (v_ij·r_ij) / (ρ̄_ij (r² + η²))` for
+/// approaching air pairs (`v_ij·r_ij < 0`), else 0, and `b` the body acceleration
+/// ([`MomentumParams::body_acceleration`]). The air–air terms are antisymmetric in (i, j), so
+/// momentum is conserved to round-off without walls.
 #[allow(clippy::too_many_arguments)]
 pub fn momentum<const D: usize>(
     nb: &Neighborhood<D>,
@@ -121,13 +291,14 @@ pub fn momentum<const D: usize>(
     pressure: &[f64],
     velocity: &[Vector<D>],
     temperature: &[f64],
+    wall: &WallState<D>,
     params: &MomentumParams<D>,
     acceleration: &mut [Vector<D>],
 ) {
-    let rho0 = params.convection.rest_density;
     let h = params.smoothing_length;
     let av = params.artificial_viscosity * params.sound_speed * h;
     let eta2 = super::brookshaw::ETA2_OVER_H2 * h * h;
+    let v_lat = params.lattice_volume;
     acceleration.par_iter_mut().enumerate().for_each(|(i, a)| {
         if kind[i] != Kind::Air {
             *a = Vector::zeros();
@@ -143,29 +314,33 @@ pub fn momentum<const D: usize>(
             } else {
                 Vector::<D>::zeros()
             };
-            if kind[j] == Kind::Air {
-                let pj = pressure[j] / (density[j] * density[j]);
-                acc -= grad * (mass[j] * (pi + pj));
-                let v_ij = velocity[i] - velocity[j];
-                if params.viscosity > 0.0 {
-                    let f = r * dw / (r * r + eta2);
-                    let coef = mass[j] * params.viscosity * (density[i] + density[j])
-                        / (density[i] * density[j]);
-                    acc += v_ij * (coef * f);
-                }
-                if av > 0.0 {
-                    let vr = v_ij.dot(&r_ij);
-                    if vr < 0.0 {
-                        let pi_ij = -av * vr / (0.5 * (density[i] + density[j]) * (r * r + eta2));
-                        acc -= grad * (mass[j] * pi_ij);
-                    }
-                }
+            let (m_j, rho_j, p_j, v_j) = if kind[j] == Kind::Air {
+                (mass[j], density[j], pressure[j], velocity[j])
             } else {
-                acc -= grad * (2.0 * rho0 * mass[j] / density[j] * pi);
+                (
+                    wall.rest_density[j] * v_lat,
+                    wall.density[j],
+                    wall.pressure[j],
+                    wall.velocity[j],
+                )
+            };
+            let pj = p_j / (rho_j * rho_j);
+            acc -= grad * (m_j * (pi + pj));
+            let v_ij = velocity[i] - v_j;
+            let air = kind[j] == Kind::Air;
+            if params.viscosity > 0.0 && (air || params.no_slip) {
+                let f = r * dw / (r * r + eta2);
+                let coef = m_j * params.viscosity * (density[i] + rho_j) / (density[i] * rho_j);
+                acc += v_ij * (coef * f);
+            }
+            if av > 0.0 && air {
+                let vr = v_ij.dot(&r_ij);
+                if vr < 0.0 {
+                    let pi_ij = -av * vr / (0.5 * (density[i] + rho_j) * (r * r + eta2));
+                    acc -= grad * (m_j * pi_ij);
+                }
             }
         });
-        acc += params.gravity;
-        acc += params.up * params.convection.buoyancy_at(temperature[i]);
-        *a = acc;
+        *a = acc + params.body_acceleration(temperature[i]);
     });
 }

@@ -9,6 +9,7 @@ pub mod fluid;
 pub mod heat;
 pub mod humidity;
 pub mod phase;
+pub mod shifting;
 
 use crate::domain::Domain;
 use crate::kernel::Kernel;

@@ -12,6 +12,7 @@
 //! Per step: neighbours → density + EOS → forces → heat → humidity → choose `dt` → integrate →
 //! phase (RH, dew point, condensation) → check the state.
 
+pub mod guard;
 pub mod timestep;
 
 use std::time::{Duration, Instant};
@@ -152,6 +153,7 @@ pub struct Simulation<const D: usize, B: Backend<D>> {
     pub plan: Plan,
     limits: Limits,
     convection: ConvectionModel,
+    guard: Option<guard::Guard>,
     reorder_every: usize,
     stats: [PassStats; 8],
     limit_counts: [u64; 6],
@@ -238,6 +240,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             plan,
             limits,
             convection: scene.convection,
+            guard: guard::Guard::for_scene(scene),
             reorder_every: scene.reorder_every,
             stats: Default::default(),
             limit_counts: [0; 6],
@@ -316,6 +319,9 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
         };
         self.last = Some(info);
         self.backend.check(&self.convection, self.step)?;
+        if let Some(g) = self.guard.as_mut() {
+            g.check(&mut self.backend, self.step)?;
+        }
         Ok(info)
     }
 

@@ -3,6 +3,7 @@
 //! always be rebuilt from the committed numbers.
 
 pub mod committed;
+pub mod field;
 mod figures;
 pub mod plot;
 mod table;
@@ -32,5 +33,6 @@ pub fn build_all(reports: &Path) -> Result<Vec<PathBuf>, ReportError> {
     figures::humidity(reports, &mut written)?;
     figures::phase(reports, &mut written)?;
     figures::gpu(reports, &mut written)?;
+    figures::validation(reports, &mut written)?;
     Ok(written)
 }

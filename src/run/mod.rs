@@ -21,7 +21,7 @@ use crate::physics::heat::HeatScheme;
 use crate::physics::phase::KELVIN;
 use crate::pipeline::timestep::DtLimit;
 use crate::pipeline::{Pass, PassStats, RunError, Simulation};
-use crate::scene::Scene;
+use crate::scene::{NegativePressure, Scene, WallCondition};
 
 /// Which back end runs the particle passes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -84,6 +84,7 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
             TaitEos {
                 sound_speed: f.sound_speed,
                 exponent: f.tait_exponent,
+                clamp_negative: f.negative_pressure == NegativePressure::Clamp,
             },
         ),
         None => (
@@ -93,6 +94,7 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
             TaitEos {
                 sound_speed: 1.0,
                 exponent: 7.0,
+                clamp_negative: false,
             },
         ),
     };
@@ -118,10 +120,19 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
             sound_speed: eos.sound_speed,
             smoothing_length: scene.smoothing_length,
             convection: scene.convection,
+            body_force: scene.body_force(),
+            lattice_volume: scene.lattice_volume(),
+            no_slip: scene
+                .fluid
+                .as_ref()
+                .is_none_or(|f| f.walls == WallCondition::NoSlip),
         },
         heat: scene.heat.unwrap_or(HeatScheme::ClearyMonaghan),
         moving: scene.fluid.is_some(),
+        shifting: scene.fluid.as_ref().map_or(0.0, |f| f.particle_shifting),
         fixed_temperature: fixed,
+        faces: scene.face_conditions(),
+        face_planes: scene.face_planes(),
         ambient: scene.ambient_layer::<D>(),
         humidity: scene.humidity.as_ref().map(|h| (h.scheme, h.diffusivity)),
         condensation: scene.humidity.as_ref().is_some_and(|h| h.condensation),

@@ -3,6 +3,7 @@
 
 use crate::domain::Domain;
 use crate::particles::{Kind, Particles, Vector};
+use crate::physics::fluid::BodyForce;
 use crate::physics::heat::ambient::{AmbientLayer, AmbientModel};
 
 use super::*;
@@ -13,7 +14,7 @@ impl Scene {
         (((hi - lo) / self.spacing) + 1e-9).floor().max(0.0) as usize
     }
 
-    fn block_count(&self, min: &[f64], max: &[f64]) -> usize {
+    pub(super) fn block_count(&self, min: &[f64], max: &[f64]) -> usize {
         (0..self.dimension)
             .map(|k| self.lattice_axis(min[k], max[k]))
             .product()
@@ -107,27 +108,92 @@ impl Scene {
         )
     }
 
+    /// The volume `V` a lattice particle stands for as the scene's kernel sees it
+    /// ([`crate::kernel::Kernel::lattice_volume`]), m^D.
+    pub fn lattice_volume(&self) -> f64 {
+        let (k, h, dx) = (self.kernel, self.smoothing_length, self.spacing);
+        match self.dimension {
+            1 => crate::kernel::Kernel::<1>::new(k, h).lattice_volume(dx),
+            2 => crate::kernel::Kernel::<2>::new(k, h).lattice_volume(dx),
+            _ => crate::kernel::Kernel::<3>::new(k, h).lattice_volume(dx),
+        }
+    }
+
+    /// The momentum equation's body-force form with its reference density.
+    pub fn body_force(&self) -> BodyForce {
+        match self.fluid.as_ref() {
+            Some(f) if f.body_force == BodyForceKind::Boussinesq => BodyForce::Boussinesq {
+                reference_density: self.convection.rest_density_at(f.reference_temperature_c),
+            },
+            _ => BodyForce::FullGravity,
+        }
+    }
+
+    /// The initial density of air at `x` with rest density `rest`: hydrostatic under full gravity
+    /// (the Tait equation of state integrated down from zero pressure at the top of the air,
+    /// `ρ = ρ_rest [1 + (γ−1) g d / c²]^{1/(γ−1)}` at depth `d`), the rest density otherwise.
+    fn initial_density(&self, x: &[f64], rest: f64) -> f64 {
+        let Some(f) = self.fluid.as_ref() else {
+            return rest;
+        };
+        let g = f.gravity.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if f.body_force == BodyForceKind::Boussinesq || g == 0.0 {
+            return rest;
+        }
+        // Height against gravity; the top of the air is half a spacing above its highest point.
+        let up = |p: &[f64]| -> f64 {
+            -(0..self.dimension)
+                .map(|k| p[k] * f.gravity[k])
+                .sum::<f64>()
+                / g
+        };
+        let top = self
+            .air_blocks
+            .iter()
+            .flat_map(|b| (0..(1usize << self.dimension)).map(move |c| (b, c)))
+            .map(|(b, c)| {
+                let corner: Vec<f64> = (0..self.dimension)
+                    .map(|k| if c >> k & 1 == 1 { b.max[k] } else { b.min[k] })
+                    .collect();
+                up(&corner)
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        let depth = (top - up(x)).max(0.0);
+        let gm1 = f.tait_exponent - 1.0;
+        if gm1.abs() < 1e-12 {
+            return rest * (g * depth / (f.sound_speed * f.sound_speed)).exp();
+        }
+        rest * (1.0 + gm1 * g * depth / (f.sound_speed * f.sound_speed)).powf(1.0 / gm1)
+    }
+
     /// The initial particles: air blocks then solid blocks, each on a lattice of spacing `Δx`.
-    /// Air mass is `ρ0(T) Δx^D` (Eq. 1 at the block temperature), so air starts at its rest density.
-    /// Solid mass is `ρ_solid Δx^D`: a wall particle stands for its lattice volume `Δx^D`.
+    /// Every particle stands for the lattice volume `V` ([`Scene::lattice_volume`]), so summation
+    /// density reads what a particle was given: air mass is `ρ V` with `ρ` the rest density of the
+    /// equation of state (Eq. 1 at the block temperature under full gravity, compressed to the
+    /// hydrostatic profile; the Boussinesq reference otherwise), so air starts at rest in
+    /// equilibrium. Solid mass is `ρ_solid V`.
     pub fn build<const D: usize>(&self) -> Particles<D> {
         assert_eq!(D, self.dimension, "scene dimension");
-        let vol = self.spacing.powi(D as i32);
+        let vol = self.lattice_volume();
+        let body = self.body_force();
         let mut p = Particles::<D>::default();
         for b in &self.air_blocks {
-            let rho = self.convection.rest_density_at(b.temperature_c);
+            let rest = match body {
+                BodyForce::FullGravity => self.convection.rest_density_at(b.temperature_c),
+                BodyForce::Boussinesq { reference_density } => reference_density,
+            };
             let v = Vector::<D>::from_column_slice(&b.velocity);
             // Vapour from RH at the block temperature, as a specific humidity of the particle's mass.
-            let vapour = crate::physics::phase::specific_humidity(
+            let q = crate::physics::phase::specific_humidity(
                 b.temperature_c,
                 b.relative_humidity_percent,
-            ) * rho
-                * vol;
+            );
             for x in self
                 .block_points(&b.min, &b.max)
                 .iter()
                 .filter(|x| self.simulated(x))
             {
+                let rho = self.initial_density(x, rest);
                 let x = Vector::<D>::from_column_slice(x);
                 p.push(
                     Kind::Air,
@@ -140,7 +206,7 @@ impl Scene {
                     self.air_heat_capacity,
                     self.air_conductivity,
                 );
-                *p.vapour.last_mut().unwrap() = vapour;
+                *p.vapour.last_mut().unwrap() = q * rho * vol;
             }
         }
         for b in &self.solid_blocks {
@@ -187,13 +253,81 @@ impl Scene {
         Some((a.model, layer))
     }
 
-    /// Whether solid particle block `k` holds its temperature fixed; indexed by particle.
+    /// The face plane of every solid particle (`None` for air and for solids whose block touches no
+    /// air block), indexed by particle: of the block's faces that an air block touches (the air
+    /// block's opposite side on the same plane, overlapping it), the nearest.
+    pub fn face_planes(&self) -> Vec<Option<crate::physics::heat::face::FacePlane>> {
+        use crate::physics::heat::face::FacePlane;
+        let (air, _) = self.particle_counts();
+        let mut out = vec![None; air];
+        let tol = 1e-9 * self.spacing;
+        for b in &self.solid_blocks {
+            let mut planes = Vec::new();
+            for a in &self.air_blocks {
+                // The blocks must overlap on every other axis for the face to be shared.
+                let overlap = |k: usize| {
+                    (0..self.dimension)
+                        .filter(|&m| m != k)
+                        .all(|m| a.min[m] < b.max[m] - tol && a.max[m] > b.min[m] + tol)
+                };
+                for k in 0..self.dimension {
+                    if (a.min[k] - b.max[k]).abs() < tol && overlap(k) {
+                        planes.push(FacePlane {
+                            axis: k,
+                            coordinate: b.max[k],
+                            outward: 1.0,
+                        });
+                    }
+                    if (a.max[k] - b.min[k]).abs() < tol && overlap(k) {
+                        planes.push(FacePlane {
+                            axis: k,
+                            coordinate: b.min[k],
+                            outward: -1.0,
+                        });
+                    }
+                }
+            }
+            for x in self.block_points(&b.min, &b.max) {
+                out.push(planes.iter().copied().min_by(|p, q| {
+                    p.height(x[p.axis])
+                        .abs()
+                        .total_cmp(&q.height(x[q.axis]).abs())
+                }));
+            }
+        }
+        out
+    }
+
+    /// The face condition of every solid particle (`None`: none), indexed by particle: insulating
+    /// blocks mirror the air; blocks held at their face hold it at their face plane
+    /// ([`Scene::face_planes`]).
+    pub fn face_conditions(&self) -> Vec<Option<crate::physics::heat::face::FaceCondition>> {
+        use crate::physics::heat::face::FaceCondition;
+        let planes = self.face_planes();
+        let (air, _) = self.particle_counts();
+        let mut out = vec![None; air];
+        let mut k = air;
+        for b in &self.solid_blocks {
+            for _ in 0..self.block_count(&b.min, &b.max) {
+                out.push(match (b.thermal, b.held_at) {
+                    (SolidThermal::Insulating, _) => Some(FaceCondition::Insulating),
+                    (_, HeldAt::Face) => planes[k].map(FaceCondition::Held),
+                    _ => None,
+                });
+                k += 1;
+            }
+        }
+        out
+    }
+
+    /// Whether solid particle block `k` holds its temperature fixed (thermostats, and insulating
+    /// solids, whose temperature is never their own); indexed by particle.
     pub fn fixed_temperature_mask(&self) -> Vec<bool> {
         let (air, _) = self.particle_counts();
         let mut mask = vec![false; air];
         for b in &self.solid_blocks {
             mask.extend(std::iter::repeat_n(
-                b.fixed_temperature,
+                b.fixed_temperature || b.thermal == SolidThermal::Insulating,
                 self.block_count(&b.min, &b.max),
             ));
         }

@@ -8,12 +8,14 @@ mod build;
 mod check;
 mod default;
 mod error;
+mod flow;
 mod limits;
 mod schema;
 mod validate;
 
 pub use default::{DEFAULT_SCENE, DEFAULT_SCENE_NAME};
 pub use error::SceneError;
+pub use flow::FlowNumbers;
 pub use limits::{ABSOLUTE_ZERO_C, MAX_PARTICLES, MAX_SCENE_TEMPERATURE_C, MAX_SPEED_M_PER_S};
 
 use std::path::Path;
@@ -63,6 +65,71 @@ pub struct SolidBlock {
     pub heat_capacity: f64,
     /// Held at its temperature (a thermostat) instead of conducting.
     pub fixed_temperature: bool,
+    /// Where a thermostat holds its temperature: at its particles or at its face.
+    pub held_at: HeldAt,
+    /// Conducting, or an insulating mirror.
+    pub thermal: SolidThermal,
+}
+
+/// `solid_block.held_at`: where a fixed-temperature solid holds its temperature.
+#[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum HeldAt {
+    /// Every particle at the temperature (the condition sits about a spacing inside the solid).
+    Particles,
+    /// At the face the block shares with an air block (`physics::heat::face`).
+    Face,
+}
+
+/// `solid_block.thermal`: how a solid takes part in the heat pass.
+#[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SolidThermal {
+    /// It conducts (or, with `fixed_temperature`, holds its temperature).
+    Conducting,
+    /// No heat crosses its face: its particles mirror the air's temperature (`physics::heat::face`).
+    Insulating,
+}
+
+/// `fluid.body_force`: how gravity enters the momentum equation.
+#[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyForceKind {
+    /// Gravity in full, Eq. 1's `ρ0(T)` in the equation of state (the paper's form).
+    FullGravity,
+    /// The hydrostatic part removed: `g (ρ0(T)/ρ_ref − 1)`, one rest density `ρ_ref`.
+    Boussinesq,
+}
+
+/// `fluid.negative_pressure`: whether the equation of state may give tension.
+#[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum NegativePressure {
+    /// Air filling a closed box: pressure below the rest density is negative.
+    Allow,
+    /// A free surface: pressure clamped at 0.
+    Clamp,
+}
+
+/// `fluid.walls`: the tangential condition walls put on the air.
+#[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum WallCondition {
+    /// The viscous term holds the air at the wall (zero velocity at the face).
+    NoSlip,
+    /// No viscous term with the wall.
+    FreeSlip,
+}
+
+/// `fluid.on_compressibility_violation`: what a run does when the Mach number or the density
+/// variation passes its threshold.
+#[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum OnViolation {
+    /// Stop, naming the step, the particle and the quantity.
+    Stop,
+    /// Log a warning (once per quantity) and go on.
+    Warn,
 }
 
 /// Flow parameters; absent in pure-diffusion scenes, whose particles never move.
@@ -78,6 +145,25 @@ pub struct Fluid {
     pub artificial_viscosity: f64,
     /// Gravitational acceleration, m/s².
     pub gravity: Vec<f64>,
+    /// Gravity in full or in the Boussinesq form.
+    pub body_force: BodyForceKind,
+    /// `T_ref` of the Boussinesq form, °C (the mean initial air temperature when the file gives
+    /// none; unused in the full-gravity form).
+    pub reference_temperature_c: f64,
+    /// Whether the equation of state may give tension.
+    pub negative_pressure: NegativePressure,
+    /// No-slip or free-slip walls.
+    pub walls: WallCondition,
+    /// Largest Mach number `|v|/c` a run accepts (0.3 when the file gives none).
+    pub max_mach_number: f64,
+    /// Largest `|ρ/ρ_rest − 1|` of an air particle a run accepts (0.05 when the file gives none).
+    pub max_density_variation: f64,
+    /// Stop or warn when a threshold is passed.
+    pub on_compressibility_violation: OnViolation,
+    /// Why the scene may break the sound-speed rule (`None`: it must keep it).
+    pub waive_sound_speed_rule: Option<String>,
+    /// The particle-shifting coefficient `A` (0: none), `physics::shifting`.
+    pub particle_shifting: f64,
 }
 
 /// Eq. 11: the simulated (high-participation) box and the ambient standing in for the rest.

@@ -73,6 +73,15 @@ pub(super) struct FluidFile {
     pub(super) kinematic_viscosity_m2_per_s: f64,
     pub(super) artificial_viscosity: Option<f64>,
     pub(super) gravity_m_per_s2: Vec<f64>,
+    pub(super) body_force: Option<super::BodyForceKind>,
+    pub(super) reference_temperature_c: Option<f64>,
+    pub(super) negative_pressure: Option<super::NegativePressure>,
+    pub(super) walls: Option<super::WallCondition>,
+    pub(super) max_mach_number: Option<f64>,
+    pub(super) max_density_variation: Option<f64>,
+    pub(super) on_compressibility_violation: Option<super::OnViolation>,
+    pub(super) waive_sound_speed_rule: Option<String>,
+    pub(super) particle_shifting: Option<f64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -150,6 +159,8 @@ pub(super) struct SolidBlockFile {
     pub(super) thermal_conductivity_w_per_m_k: f64,
     pub(super) heat_capacity_j_per_kg_k: f64,
     pub(super) fixed_temperature: Option<bool>,
+    pub(super) held_at: Option<super::HeldAt>,
+    pub(super) thermal: Option<super::SolidThermal>,
 }
 
 #[derive(Deserialize, Debug, Clone)]

@@ -84,34 +84,7 @@ impl Scene {
         )?;
         let fluid = match &raw.fluid {
             None => None,
-            Some(f) => Some(Fluid {
-                sound_speed: c.positive("fluid.sound_speed_m_per_s", f.sound_speed_m_per_s)?,
-                tait_exponent: c.range(
-                    "fluid.tait_exponent",
-                    f.tait_exponent.unwrap_or(7.0),
-                    1.0,
-                    false,
-                    10.0,
-                    false,
-                )?,
-                kinematic_viscosity: c.range(
-                    "fluid.kinematic_viscosity_m2_per_s",
-                    f.kinematic_viscosity_m2_per_s,
-                    0.0,
-                    false,
-                    1e3,
-                    false,
-                )?,
-                artificial_viscosity: c.range(
-                    "fluid.artificial_viscosity",
-                    f.artificial_viscosity.unwrap_or(0.0),
-                    0.0,
-                    false,
-                    2.0,
-                    false,
-                )?,
-                gravity: c.vector("fluid.gravity_m_per_s2", &f.gravity_m_per_s2, dim)?,
-            }),
+            Some(f) => Some(Scene::validate_fluid(&c, f, dim)?),
         };
         let convection = match &raw.convection {
             None => ConvectionModel {
@@ -299,9 +272,29 @@ impl Scene {
                     b.heat_capacity_j_per_kg_k,
                 )?,
                 fixed_temperature: b.fixed_temperature.unwrap_or(false),
+                held_at: match (b.held_at, b.fixed_temperature.unwrap_or(false)) {
+                    (Some(HeldAt::Face), false) => {
+                        return Err(c.invalid(
+                            &format!("{p}.held_at"),
+                            "\"face\"",
+                            "\"face\" only with fixed_temperature = true",
+                        ));
+                    }
+                    (h, _) => h.unwrap_or(HeldAt::Particles),
+                },
+                thermal: match (b.thermal, b.fixed_temperature.unwrap_or(false)) {
+                    (Some(SolidThermal::Insulating), true) => {
+                        return Err(c.invalid(
+                            &format!("{p}.thermal"),
+                            "\"insulating\"",
+                            "\"insulating\" only without fixed_temperature (an insulating solid holds no temperature)",
+                        ));
+                    }
+                    (t, _) => t.unwrap_or(SolidThermal::Conducting),
+                },
             });
         }
-        let scene = Scene {
+        let mut scene = Scene {
             name: raw.name.clone().unwrap_or_else(|| "unnamed".to_string()),
             dimension: dim,
             kernel: raw.kernel.unwrap_or(KernelKind::CubicSpline),
@@ -348,6 +341,7 @@ impl Scene {
         if total > MAX_PARTICLES {
             return Err(c.invalid("particles.spacing_m", spacing, format!("a spacing that builds at most {MAX_PARTICLES} particles (this one builds {total})")));
         }
+        scene.finish_flow(&c)?;
         Ok(scene)
     }
 

@@ -3,5 +3,6 @@
 //! (or humidity) operator alone on regular or jittered lattices.
 
 pub mod analytic;
+pub mod cavity;
 pub mod composite_slab;
 pub mod diffusion;

@@ -176,10 +176,48 @@ pub fn finish(
         name,
     };
     // Realistic densities: one CPU density pass first.
-    let mut out = c.density.clone();
-    fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut out);
-    c.density = out;
+    let velocity = vec![Vector::<3>::zeros(); c.pos.len()];
+    c.density = cpu_flow(&c, &velocity).1;
     c
+}
+
+/// The CPU's flow state of a cloud moving at `velocity`: the walls' state, the summation density
+/// and the equation of state's pressure (the reference the device's density pass is held to).
+pub fn cpu_flow(c: &Cloud, velocity: &[Vector<3>]) -> (fluid::WallState<3>, Vec<f64>, Vec<f64>) {
+    let cfg = config(c);
+    let mut wall = fluid::WallState::default();
+    fluid::wall_state(
+        &nb(c),
+        &c.kind,
+        &(0..c.pos.len() as u32).collect::<Vec<_>>(),
+        &cfg.face_planes,
+        &c.mass,
+        &c.temperature,
+        velocity,
+        &cfg.momentum,
+        &cfg.eos,
+        &mut wall,
+    );
+    let mut density = c.density.clone();
+    fluid::summation_density(
+        &nb(c),
+        &c.kind,
+        &c.mass,
+        &wall.rest_density,
+        cfg.momentum.lattice_volume,
+        &c.density,
+        &mut density,
+    );
+    let mut pressure = vec![0.0; c.pos.len()];
+    fluid::equation_of_state(
+        &c.kind,
+        &density,
+        &c.temperature,
+        &cfg.eos,
+        &cfg.momentum,
+        &mut pressure,
+    );
+    (wall, density, pressure)
 }
 
 #[derive(Serialize)]
@@ -276,6 +314,7 @@ pub const CONVECTION: ConvectionModel = ConvectionModel {
 pub const EOS: TaitEos = TaitEos {
     sound_speed: 2.0,
     exponent: 7.0,
+    clamp_negative: true,
 };
 
 /// The back ends' configuration for a cloud: flow at c = 2 m/s, γ = 7, ν = 1e-4 m²/s, α = 0.1,
@@ -293,10 +332,28 @@ pub fn config(c: &Cloud) -> CpuConfig<3> {
             sound_speed: EOS.sound_speed,
             smoothing_length: c.kernel.smoothing_length(),
             convection: CONVECTION,
+            body_force: dewsph::physics::fluid::BodyForce::FullGravity,
+            // The lattice volume only scales the walls' fluid mass; both back ends read the same.
+            lattice_volume: (c.kernel.smoothing_length() / 1.3).powi(3),
+            no_slip: true,
         },
         heat: HeatScheme::Eq10,
         moving: true,
+        shifting: 0.0,
         fixed_temperature: vec![false; c.pos.len()],
+        faces: vec![None; c.pos.len()],
+        // Solids below z = 0 (the floors) have their face there.
+        face_planes: (0..c.pos.len())
+            .map(|i| {
+                (c.kind[i] == Kind::Solid && c.pos[i][2] < 0.0).then_some(
+                    dewsph::physics::heat::face::FacePlane {
+                        axis: 2,
+                        coordinate: 0.0,
+                        outward: 1.0,
+                    },
+                )
+            })
+            .collect(),
         ambient: None,
         humidity: None,
         condensation: false,

@@ -17,8 +17,7 @@ fn a_slightly_wrong_gpu_pass_falls_outside_the_tolerance() {
     let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
     let Some(ctx) = context() else { return };
     let c = random_cloud();
-    let mut cpu = c.density.clone();
-    fluid::summation_density(&nb(&c), &c.kind, &c.mass, 1.2, &c.density, &mut cpu);
+    let cpu = cpu_flow(&c, &vec![Vector::zeros(); c.pos.len()]).1;
     let mut cfg = config(&c);
     cfg.kernel = Kernel::<3>::new(KernelKind::CubicSpline, c.kernel.smoothing_length() * 1.001);
     let mut gpu = on_device(&ctx, cfg, particles(&c));
@@ -159,8 +158,7 @@ fn neighbors_should_match_reference() {
 #[test]
 fn density_should_match_reference() {
     each_pass(&BOTH, "kg/m³", "agreement_density.csv", |ctx, c| {
-        let mut cpu = c.density.clone();
-        fluid::summation_density(&nb(c), &c.kind, &c.mass, 1.2, &c.density, &mut cpu);
+        let cpu = cpu_flow(c, &vec![Vector::zeros(); c.pos.len()]).1;
         let mut gpu = on_device(ctx, config(c), particles(c));
         gpu.density();
         let gpu = gpu.particles().density.clone();
@@ -184,28 +182,24 @@ fn forces_should_match_reference() {
                 }
             })
             .collect();
-        let mut pressure = vec![0.0; n];
-        fluid::equation_of_state(
-            &c.kind,
-            &c.density,
-            &c.temperature,
-            &EOS,
-            &CONVECTION,
-            &mut pressure,
-        );
+        // The device runs its own density pass (the walls' state reads the velocities); the CPU
+        // reference runs the same passes on the same inputs.
+        let (wall, density, pressure) = cpu_flow(c, &velocity);
         let cfg = config(c);
         let mut cpu = vec![Vector::<3>::zeros(); n];
         fluid::momentum(
             &nb(c),
             &c.kind,
             &c.mass,
-            &c.density,
+            &density,
             &pressure,
             &velocity,
             &c.temperature,
+            &wall,
             &cfg.momentum,
             &mut cpu,
         );
+        let v_lat = cfg.momentum.lattice_volume;
         // Σ of the magnitudes of every term of a_i.
         let h = c.kernel.smoothing_length();
         let eta2 = 0.01 * h * h;
@@ -215,23 +209,28 @@ fn forces_should_match_reference() {
                 if c.kind[i] != Kind::Air {
                     return 0.0;
                 }
-                let pi = pressure[i] / (c.density[i] * c.density[i]);
+                let pi = (pressure[i] / (density[i] * density[i])).abs();
                 let mut b = 9.81 + 5.0 / (100.0 - c.temperature[i]);
                 nb(c).for_each(i, |j, rij, r| {
                     let g = c.kernel.gradient(&rij, r).norm();
-                    if c.kind[j] == Kind::Air {
-                        let pj = pressure[j] / (c.density[j] * c.density[j]);
-                        b += c.mass[j] * (pi + pj) * g;
-                        let coef = c.mass[j] * 1e-4 * (c.density[i] + c.density[j])
-                            / (c.density[i] * c.density[j]);
-                        b += (coef * pair_weight(&c.kernel, r)).abs()
-                            * (velocity[i].norm() + velocity[j].norm());
-                        let vr = (velocity[i] - velocity[j]).dot(&rij).abs();
-                        b += c.mass[j] * av * vr
-                            / (0.5 * (c.density[i] + c.density[j]) * (r * r + eta2))
-                            * g;
+                    let (m_j, rho_j, p_j, v_j) = if c.kind[j] == Kind::Air {
+                        (c.mass[j], density[j], pressure[j], velocity[j])
                     } else {
-                        b += 2.0 * 1.2 * c.mass[j] / c.density[j] * pi * g;
+                        (
+                            wall.rest_density[j] * v_lat,
+                            wall.density[j],
+                            wall.pressure[j],
+                            wall.velocity[j],
+                        )
+                    };
+                    let pj = (p_j / (rho_j * rho_j)).abs();
+                    b += m_j * (pi + pj) * g;
+                    let coef = m_j * 1e-4 * (density[i] + rho_j) / (density[i] * rho_j);
+                    b += (coef * pair_weight(&c.kernel, r)).abs()
+                        * (velocity[i].norm() + v_j.norm());
+                    if c.kind[j] == Kind::Air {
+                        let vr = (velocity[i] - v_j).dot(&rij).abs();
+                        b += m_j * av * vr / (0.5 * (density[i] + rho_j) * (r * r + eta2)) * g;
                     }
                 });
                 b
@@ -239,8 +238,8 @@ fn forces_should_match_reference() {
             .collect();
         let mut p = particles(c);
         p.velocity = velocity;
-        p.pressure = pressure;
         let mut gpu = on_device(ctx, cfg, p);
+        gpu.density();
         gpu.forces();
         let gpu = gpu.accelerations();
         (0..3)

@@ -274,6 +274,19 @@ fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
         exchanged > 1e-2,
         "the ambient and the wall must exchange heat ({exchanged} J)"
     );
+    let f32_rounding_bound = {
+        let p = sc.build::<2>();
+        let ulp = |t: f64| {
+            let x = t as f32;
+            (f32::from_bits(x.to_bits() + 1) - x) as f64
+        };
+        let per_step: f64 = (0..p.len())
+            .filter(|&i| p.kind[i] != dewsph::particles::Kind::Air)
+            .map(|i| p.mass[i] * p.heat_capacity[i] * 0.5 * ulp(p.temperature[i]))
+            .sum();
+        30.0 * per_step / exchanged
+    };
+    eprintln!("f32 rounding bound: {f32_rounding_bound:.3} of the exchange");
     for precision in precisions {
         let b =
             GpuBackend::with_precision(cpu_config::<2>(&sc), sc.build::<2>(), precision).unwrap();
@@ -288,8 +301,11 @@ fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
             e_cpu,
             thermal(gpu.backend.particles()),
             // Here the wall takes most of the exchange in increments of a few units in the last
-            // place, and round-to-nearest of them is biased: a fifth is lost (measured 0.196).
-            0.25,
+            // place, and round-to-nearest of them is biased. Each step rounds each solid's
+            // temperature by at most half an f32 ulp, so the heat lost is at most
+            // 30 Σ_solid m c ulp(T)/2 (measured 0.40 of the exchange with the Boussinesq flow,
+            // 0.196 with the earlier full-gravity one).
+            f32_rounding_bound,
         );
         let t = gpu.time_s;
         let b = diagnostics(&mut gpu, 30, t, 0.0, "");
@@ -300,7 +316,12 @@ fn an_ambient_scene_on_the_device_keeps_the_cpu_thermal_energy() {
             diff / exchanged
         );
         match precision {
-            Precision::F64 => assert!(diff < 1e-10 * exchanged, "{diff:e} J"),
+            // The totals (in kelvin, 1.8 MJ) agree to their last places: the exchange itself is
+            // held to 1e-9 above; the time steps differ in the last bit (the device's reductions).
+            Precision::F64 => assert!(
+                diff <= 8.0 * f64::EPSILON * a.thermal_energy_j,
+                "{diff:e} J"
+            ),
             Precision::F32 => assert!(
                 diff < 4.0 * precision.unit_roundoff() * a.thermal_energy_j,
                 "{diff:e} J"

@@ -20,7 +20,6 @@ use crate::backend::cpu::{CpuBackend, CpuConfig};
 use crate::backend::{Backend, HeatBooks, Rates};
 use crate::health::RunError;
 use crate::kernel::KernelKind;
-use crate::neighbor::NeighborList;
 use crate::particles::{CondensationEvent, Drop, Particles};
 use crate::physics::convection::ConvectionModel;
 use crate::physics::heat::HeatScheme;
@@ -53,13 +52,15 @@ pub struct GpuBackend<const D: usize> {
     /// Configuration, the host copy of the particles (valid when `host_current`), the phase pass
     /// and the drops.
     cpu: CpuBackend<D>,
-    ctx: Arc<GpuContext>,
-    dev: DeviceState,
+    pub(super) ctx: Arc<GpuContext>,
+    pub(super) dev: DeviceState,
     host_current: bool,
     /// Tait exponent (an integer) and Eq. 1–2 constants for `resident.wgsl`.
     gamma: u32,
     /// The limiter's maxima, reduced on demand once per step.
     rates: Cell<Option<Rates>>,
+    /// The largest air expansion and compression `∓(ρ/ρ_rest − 1)` at the last check.
+    density_variation: Cell<[f64; 2]>,
     transfers: Cell<Transfers>,
     humidity: Option<(u32, f64)>,
     /// The uniforms that do not change during a run: `resident.wgsl`'s `Step` for the EOS and
@@ -113,6 +114,7 @@ impl<const D: usize> GpuBackend<D> {
             host_current: true,
             gamma,
             rates: Cell::new(None),
+            density_variation: Cell::new([0.0; 2]),
             transfers: Cell::new(Transfers {
                 uploads: 1,
                 ..Transfers::default()
@@ -133,6 +135,17 @@ impl<const D: usize> GpuBackend<D> {
     /// What the device passes cannot do, refused with a message naming it: the scheme codes of
     /// the heat and humidity passes, and the Tait exponent as an integer.
     fn check_supported(cfg: &CpuConfig<D>) -> Result<Supported, GpuError> {
+        if cfg.shifting > 0.0 {
+            return Err(GpuError::Unsupported(
+                "particle shifting (fluid.particle_shifting); use --backend cpu".into(),
+            ));
+        }
+        if cfg.faces.iter().any(Option::is_some) {
+            return Err(GpuError::Unsupported(
+                "a thermostat held at its face (solid_block.held_at = \"face\"); use --backend cpu"
+                    .into(),
+            ));
+        }
         if cfg.kernel.kind() != KernelKind::CubicSpline {
             return Err(GpuError::Unsupported(format!(
                 "kernel {}; use --backend cpu",
@@ -185,42 +198,6 @@ impl<const D: usize> GpuBackend<D> {
             .expect("device poll");
     }
 
-    /// The last force pass's accelerations, copied back (for tests: the integration pass alone is
-    /// compared against the CPU formula on the device's own inputs).
-    pub fn accelerations(&self) -> Vec<[f64; 3]> {
-        let v = self.ctx.read_reals(&self.dev.acc, 4 * self.dev.n);
-        v.chunks_exact(4).map(|c| [c[0], c[1], c[2]]).collect()
-    }
-
-    /// The last heat pass's `dT/dt`, K/s, copied back (for tests).
-    pub fn heat_rates(&self) -> Vec<f64> {
-        let v = self.ctx.read_reals(&self.dev.heat_rate, 2 * self.dev.n);
-        v.chunks_exact(2).map(|c| c[0]).collect()
-    }
-
-    /// The last neighbour pass's list, copied back (for tests: the device's own search against the
-    /// CPU grid).
-    pub fn neighbor_list(&self) -> NeighborList {
-        let list = self.dev.list.as_ref().expect("a neighbour pass runs first");
-        self.ctx.read_list(&list.offsets, &list.nbr, self.dev.n)
-    }
-
-    /// Where the last neighbour pass put the particles: their indices in cell order and each
-    /// cell's start in that order (for tests).
-    pub fn cell_order(&self) -> (Vec<u32>, Vec<u32>) {
-        let s = self.dev.list.as_ref().expect("a neighbour pass runs first");
-        (
-            self.ctx.read_u32(&s.sorted, 0, self.dev.n),
-            self.ctx.read_u32(&s.cell_start, 0, s.cells + 1),
-        )
-    }
-
-    /// The last humidity pass's vapour mass rates `dm_v/dt`, kg/s, copied back (for tests).
-    pub fn vapour_rates(&self) -> Vec<f64> {
-        let v = self.ctx.read_reals(&self.dev.vapour_rate, 2 * self.dev.n);
-        v.chunks_exact(2).map(|c| c[0]).collect()
-    }
-
     /// Host–device traffic so far.
     pub fn transfers(&self) -> Transfers {
         self.transfers.get()
@@ -247,8 +224,13 @@ impl<const D: usize> GpuBackend<D> {
             conv.buoyancy_coefficient,
             conv.max_temperature,
             finite_max,
-            0.0,
-            0.0,
+            match c.momentum.body_force {
+                crate::physics::fluid::BodyForce::FullGravity => 0.0,
+                crate::physics::fluid::BodyForce::Boussinesq { reference_density } => {
+                    reference_density
+                }
+            },
+            if c.eos.clamp_negative { 1.0 } else { 0.0 },
         ]);
         let blocks = self.dev.n.div_ceil(256).max(1) as u32;
         for v in [
@@ -374,8 +356,29 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
         let d = &self.dev;
         let step = &self.constant_step[0];
         let g = self.groups();
-        let inputs = d.shared(&[(0, &d.uniform), (7, &d.density_out)]);
+        let list = d.list.as_ref().expect("a neighbour pass runs first");
+        let walls = [
+            (0, &d.uniform),
+            (1, &d.pos),
+            (2, &d.mass),
+            (3, &d.kind),
+            (5, &list.offsets),
+            (6, &list.nbr),
+            (8, &d.vel_p),
+            (9, &d.temperature),
+            (10, &d.flow),
+            (11, &d.wall),
+            (12, &d.wall_vel),
+            (13, &d.face),
+        ];
+        let inputs = d.shared(&[
+            (0, &d.uniform),
+            (7, &d.density_out),
+            (10, &d.flow),
+            (11, &d.wall),
+        ]);
         self.submit(|enc| {
+            self.ctx.dispatch(enc, &self.ctx.density_walls, &walls, g);
             self.ctx.dispatch(enc, &self.ctx.density, &inputs, g);
             enc.copy_buffer_to_buffer(&d.density_out, 0, &d.density, 0, d.density.size());
             self.ctx.dispatch(
@@ -403,6 +406,8 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
             (8, &d.vel_p),
             (9, &d.temperature),
             (10, &d.flow),
+            (11, &d.wall),
+            (12, &d.wall_vel),
         ]);
         self.submit(|enc| {
             self.ctx
@@ -588,8 +593,19 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
         self.dev.list.as_ref().map_or(0, |l| l.pairs)
     }
 
+    fn max_density_variation(&mut self, compression_only: bool) -> f64 {
+        let [expansion, compression] = self.density_variation.get();
+        if compression_only {
+            compression
+        } else {
+            expansion.max(compression)
+        }
+    }
+
     fn check(&mut self, conv: &ConvectionModel, step: u64) -> Result<(), RunError> {
-        if self.reduce(1)[0] == 0.0 {
+        let [unhealthy, expansion, compression, _] = self.reduce(1);
+        self.density_variation.set([expansion, compression]);
+        if unhealthy == 0.0 {
             return Ok(());
         }
         // Something is wrong: the CPU check names the particle and the quantity.

@@ -61,6 +61,8 @@ pub struct GpuContext {
     /// The adapter, for reports ("llvmpipe (LLVM ...)" on lavapipe).
     pub adapter_name: String,
     pub(super) density: wgpu::ComputePipeline,
+    /// `density.wgsl`'s `walls`: the walls' fluid state, before the air's density.
+    pub(super) density_walls: wgpu::ComputePipeline,
     pub(super) heat: wgpu::ComputePipeline,
     pub(super) forces: wgpu::ComputePipeline,
     pub(super) humidity: wgpu::ComputePipeline,
@@ -143,7 +145,10 @@ impl GpuContext {
             }
         };
         let main = |name, body| compile(name, body, &["main"]).map(|mut p| p.remove(0));
-        let density = main("density.wgsl", DENSITY)?;
+        let [density, density_walls]: [wgpu::ComputePipeline; 2] =
+            compile("density.wgsl", DENSITY, &["main", "walls"])?
+                .try_into()
+                .expect("two entry points");
         let heat = main("heat.wgsl", HEAT)?;
         let forces = main("forces.wgsl", FORCES)?;
         let humidity = main("humidity.wgsl", HUMIDITY)?;
@@ -165,6 +170,7 @@ impl GpuContext {
             queue,
             adapter_name,
             density,
+            density_walls,
             heat,
             forces,
             humidity,

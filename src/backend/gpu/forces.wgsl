@@ -1,20 +1,15 @@
 // Accelerations, the GPU twin of `physics::fluid::momentum`: symmetric pressure, Morris viscosity,
-// Monaghan artificial viscosity, mirrored-pressure walls, gravity and the Eq. 2 buoyancy.
-
-struct Flow {
-    gravity: vec4<real>,
-    up: vec4<real>,
-    viscosity: real,
-    av: real,
-    buoyancy: real,
-    max_temperature: real,
-};
+// Monaghan artificial viscosity, walls as fixed fluid particles (symmetric pressure, no-slip
+// viscosity), gravity (in full or in the Boussinesq form) and the Eq. 2 buoyancy.
 
 @group(0) @binding(7) var<storage, read_write> acc: array<vec4<real>>;
 // xyz: velocity, w: pressure.
 @group(0) @binding(8) var<storage, read> vel_p: array<vec4<real>>;
 @group(0) @binding(9) var<storage, read> temperature: array<real>;
-@group(0) @binding(10) var<uniform> flow: Flow;
+// x: ρ_w, y: ρ_b, z: p_b of wall particles (`density.wgsl`'s `walls`).
+@group(0) @binding(11) var<storage, read> wall: array<vec4<real>>;
+// xyz: the walls' no-slip velocity.
+@group(0) @binding(12) var<storage, read> wall_vel: array<vec4<real>>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -38,30 +33,33 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (r > 0.0) {
             grad = rij * (dw / r);
         }
-        let rho_j = density[j];
-        if (kind[j] == 0u) {
-            let pj = vel_p[j].w / (rho_j * rho_j);
-            a = a - grad * (mass[j] * (pi + pj));
-            let vij = vel_p[i].xyz - vel_p[j].xyz;
-            if (flow.viscosity > 0.0) {
-                let f = r * dw / (r * r + params.eta2);
-                let coef = mass[j] * flow.viscosity * (rho_i + rho_j) / (rho_i * rho_j);
-                a = a + vij * (coef * f);
+        let air = kind[j] == 0u;
+        var m_j = mass[j];
+        var rho_j = density[j];
+        var p_j = vel_p[j].w;
+        var v_j = vel_p[j].xyz;
+        if (!air) {
+            m_j = wall[j].x * flow.lattice_volume;
+            rho_j = wall[j].y;
+            p_j = wall[j].z;
+            v_j = wall_vel[j].xyz;
+        }
+        let pj = p_j / (rho_j * rho_j);
+        a = a - grad * (m_j * (pi + pj));
+        let vij = vel_p[i].xyz - v_j;
+        if (flow.viscosity > 0.0 && (air || flow.flags.z != 0u)) {
+            let f = r * dw / (r * r + params.eta2);
+            let coef = m_j * flow.viscosity * (rho_i + rho_j) / (rho_i * rho_j);
+            a = a + vij * (coef * f);
+        }
+        if (flow.av > 0.0 && air) {
+            let vr = dot(vij, rij);
+            if (vr < 0.0) {
+                let pij = -flow.av * vr / (0.5 * (rho_i + rho_j) * (r * r + params.eta2));
+                a = a - grad * (m_j * pij);
             }
-            if (flow.av > 0.0) {
-                let vr = dot(vij, rij);
-                if (vr < 0.0) {
-                    let pij = -flow.av * vr / (0.5 * (rho_i + rho_j) * (r * r + params.eta2));
-                    a = a - grad * (mass[j] * pij);
-                }
-            }
-        } else {
-            a = a - grad * (2.0 * params.rest_density * mass[j] / rho_j * pi);
         }
     }
-    a = a + flow.gravity.xyz;
-    if (flow.buoyancy != 0.0) {
-        a = a + flow.up.xyz * (flow.buoyancy / (flow.max_temperature - temperature[i]));
-    }
+    a = a + flow_body(temperature[i]);
     acc[i] = vec4<real>(a, 0.0);
 }

@@ -23,6 +23,7 @@ mod ambient;
 mod backend;
 mod context;
 mod grid;
+mod readback;
 mod state;
 
 use ambient::DeviceLayer;
@@ -36,9 +37,9 @@ use crate::particles::Vector;
 use crate::physics::brookshaw::ETA2_OVER_H2;
 
 pub(super) const COMMON: &str = include_str!("common.wgsl");
-pub(super) const DENSITY: &str = include_str!("density.wgsl");
+pub(super) const DENSITY: &str = concat!(include_str!("flow.wgsl"), include_str!("density.wgsl"));
 pub(super) const HEAT: &str = include_str!("heat.wgsl");
-pub(super) const FORCES: &str = include_str!("forces.wgsl");
+pub(super) const FORCES: &str = concat!(include_str!("flow.wgsl"), include_str!("forces.wgsl"));
 pub(super) const HUMIDITY: &str = include_str!("humidity.wgsl");
 pub(super) const GRID: &str = include_str!("grid.wgsl");
 pub(super) const RESIDENT: &str = include_str!("resident.wgsl");
@@ -219,14 +220,36 @@ impl Params {
 pub(super) fn flow_bytes<const D: usize>(
     p: Precision,
     m: &crate::physics::fluid::MomentumParams<D>,
+    eos: &crate::physics::fluid::TaitEos,
 ) -> Vec<u8> {
-    let rest = [
+    use crate::physics::fluid::BodyForce;
+    let reference = match m.body_force {
+        BodyForce::FullGravity => 0.0,
+        BodyForce::Boussinesq { reference_density } => reference_density,
+    };
+    let reals = [
         m.viscosity,
         m.artificial_viscosity * m.sound_speed * m.smoothing_length,
         m.convection.buoyancy_coefficient,
         m.convection.max_temperature,
+        eos.sound_speed * eos.sound_speed / eos.exponent,
+        m.convection.density_coefficient,
+        reference,
+        m.lattice_volume,
     ];
-    p.pack(vec4(&m.gravity).into_iter().chain(vec4(&m.up)).chain(rest))
+    let mut b = p.pack(vec4(&m.gravity).into_iter().chain(vec4(&m.up)).chain(reals));
+    for v in [
+        eos.exponent as u32,
+        eos.clamp_negative as u32,
+        m.no_slip as u32,
+        0,
+    ] {
+        b.extend_from_slice(&v.to_le_bytes());
+    }
+    // The struct's size is a multiple of its alignment, that of a `vec4<real>`.
+    let align = 4 * p.bytes();
+    b.resize(b.len().div_ceil(align) * align, 0);
+    b
 }
 
 /// A vector padded to the four components of a `vec4<real>`.

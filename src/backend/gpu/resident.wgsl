@@ -12,8 +12,9 @@ struct Step {
     buoyancy: real,
     max_temperature: real,
     finite_max: real,
-    _pad0: real,
-    _pad1: real,
+    // ρ_ref of the Boussinesq form (0: full gravity, Eq. 1's ρ0(T)); 1 to clamp negative pressure.
+    reference_density: real,
+    clamp_negative: real,
     // x: γ (an integer), y: 1 if air moves, z: 1 if the scene has humidity, w: number of blocks.
     flags: vec4<u32>,
     // x: 0 to reduce the rates, 1 to reduce the health check.
@@ -37,7 +38,15 @@ struct Step {
 @group(0) @binding(28) var<uniform> step: Step;
 @group(0) @binding(29) var<storage, read_write> partial: array<vec4<real>>;
 
-// Tait pressure `B ((ρ/ρ0)^γ - 1)`, at least 0, for air; 0 for solids.
+// The rest density the equation of state compares air at `t` °C with (`MomentumParams::rest_density_at`).
+fn rest_density_at(t: real) -> real {
+    if (step.reference_density > 0.0) {
+        return step.reference_density;
+    }
+    return params.rest_density / (1.0 + t * step.density_coefficient);
+}
+
+// Tait pressure `B ((ρ/ρ0)^γ - 1)` for air (clamped at 0 when the scene says so); 0 for solids.
 @compute @workgroup_size(64)
 fn eos(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
@@ -46,13 +55,16 @@ fn eos(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     var p: real = 0.0;
     if (kind[i] == 0u) {
-        let rho0 = params.rest_density / (1.0 + temperature_rw[i] * step.density_coefficient);
+        let rho0 = rest_density_at(temperature_rw[i]);
         let x = density[i] / rho0;
         var xg: real = 1.0;
         for (var k = 0u; k < step.flags.x; k = k + 1u) {
             xg = xg * x;
         }
-        p = max(rho0 * step.c2_over_gamma * (xg - 1.0), 0.0);
+        p = rho0 * step.c2_over_gamma * (xg - 1.0);
+        if (step.clamp_negative != 0.0) {
+            p = max(p, 0.0);
+        }
     }
     vel_p[i].w = p;
 }
@@ -125,7 +137,8 @@ fn reduce_tile(l: u32) {
 }
 
 // Per block of 256 particles: (max air speed, max air acceleration, max heat row, max vapour row),
-// or, in mode 1, whether any particle is unhealthy.
+// or, in mode 1, (whether any particle is unhealthy, the largest air expansion 1 − ρ/ρ_rest and
+// compression ρ/ρ_rest − 1, each at least 0).
 @compute @workgroup_size(256)
 fn reduce_blocks(
     @builtin(global_invocation_id) gid: vec3<u32>,
@@ -144,6 +157,11 @@ fn reduce_blocks(
         v.w = vapour_rate[i].y;
     } else if (i < params.n) {
         v.x = unhealthy(i);
+        if (kind[i] == 0u) {
+            let d = density[i] / rest_density_at(thermal[i].x) - 1.0;
+            v.y = max(-d, 0.0);
+            v.z = max(d, 0.0);
+        }
     }
     best[l] = v;
     workgroupBarrier();

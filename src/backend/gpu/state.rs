@@ -24,6 +24,11 @@ pub(super) struct DeviceState {
     pub(super) density_out: wgpu::Buffer,
     pub(super) vel_p: wgpu::Buffer,
     pub(super) acc: wgpu::Buffer,
+    /// The walls' fluid state (`ρ_w, ρ_b, p_b`) and no-slip velocity (`density.wgsl`'s `walls`).
+    pub(super) wall: wgpu::Buffer,
+    pub(super) wall_vel: wgpu::Buffer,
+    /// Each particle's face plane (`density.wgsl`'s `face`).
+    pub(super) face: wgpu::Buffer,
     pub(super) thermal: wgpu::Buffer,
     pub(super) temperature: wgpu::Buffer,
     pub(super) heat_rate: wgpu::Buffer,
@@ -62,7 +67,7 @@ impl DeviceState {
                 .bytes(pr),
             )
         };
-        let flow = super::flow_bytes(pr, &c.momentum);
+        let flow = super::flow_bytes(pr, &c.momentum, &c.eos);
         let zeros = |width: usize| ctx.reals("rates", std::iter::repeat_n(0.0, n * width));
         let active = |i: usize| !c.fixed_temperature[p.id[i] as usize];
         let diffusivity = humidity.map_or(0.0, |(_, d)| d);
@@ -104,6 +109,20 @@ impl DeviceState {
                 }),
             ),
             acc: zeros(4),
+            wall: zeros(4),
+            wall_vel: zeros(4),
+            face: ctx.reals(
+                "face",
+                (0..n).flat_map(|i| match c.face_planes[p.id[i] as usize] {
+                    Some(f) => [
+                        f.axis as f64,
+                        f.coordinate - c.domain.min[f.axis],
+                        f.outward,
+                        1.0,
+                    ],
+                    None => [0.0; 4],
+                }),
+            ),
             thermal: ctx.reals(
                 "thermal",
                 (0..n).flat_map(|i| {

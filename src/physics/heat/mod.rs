@@ -166,5 +166,6 @@ pub fn conduction_rate<const D: usize>(
 }
 
 pub mod ambient;
+pub mod face;
 pub mod implicit;
 pub mod matrix;

@@ -12,12 +12,14 @@ mod heat;
 mod humidity;
 mod kernel;
 mod phase;
+mod validation;
 
 pub use gpu::gpu;
 pub use heat::heat;
 pub use humidity::humidity;
 pub use kernel::kernel;
 pub use phase::phase;
+pub use validation::validation;
 
 pub(super) fn out(dir: &Path, name: &str, written: &mut Vec<PathBuf>) -> PathBuf {
     let p = dir.join(name);

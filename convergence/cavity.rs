@@ -1,0 +1,263 @@
+//! Validation of the coupled flow: the differentially heated square cavity against de Vahl Davis
+//! (1983) (`dewsph::verify::cavity`, `docs/validation.md`). Raw results:
+//! `reports/validation/cavity.csv`, one row per Rayleigh number and resolution.
+//!
+//! CI runs the coarsest case (Ra = 10³, 20 particles across), asserts `Nu` and both velocity maxima
+//! against the benchmark within tolerances set from the measured convergence, and holds the
+//! committed table's row for that case to what it computed. The full table (Ra = 10³–10⁵ at three
+//! resolutions, an hour on two cores) is computed and checked by `.ci/check-full-sweep` and
+//! refreshed by `.ci/check-full-sweep --refresh`.
+
+use serde::Serialize;
+use std::path::Path;
+
+use dewsph::verify::cavity::{self, reference};
+
+use crate::report::{full, in_pool};
+
+#[derive(Serialize, Clone)]
+struct CavityRow {
+    ra: f64,
+    /// Particles across the cavity.
+    resolution: usize,
+    particles: usize,
+    steps: u64,
+    /// Simulated time over the diffusion time `L²/α`.
+    t_end_over_tau: f64,
+    nu_avg: f64,
+    nu_avg_reference: f64,
+    nu_avg_error: f64,
+    /// The cold wall's `Nu` (equal at steady state) and the drift of `Nu` over the averaging window.
+    nu_cold: f64,
+    nu_drift: f64,
+    u_max: f64,
+    u_max_reference: f64,
+    u_max_error: f64,
+    u_max_y: f64,
+    u_max_y_reference: f64,
+    v_max: f64,
+    v_max_reference: f64,
+    v_max_error: f64,
+    v_max_x: f64,
+    v_max_x_reference: f64,
+    /// Observed order of the `Nu` error against the next coarser resolution (empty for the first).
+    nu_observed_order: Option<f64>,
+    wall_s: f64,
+}
+
+/// The simulated time per Rayleigh number, in diffusion times: long enough that `Nu` drifts by
+/// less than 0.2 % over the averaging window (the `nu_drift` column).
+fn t_end_over_tau(ra: f64) -> f64 {
+    if ra < 5e3 {
+        0.5
+    } else if ra < 5e4 {
+        0.4
+    } else {
+        0.25
+    }
+}
+
+#[derive(Serialize)]
+struct FieldRow {
+    ra: f64,
+    resolution: usize,
+    x: f64,
+    y: f64,
+    theta: f64,
+    u: f64,
+    v: f64,
+}
+
+/// Grid of the field figures (cells across).
+const FIELD_GRID: usize = 40;
+
+fn row(ra: f64, n: usize, fields: &mut Vec<FieldRow>) -> CavityRow {
+    let t = t_end_over_tau(ra);
+    let start = std::time::Instant::now();
+    let (m, grid) = in_pool(|| cavity::run_with_fields(ra, n, t, FIELD_GRID))
+        .unwrap_or_else(|e| panic!("cavity Ra {ra} n {n}: {e}"));
+    fields.extend(grid.into_iter().map(|f| FieldRow {
+        ra,
+        resolution: n,
+        x: f.x,
+        y: f.y,
+        theta: f.theta,
+        u: f.u,
+        v: f.v,
+    }));
+    let wall_s = start.elapsed().as_secs_f64();
+    let r = reference(ra).expect("a benchmark row");
+    let rel = |x: f64, y: f64| (x - y) / y;
+    eprintln!(
+        "cavity Ra {ra:e} n {n}: Nu {:.4} (ref {}), u_max {:.3} at {:.3} (ref {} at {}), v_max {:.3} at {:.3} (ref {} at {}), Nu cold {:.4}, drift {:.2e}, {} steps, {wall_s:.0} s",
+        m.nu_avg,
+        r.nu_avg,
+        m.u_max,
+        m.u_max_y,
+        r.u_max,
+        r.u_max_y,
+        m.v_max,
+        m.v_max_x,
+        r.v_max,
+        r.v_max_x,
+        m.nu_cold,
+        m.nu_drift,
+        m.steps
+    );
+    CavityRow {
+        ra,
+        resolution: n,
+        particles: m.particles,
+        steps: m.steps,
+        t_end_over_tau: t,
+        nu_avg: m.nu_avg,
+        nu_avg_reference: r.nu_avg,
+        nu_avg_error: rel(m.nu_avg, r.nu_avg),
+        nu_cold: m.nu_cold,
+        nu_drift: m.nu_drift,
+        u_max: m.u_max,
+        u_max_reference: r.u_max,
+        u_max_error: rel(m.u_max, r.u_max),
+        u_max_y: m.u_max_y,
+        u_max_y_reference: r.u_max_y,
+        v_max: m.v_max,
+        v_max_reference: r.v_max,
+        v_max_error: rel(m.v_max, r.v_max),
+        v_max_x: m.v_max_x,
+        v_max_x_reference: r.v_max_x,
+        nu_observed_order: None,
+        wall_s,
+    }
+}
+
+fn with_orders(mut rows: Vec<CavityRow>) -> Vec<CavityRow> {
+    for k in 1..rows.len() {
+        let (a, b) = (&rows[k - 1], &rows[k]);
+        if a.ra == b.ra && a.nu_avg_error != 0.0 && b.nu_avg_error != 0.0 {
+            let p = (a.nu_avg_error.abs() / b.nu_avg_error.abs()).ln()
+                / (b.resolution as f64 / a.resolution as f64).ln();
+            rows[k].nu_observed_order = Some(p);
+        }
+    }
+    rows
+}
+
+/// The resolutions of the full table.
+const FULL: [(f64, [usize; 3]); 3] = [
+    (1e3, [20, 40, 80]),
+    (1e4, [20, 40, 60]),
+    (1e5, [30, 40, 60]),
+];
+
+fn committed() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/validation/cavity.csv")
+}
+
+/// The CI case, Ra = 10³ at 20 particles across. Tolerances from the measured convergence (the
+/// full table's rows at 20 and 40 across): at 20 across `Nu` is +2.5 % off, `u_max` −6.1 % and
+/// `v_max` −1.4 %, and each error shrinks at 40; the bounds are 4 %, 9 % and 3 %. Pure conduction
+/// (`Nu = 1`) is 11 % off, so `Nu` alone has teeth, and the maxima, proportional to `Ra` here,
+/// catch a buoyancy a few per cent off.
+#[test]
+fn the_coarse_cavity_matches_de_vahl_davis() {
+    let mut ci_fields = Vec::new();
+    let r = row(1e3, 20, &mut ci_fields);
+    assert!(
+        r.nu_avg_error.abs() < 0.04,
+        "Nu {} ({:+.3})",
+        r.nu_avg,
+        r.nu_avg_error
+    );
+    assert!(
+        r.u_max_error.abs() < 0.09,
+        "u_max {} ({:+.3})",
+        r.u_max,
+        r.u_max_error
+    );
+    assert!(
+        r.v_max_error.abs() < 0.03,
+        "v_max {} ({:+.3})",
+        r.v_max,
+        r.v_max_error
+    );
+    // The heat balance at steady state: what the hot wall gives the cold one takes (measured 0.6 %).
+    assert!(
+        (r.nu_cold - r.nu_avg).abs() < 0.015 * r.nu_avg,
+        "hot {} cold {}",
+        r.nu_avg,
+        r.nu_cold
+    );
+    let fresh = dewsph::report::committed::write_fresh(
+        &[r.clone()],
+        &Path::new(env!("CARGO_TARGET_TMPDIR")).join("reports/validation/cavity_ci.csv"),
+    )
+    .unwrap();
+    if full() {
+        let mut fields = Vec::new();
+        let mut rows = Vec::new();
+        for (ra, ns) in FULL {
+            for (k, &n) in ns.iter().enumerate() {
+                // The fields of the finest resolution only.
+                let mut f = Vec::new();
+                rows.push(row(ra, n, &mut f));
+                if k + 1 == ns.len() {
+                    fields.extend(f);
+                }
+            }
+        }
+        crate::report::write_full("validation", "cavity.csv", &with_orders(rows));
+        crate::report::write_full("validation", "cavity_fields.csv", &fields);
+        return;
+    }
+    held_to_committed_row(&fresh, &committed());
+}
+
+/// The committed table's row for the same `(ra, resolution)` as the one fresh row, to a relative
+/// 1e-9 in every column but the wall-clock ones.
+fn held_to_committed_row(fresh: &[u8], committed: &Path) {
+    let mut f = csv::Reader::from_reader(fresh);
+    let header = f.headers().unwrap().clone();
+    let new = f.records().next().unwrap().unwrap();
+    let mut c = csv::Reader::from_path(committed).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}; refresh with .ci/check-full-sweep --refresh",
+            committed.display()
+        )
+    });
+    assert_eq!(
+        c.headers().unwrap(),
+        &header,
+        "{}: columns differ",
+        committed.display()
+    );
+    let key = |r: &csv::StringRecord| (r[0].to_string(), r[1].to_string());
+    let old = c
+        .records()
+        .map(|r| r.unwrap())
+        .find(|r| key(r) == key(&new))
+        .unwrap_or_else(|| {
+            panic!(
+                "{}: no row for Ra {} n {}",
+                committed.display(),
+                &new[0],
+                &new[1]
+            )
+        });
+    for (k, name) in header.iter().enumerate() {
+        if dewsph::report::committed::skipped(name) || name == "nu_observed_order" {
+            continue;
+        }
+        let (a, b) = (&old[k], &new[k]);
+        let same = match (a.parse::<f64>(), b.parse::<f64>()) {
+            (Ok(x), Ok(y)) => (x - y).abs() <= 1e-9 * x.abs().max(y.abs()),
+            _ => a == b,
+        };
+        assert!(
+            same,
+            "{}: stale row Ra {} n {}: column `{name}`: committed `{a}`, now `{b}`; refresh with .ci/check-full-sweep --refresh",
+            committed.display(),
+            &new[0],
+            &new[1]
+        );
+    }
+}

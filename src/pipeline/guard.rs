@@ -1,0 +1,119 @@
+//! The compressibility guard: a weakly compressible run is only an approximation of the
+//! incompressible flow it stands for while its Mach number and density variation stay small. Past
+//! the scene's thresholds (`fluid.max_mach_number`, `fluid.max_density_variation`), the run stops
+//! naming the step, the particle and the quantity, like a non-finite state, or, when the scene says
+//! `on_compressibility_violation = "warn"`, logs a warning once per quantity and goes on. Where the
+//! equation of state clamps negative pressure (a free surface, whose summation density is
+//! deficient by construction), only compression counts as density variation.
+
+use crate::backend::Backend;
+use crate::health::RunError;
+use crate::particles::Kind;
+use crate::physics::convection::ConvectionModel;
+use crate::physics::fluid::BodyForce;
+use crate::scene::{OnViolation, Scene};
+
+/// The thresholds of a flow scene and what to do past them.
+#[derive(Clone, Debug)]
+pub struct Guard {
+    sound_speed: f64,
+    max_mach: f64,
+    max_density_variation: f64,
+    warn: bool,
+    warned: [bool; 2],
+    compression_only: bool,
+    body_force: BodyForce,
+    convection: ConvectionModel,
+}
+
+impl Guard {
+    /// The guard of a scene with a `[fluid]` table.
+    pub fn for_scene(scene: &Scene) -> Option<Guard> {
+        let f = scene.fluid.as_ref()?;
+        Some(Guard {
+            sound_speed: f.sound_speed,
+            max_mach: f.max_mach_number,
+            max_density_variation: f.max_density_variation,
+            warn: f.on_compressibility_violation == OnViolation::Warn,
+            warned: [false; 2],
+            compression_only: f.negative_pressure == crate::scene::NegativePressure::Clamp,
+            body_force: scene.body_force(),
+            convection: scene.convection,
+        })
+    }
+
+    /// Checks the state after `step`: the Mach number from the last force pass's largest speed, the
+    /// density variation from the back end; only past a threshold are the particles read, to name
+    /// the worst one.
+    pub fn check<const D: usize, B: Backend<D>>(
+        &mut self,
+        backend: &mut B,
+        step: u64,
+    ) -> Result<(), RunError> {
+        let mach = backend.rates().max_speed / self.sound_speed;
+        if mach > self.max_mach {
+            self.violated(backend, step, 0, mach)?;
+        }
+        let dv = backend.max_density_variation(self.compression_only);
+        if dv > self.max_density_variation {
+            self.violated(backend, step, 1, dv)?;
+        }
+        Ok(())
+    }
+
+    fn violated<const D: usize, B: Backend<D>>(
+        &mut self,
+        backend: &mut B,
+        step: u64,
+        which: usize,
+        value: f64,
+    ) -> Result<(), RunError> {
+        if self.warn && self.warned[which] {
+            return Ok(());
+        }
+        let p = backend.particles();
+        let measure = |i: usize| match which {
+            0 => p.velocity[i].norm() / self.sound_speed,
+            _ => {
+                let rest = crate::physics::fluid::rest_density(
+                    &self.body_force,
+                    &self.convection,
+                    p.temperature[i],
+                );
+                let d = p.density[i] / rest - 1.0;
+                if self.compression_only {
+                    d.max(0.0)
+                } else {
+                    d.abs()
+                }
+            }
+        };
+        let worst = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Air)
+            .max_by(|&a, &b| measure(a).total_cmp(&measure(b)));
+        let (particle, value) =
+            worst.map_or((u32::MAX, value), |i| (p.id[i], measure(i).max(value)));
+        let (quantity, limit, key) = match which {
+            0 => ("Mach number |v|/c", self.max_mach, "fluid.max_mach_number"),
+            _ => (
+                "density variation |ρ/ρ_rest − 1|",
+                self.max_density_variation,
+                "fluid.max_density_variation",
+            ),
+        };
+        let e = RunError::Compressibility {
+            step,
+            particle,
+            quantity,
+            value,
+            limit,
+            key,
+        };
+        if self.warn {
+            self.warned[which] = true;
+            log::warn!("{e} (warning only: fluid.on_compressibility_violation = \"warn\")");
+            return Ok(());
+        }
+        Err(e)
+    }
+}

@@ -1,0 +1,98 @@
+//! The validation figures: the cavity's errors against de Vahl Davis (1983) by resolution, and its
+//! isotherms and flow at the finest resolution of each Rayleigh number.
+
+use std::path::{Path, PathBuf};
+
+use super::{out, select};
+use crate::report::field::{Field, draw};
+use crate::report::plot::{Axes, Series, lines};
+use crate::report::table::Columns;
+use crate::report::{ReportError, Table};
+
+pub fn validation(reports: &Path, written: &mut Vec<PathBuf>) -> Result<(), ReportError> {
+    let dir = reports.join("validation");
+    if let Some(t) = Table::read(
+        &dir.join("cavity.csv"),
+        Columns {
+            text: &[],
+            numbers: &[
+                "ra",
+                "resolution",
+                "nu_avg_error",
+                "u_max_error",
+                "v_max_error",
+            ],
+        },
+    )? {
+        let mut series = Vec::new();
+        for ra in t.distinct("ra") {
+            let rows = select(&t, &[("ra", &ra)]);
+            for (col, what) in [
+                ("nu_avg_error", "Nu"),
+                ("u_max_error", "u_max"),
+                ("v_max_error", "v_max"),
+            ] {
+                series.push(Series {
+                    name: format!(
+                        "Ra {}: {what}",
+                        ra.parse::<f64>().map_or(ra.clone(), |r| format!("{r:e}"))
+                    ),
+                    points: rows
+                        .iter()
+                        .map(|r| {
+                            (
+                                t.num(r, "resolution"),
+                                100.0 * t.num(r, col).abs().max(1e-6),
+                            )
+                        })
+                        .collect(),
+                    markers_only: what != "Nu",
+                });
+            }
+        }
+        lines(
+            &out(&dir, "cavity_errors.png", written),
+            &Axes {
+                title: "differentially heated cavity against de Vahl Davis (1983)",
+                x_label: "particles across the cavity",
+                y_label: "|relative error| [%]",
+                log_x: true,
+                log_y: true,
+            },
+            &series,
+            &[1.0, 2.0],
+        )?;
+    }
+    if let Some(t) = Table::read(
+        &dir.join("cavity_fields.csv"),
+        Columns {
+            text: &[],
+            numbers: &["ra", "resolution", "x", "y", "theta", "u", "v"],
+        },
+    )? {
+        for ra in t.distinct("ra") {
+            let rows = select(&t, &[("ra", &ra)]);
+            let cells = (rows.len() as f64).sqrt().round() as usize;
+            let scalar: Vec<f64> = rows.iter().map(|r| t.num(r, "theta")).collect();
+            let velocity: Vec<(f64, f64)> = rows
+                .iter()
+                .map(|r| (t.num(r, "u"), t.num(r, "v")))
+                .collect();
+            let ra_f: f64 = ra.parse().unwrap_or(0.0);
+            let n = t.num(rows[0], "resolution");
+            let title =
+                format!("cavity, Ra = {ra_f:.0e}, {n} across: isotherms (10 bands of θ) and flow");
+            draw(
+                &out(&dir, &format!("cavity_ra{ra_f:.0e}.png"), written),
+                &title,
+                &Field {
+                    cells,
+                    scalar: &scalar,
+                    velocity: &velocity,
+                },
+                10,
+            )?;
+        }
+    }
+    Ok(())
+}

@@ -188,7 +188,7 @@ fn the_coarse_cavity_matches_de_vahl_davis() {
         r.nu_cold
     );
     let fresh = dewsph::report::committed::write_fresh(
-        &[r.clone()],
+        std::slice::from_ref(&r),
         &Path::new(env!("CARGO_TARGET_TMPDIR")).join("reports/validation/cavity_ci.csv"),
     )
     .unwrap();

@@ -264,3 +264,35 @@ fn log_messages_go_to_stderr_under_rust_log() {
     assert!(run(Some("info")).contains("INFO  dewsph::run] scene `mirror`"));
     assert!(!run(None).contains("INFO"));
 }
+
+/// `dewsph check` prints the flow's numbers (the rule with its scales, Ra, Pr, Le and the buoyancy
+/// bound), and refuses a scene that breaks the sound-speed rule in one line that names the key and
+/// the way to waive it.
+#[test]
+fn check_prints_the_flow_numbers_and_refuses_a_broken_sound_speed_rule() {
+    let dir = temp("check_flow");
+    let scene = dir.path().join("mirror.toml");
+    std::fs::write(&scene, dewsph::scene::DEFAULT_SCENE).unwrap();
+    let o = dewsph(&["check", scene.to_str().unwrap()]);
+    assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    for want in [
+        "flow (Boussinesq, T_ref = 25.000 °C)",
+        "the rule c ≥ 10 max(U, √(g H)) asks 3.2607 m/s: kept",
+        "Ra = g β ΔT H³/(ν α) = 6.1653e3, Pr = ν/α = 0.0409, Le = α/D = 9.7761e-1",
+        "½ M g β ΔT H = 4.8351e-5 J",
+    ] {
+        assert!(out.contains(want), "missing `{want}` in:\n{out}");
+    }
+    let broken = dewsph::scene::DEFAULT_SCENE
+        .replace("sound_speed_m_per_s = 4.0", "sound_speed_m_per_s = 2.0");
+    std::fs::write(&scene, broken).unwrap();
+    assert_one_line_error(
+        &dewsph(&["check", scene.to_str().unwrap()]),
+        "key `fluid.sound_speed_m_per_s` = 2: allowed at least 3.261 m/s",
+    );
+    assert_one_line_error(
+        &dewsph(&["check", scene.to_str().unwrap()]),
+        "fluid.waive_sound_speed_rule = \"<reason>\"",
+    );
+}

@@ -217,3 +217,76 @@ fn the_default_scenes_kinetic_energy_stays_below_what_buoyancy_supplies() {
         "KE still growing: {early} -> {late}"
     );
 }
+
+/// The compressibility guard: air started at half the sound speed (the rule waived) stops the run
+/// at step 1 naming the fastest particle and the Mach number; with `on_compressibility_violation =
+/// "warn"` it runs on. Air started 10 % denser than its rest density stops it on the density
+/// variation, naming the densest particle.
+#[test]
+fn the_guard_stops_a_run_past_its_mach_number_or_density_variation() {
+    use dewsph::pipeline::RunError;
+    let fast = BOX.replace(
+        "gravity_m_per_s2 = [0.0, 0.0]",
+        "gravity_m_per_s2 = [0.0, 0.0]\nwaive_sound_speed_rule = \"testing the guard\"",
+    );
+    let start = |text: &str, speed: f64, squeeze: f64| {
+        let sc = scene(text);
+        let mut p = sc.build::<2>();
+        let mut rng = SplitMix(3);
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Air {
+                p.velocity[i] = Vector::<2>::new(rng.symmetric(), rng.symmetric()) * speed;
+                p.mass[i] *= squeeze;
+            }
+        }
+        simulation::<2>(&sc, p)
+    };
+    let mut sim = start(&fast, 5.0, 1.0);
+    match sim.advance() {
+        Err(RunError::Compressibility {
+            step,
+            particle,
+            quantity,
+            value,
+            limit,
+            key,
+        }) => {
+            assert_eq!((step, key, limit), (1, "fluid.max_mach_number", 0.3));
+            assert!(quantity.starts_with("Mach number"), "{quantity}");
+            let p = sim.backend.particles();
+            let fastest = (0..p.len())
+                .filter(|&i| p.kind[i] == Kind::Air)
+                .max_by(|&a, &b| p.velocity[a].norm().total_cmp(&p.velocity[b].norm()))
+                .unwrap();
+            assert_eq!(particle, p.id[fastest]);
+            assert!(
+                (value - p.velocity[fastest].norm() / 10.0).abs() < 1e-12,
+                "{value}"
+            );
+        }
+        other => panic!("expected a Mach stop, got {other:?}"),
+    }
+    let warned = fast.replace(
+        "waive_sound_speed_rule",
+        "on_compressibility_violation = \"warn\"\nwaive_sound_speed_rule",
+    );
+    let mut sim = start(&warned, 5.0, 1.0);
+    for _ in 0..5 {
+        sim.advance().expect("a warning does not stop the run");
+    }
+    let mut sim = start(BOX, 0.0, 1.1);
+    match sim.advance() {
+        Err(RunError::Compressibility {
+            step,
+            quantity,
+            key,
+            value,
+            ..
+        }) => {
+            assert_eq!((step, key), (1, "fluid.max_density_variation"));
+            assert!(quantity.starts_with("density variation"), "{quantity}");
+            assert!(value > 0.05 && value < 0.2, "{value}");
+        }
+        other => panic!("expected a density stop, got {other:?}"),
+    }
+}

@@ -299,6 +299,10 @@ fn print_flow(n: &dewsph::scene::FlowNumbers, f: &dewsph::scene::Fluid) {
         n.prandtl,
         opt(n.lewis)
     );
+    println!(
+        "  air mass M = {:.4e} kg; buoyancy can supply ½ M g β ΔT H = {:.4e} J of kinetic energy",
+        n.air_mass_kg, n.buoyancy_energy_j
+    );
 }
 
 fn dewpoint(t: f64, rh: f64) -> Result<(), String> {

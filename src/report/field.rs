@@ -66,7 +66,7 @@ pub fn draw(path: &Path, title: &str, field: &Field, bands: usize) -> Result<(),
         .fold(0.0, f64::max)
         .max(1e-300);
     let scale = 1.8 * d / vmax;
-    for k in (0..n * n).filter(|k| (k % n) % 2 == 0 && (k / n) % 2 == 0) {
+    for k in (0..n * n).filter(|k| (k % n).is_multiple_of(2) && (k / n).is_multiple_of(2)) {
         let (x, y) = (((k % n) as f64 + 0.5) * d, ((k / n) as f64 + 0.5) * d);
         let (u, v) = field.velocity[k];
         let (tx, ty) = (x + u * scale, y + v * scale);

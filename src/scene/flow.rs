@@ -57,6 +57,11 @@ pub struct FlowNumbers {
     pub prandtl: f64,
     /// `Le = α/D` (`None` without humidity).
     pub lewis: Option<f64>,
+    /// The air's mass, kg (at rest density, without the hydrostatic compression).
+    pub air_mass_kg: f64,
+    /// `½ M g β ΔT H`, the kinetic energy buoyancy can supply to the air, J: the potential energy
+    /// released if the whole air's density contrast `β ΔT` fell through `H`, halved.
+    pub buoyancy_energy_j: f64,
 }
 
 impl FlowNumbers {
@@ -285,6 +290,18 @@ impl Scene {
         let alpha = self.air_conductivity / (cv.rest_density_at(t_ref) * self.air_heat_capacity);
         let nu = f.kinematic_viscosity;
         let d = self.humidity.as_ref().map(|h| h.diffusivity);
+        let volume = self.lattice_volume();
+        let air_mass_kg: f64 = self
+            .air_blocks
+            .iter()
+            .map(|b| {
+                let rest = match f.body_force {
+                    BodyForceKind::FullGravity => cv.rest_density_at(b.temperature_c),
+                    BodyForceKind::Boussinesq => cv.rest_density_at(t_ref),
+                };
+                self.block_count(&b.min, &b.max) as f64 * rest * volume
+            })
+            .sum();
         Some(FlowNumbers {
             height_m,
             delta_t_k,
@@ -303,6 +320,8 @@ impl Scene {
                 .then(|| g_norm * beta_per_k * delta_t_k * height_m.powi(3) / (nu * alpha)),
             prandtl: nu / alpha,
             lewis: d.map(|d| alpha / d),
+            air_mass_kg,
+            buoyancy_energy_j: 0.5 * air_mass_kg * g_norm * beta_per_k * delta_t_k * height_m,
         })
     }
 }

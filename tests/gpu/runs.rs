@@ -377,3 +377,52 @@ fn a_resumed_run_on_the_device_agrees_with_a_straight_one() {
         );
     }
 }
+
+/// The compressibility guard on the device: the default scene with its air 10 % denser than its
+/// rest density stops at step 1 on the density variation, and the device names the same particle
+/// and the same value as the CPU (the value to the precision's rounding of `ρ/ρ_rest`).
+#[test]
+fn the_device_guard_stops_where_the_cpu_does() {
+    use dewsph::backend::cpu::CpuBackend;
+    use dewsph::pipeline::{RunError, Simulation};
+    use dewsph::run::cpu_config;
+    let _one_at_a_time = GPU.lock().unwrap_or_else(|p| p.into_inner());
+    let sc = dewsph::scene::Scene::default_scene();
+    let squeezed = || {
+        let mut p = sc.build::<3>();
+        let n = p.len() as f64;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Air {
+                // Each particle a little denser than the last, so one is the densest.
+                p.mass[i] *= 1.1 + 0.01 * p.id[i] as f64 / n;
+            }
+        }
+        p
+    };
+    let stop = |r: Result<dewsph::pipeline::StepInfo, RunError>| match r {
+        Err(RunError::Compressibility {
+            step,
+            particle,
+            key,
+            value,
+            ..
+        }) => (step, particle, key, value),
+        other => panic!("expected a compressibility stop, got {other:?}"),
+    };
+    let mut cpu = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), squeezed()));
+    let want = stop(cpu.advance());
+    assert_eq!((want.0, want.2), (1, "fluid.max_density_variation"));
+    for ctx in contexts() {
+        let b = GpuBackend::with_context(ctx.clone(), cpu_config::<3>(&sc), squeezed()).unwrap();
+        let mut gpu = Simulation::new(&sc, b);
+        let got = stop(gpu.advance());
+        eprintln!("guard {:?}: CPU {want:?}, device {got:?}", ctx.precision);
+        assert_eq!((got.0, got.1, got.2), (want.0, want.1, want.2));
+        assert!(
+            (got.3 - want.3).abs() < 64.0 * ctx.precision.unit_roundoff(),
+            "{} vs {}",
+            got.3,
+            want.3
+        );
+    }
+}

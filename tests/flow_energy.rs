@@ -218,8 +218,9 @@ fn the_default_scenes_kinetic_energy_stays_below_what_buoyancy_supplies() {
     );
 }
 
-/// The compressibility guard: air started at half the sound speed (the rule waived) stops the run
-/// at step 1 naming the fastest particle and the Mach number; with `on_compressibility_violation =
+/// The compressibility guard: air started at up to 0.35 of the sound speed (the rule waived) stops
+/// the run at step 1 naming the fastest particle and the Mach number (just past the 0.3 threshold,
+/// so a threshold twice as lax would let it run); with `on_compressibility_violation =
 /// "warn"` it runs on. Air started 10 % denser than its rest density stops it on the density
 /// variation, naming the densest particle.
 #[test]
@@ -241,7 +242,7 @@ fn the_guard_stops_a_run_past_its_mach_number_or_density_variation() {
         }
         simulation::<2>(&sc, p)
     };
-    let mut sim = start(&fast, 5.0, 1.0);
+    let mut sim = start(&fast, 2.5, 1.0);
     match sim.advance() {
         Err(RunError::Compressibility {
             step,
@@ -270,7 +271,7 @@ fn the_guard_stops_a_run_past_its_mach_number_or_density_variation() {
         "waive_sound_speed_rule",
         "on_compressibility_violation = \"warn\"\nwaive_sound_speed_rule",
     );
-    let mut sim = start(&warned, 5.0, 1.0);
+    let mut sim = start(&warned, 2.5, 1.0);
     for _ in 0..5 {
         sim.advance().expect("a warning does not stop the run");
     }

@@ -17,9 +17,9 @@
 //! tenth of the run, sampled every hundredth.
 //!
 //! **Velocity maxima.** `u` on the vertical mid-line `x = L/2` and `v` on the horizontal one are
-//! Shepard interpolations of the air particles' velocities at 401 points along the line; the
-//! maxima and their positions are averaged over the same samples as `Nu`. Both are reported in
-//! units of `α/L`.
+//! Shepard interpolations of the air particles' velocities at 401 points along the line, averaged
+//! over the same samples as `Nu`; the maxima are those of the mean profiles (the maximum of each
+//! noisy sample, averaged, was biased up by 3–4 % at 80 across). Both in units of `α/L`.
 
 use crate::backend::Backend;
 use crate::backend::cpu::CpuBackend;
@@ -278,11 +278,20 @@ pub fn run_with_fields(
     let window = 0.1 * t_end;
     let samples = 10;
     let mut next = t_end - window;
-    let mut taken: Vec<[f64; 6]> = Vec::new();
+    let mut taken: Vec<[f64; 2]> = Vec::new();
+    // The mid-line profiles, summed over the samples: their maxima are taken of the mean profile,
+    // not averaged over each sample's maximum (which the particles' noise biases up).
+    let (mut u_line, mut v_line) = (vec![0.0; LINE_POINTS], vec![0.0; LINE_POINTS]);
     while sim.time_s < t_end {
         sim.advance()?;
         if sim.time_s >= next {
-            taken.push(sample(&sim, alpha));
+            taken.push(wall_nusselt(&sim));
+            let u = line_profile(&sim, 0, |s| Vector::<2>::new(0.5 * SIDE_M, s));
+            let v = line_profile(&sim, 1, |s| Vector::<2>::new(s, 0.5 * SIDE_M));
+            for k in 0..LINE_POINTS {
+                u_line[k] += u[k];
+                v_line[k] += v[k];
+            }
             next += window / samples as f64;
         }
     }
@@ -292,13 +301,16 @@ pub fn run_with_fields(
     let m = taken.len();
     let nu_avg = mean(0, 0, m);
     let fields = field_grid(&sim, alpha, grid);
+    let scale = SIDE_M / alpha / m as f64;
+    let (u_max, u_max_y) = profile_max(&u_line);
+    let (v_max, v_max_x) = profile_max(&v_line);
     let measured = Measured {
         nu_avg,
         nu_cold: mean(1, 0, m),
-        u_max: mean(2, 0, m),
-        u_max_y: mean(3, 0, m),
-        v_max: mean(4, 0, m),
-        v_max_x: mean(5, 0, m),
+        u_max: u_max * scale,
+        u_max_y,
+        v_max: v_max * scale,
+        v_max_x,
         nu_drift: mean(0, m / 2, m) - mean(0, 0, m / 2),
         steps: sim.step,
         particles: sim.backend.particles().len(),
@@ -347,8 +359,25 @@ fn field_grid(sim: &Simulation<2, CpuBackend<2>>, alpha: f64, grid: usize) -> Ve
     out
 }
 
-/// `[Nu_hot, Nu_cold, u_max, y(u_max), v_max, x(v_max)]` of the current state.
-fn sample(sim: &Simulation<2, CpuBackend<2>>, alpha: f64) -> [f64; 6] {
+/// Points along each mid-line where the velocity is interpolated.
+const LINE_POINTS: usize = 401;
+
+/// The largest value of a profile over `s ∈ [0, L]` and its `s`, in `L`.
+fn profile_max(line: &[f64]) -> (f64, f64) {
+    let (k, v) = line
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, v)| v.is_finite())
+        .fold(
+            (0, f64::NEG_INFINITY),
+            |b, (k, v)| if v > b.1 { (k, v) } else { b },
+        );
+    (v, k as f64 / (LINE_POINTS - 1) as f64)
+}
+
+/// `[Nu_hot, Nu_cold]` of the current state.
+fn wall_nusselt(sim: &Simulation<2, CpuBackend<2>>) -> [f64; 2] {
     let b = &sim.backend;
     let p = &b.p;
     let nb = Neighborhood {
@@ -392,40 +421,34 @@ fn sample(sim: &Simulation<2, CpuBackend<2>>, alpha: f64) -> [f64; 6] {
     };
     let nu_hot = wall_power(true) / (k_air * DELTA_T_K);
     let nu_cold = -wall_power(false) / (k_air * DELTA_T_K);
-    let scale = SIDE_M / alpha;
-    let (u_max, u_y) = line_max(sim, 0, |s| Vector::<2>::new(0.5 * SIDE_M, s));
-    let (v_max, v_x) = line_max(sim, 1, |s| Vector::<2>::new(s, 0.5 * SIDE_M));
-    [nu_hot, nu_cold, u_max * scale, u_y, v_max * scale, v_x]
+    [nu_hot, nu_cold]
 }
 
-/// The largest velocity component `axis` along a mid-line `s ↦ point(s)`, `s ∈ [0, L]`, Shepard
-/// interpolated at 401 points, and the `s` where it is.
-fn line_max(
+/// The velocity component `axis` along a mid-line `s ↦ point(s)`, `s ∈ [0, L]`, Shepard
+/// interpolated at `LINE_POINTS` points (NaN where no air is in reach).
+fn line_profile(
     sim: &Simulation<2, CpuBackend<2>>,
     axis: usize,
     point: impl Fn(f64) -> Vector<2>,
-) -> (f64, f64) {
+) -> Vec<f64> {
     let b = &sim.backend;
     let p = &b.p;
     let kernel = &b.cfg.kernel;
     let support = kernel.support_radius();
     let air: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Air).collect();
-    let mut best = (f64::NEG_INFINITY, 0.0);
-    for k in 0..=400 {
-        let s = SIDE_M * k as f64 / 400.0;
-        let x = point(s);
-        let (mut num, mut den) = (0.0, 0.0);
-        for &i in &air {
-            let r = (p.position[i] - x).norm();
-            if r < support {
-                let w = kernel.w(r) * p.mass[i] / p.density[i];
-                num += w * p.velocity[i][axis];
-                den += w;
+    (0..LINE_POINTS)
+        .map(|k| {
+            let x = point(SIDE_M * k as f64 / (LINE_POINTS - 1) as f64);
+            let (mut num, mut den) = (0.0, 0.0);
+            for &i in &air {
+                let r = (p.position[i] - x).norm();
+                if r < support {
+                    let w = kernel.w(r) * p.mass[i] / p.density[i];
+                    num += w * p.velocity[i][axis];
+                    den += w;
+                }
             }
-        }
-        if den > 0.0 && num / den > best.0 {
-            best = (num / den, s);
-        }
-    }
-    best
+            if den > 0.0 { num / den } else { f64::NAN }
+        })
+        .collect()
 }

@@ -375,12 +375,11 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         (0..p.len())
             .filter(|&i| p.kind[i] == Kind::Air)
             .map(|i| {
-                let d = p.density[i] / m.rest_density_at(p.temperature[i]) - 1.0;
-                if compression_only {
-                    d.max(0.0)
-                } else {
-                    d.abs()
-                }
+                fluid::density_variation(
+                    p.density[i],
+                    m.rest_density_at(p.temperature[i]),
+                    compression_only,
+                )
             })
             .fold(0.0, f64::max)
     }

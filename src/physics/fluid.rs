@@ -85,6 +85,18 @@ pub fn rest_density(body_force: &BodyForce, convection: &ConvectionModel, t: f64
     }
 }
 
+/// The density variation the compressibility guard measures: `|ρ/ρ_rest − 1|`, or with
+/// `compression_only` (a free surface, deficient by construction) `max(ρ/ρ_rest − 1, 0)`.
+#[inline]
+pub fn density_variation(density: f64, rest: f64, compression_only: bool) -> f64 {
+    let d = density / rest - 1.0;
+    if compression_only {
+        d.max(0.0)
+    } else {
+        d.abs()
+    }
+}
+
 impl<const D: usize> MomentumParams<D> {
     /// [`rest_density`] of this flow at `t` °C.
     #[inline]

@@ -80,12 +80,7 @@ impl Guard {
                     &self.convection,
                     p.temperature[i],
                 );
-                let d = p.density[i] / rest - 1.0;
-                if self.compression_only {
-                    d.max(0.0)
-                } else {
-                    d.abs()
-                }
+                crate::physics::fluid::density_variation(p.density[i], rest, self.compression_only)
             }
         };
         let worst = (0..p.len())

@@ -108,6 +108,7 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
     if scene.heat.is_none() {
         fixed.iter_mut().for_each(|f| *f = true);
     }
+    let face_planes = scene.face_planes();
     CpuConfig {
         domain: scene.domain::<D>(),
         kernel: Kernel::new(scene.kernel, scene.smoothing_length),
@@ -131,8 +132,8 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
         moving: scene.fluid.is_some(),
         shifting: scene.fluid.as_ref().map_or(0.0, |f| f.particle_shifting),
         fixed_temperature: fixed,
-        faces: scene.face_conditions(),
-        face_planes: scene.face_planes(),
+        faces: scene.face_conditions(&face_planes),
+        face_planes,
         ambient: scene.ambient_layer::<D>(),
         humidity: scene.humidity.as_ref().map(|h| (h.scheme, h.diffusivity)),
         condensation: scene.humidity.as_ref().is_some_and(|h| h.condensation),

@@ -300,10 +300,12 @@ impl Scene {
 
     /// The face condition of every solid particle (`None`: none), indexed by particle: insulating
     /// blocks mirror the air; blocks held at their face hold it at their face plane
-    /// ([`Scene::face_planes`]).
-    pub fn face_conditions(&self) -> Vec<Option<crate::physics::heat::face::FaceCondition>> {
+    /// (`planes`, from [`Scene::face_planes`]).
+    pub fn face_conditions(
+        &self,
+        planes: &[Option<crate::physics::heat::face::FacePlane>],
+    ) -> Vec<Option<crate::physics::heat::face::FaceCondition>> {
         use crate::physics::heat::face::FaceCondition;
-        let planes = self.face_planes();
         let (air, _) = self.particle_counts();
         let mut out = vec![None; air];
         let mut k = air;

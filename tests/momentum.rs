@@ -519,3 +519,86 @@ fn a_no_slip_wall_continues_a_linear_shear_through_its_face() {
         "no-slip force on the first layer {worst}, free-slip {slip}"
     );
 }
+
+/// Air pressed onto a wall's face: one air particle `0.02 h` above it, moving along it at `u`. The
+/// no-slip extrapolation `v_b = −ṽ d_b/d̄` divides by the air's mean height `d̄`, so without a floor
+/// it gives the wall particles `d_b/(0.02 h)` times the air's speed and a viscous force to match
+/// (the implicit solver's walls let air that close, and the mirror blew up so). With the floor
+/// `d̄ ≥ MIN_MEAN_HEIGHT_OVER_H · h` every wall particle in reach moves at `−u d_b/(0.1 h)`.
+#[test]
+fn a_no_slip_wall_extrapolates_air_pressed_onto_its_face_from_the_floored_height() {
+    let (n, layers) = (8usize, 3usize);
+    let l = n as f64 * DX;
+    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, H);
+    let v = kernel.lattice_volume(DX);
+    let mut pos = vec![Vector::<2>::new(0.5 * l, 0.02 * H)];
+    let mut kind = vec![Kind::Air];
+    for j in 0..layers {
+        for i in 0..n {
+            pos.push(Vector::<2>::new(
+                (i as f64 + 0.5) * DX,
+                -(j as f64 + 0.5) * DX,
+            ));
+            kind.push(Kind::Solid);
+        }
+    }
+    let domain = Domain::new(
+        Vector::<2>::new(0.0, -(layers as f64) * DX),
+        Vector::<2>::new(l, 1.0),
+        [true, false],
+    );
+    let count = pos.len();
+    let u = 0.3;
+    let velocity: Vec<Vector<2>> = (0..count)
+        .map(|i| {
+            if i == 0 {
+                Vector::<2>::new(u, 0.0)
+            } else {
+                Vector::zeros()
+            }
+        })
+        .collect();
+    let nbrs = UniformGrid::list(domain, kernel.support_radius(), &pos);
+    let nb = Neighborhood {
+        position: &pos,
+        neighbors: &nbrs,
+        kernel: &kernel,
+        domain: &domain,
+    };
+    let eos = TaitEos {
+        sound_speed: 10.0,
+        exponent: 7.0,
+        clamp_negative: false,
+        background: 0.0,
+    };
+    let mut prm = params(1e-3, 0.0);
+    prm.lattice_volume = v;
+    let mut wall = WallState::default();
+    let id: Vec<u32> = (0..count as u32).collect();
+    wall_state(
+        &nb,
+        &kind,
+        &id,
+        &wall_faces(&kind),
+        &[],
+        &vec![RHO * v; count],
+        &vec![20.0; count],
+        &velocity,
+        &prm,
+        &eos,
+        &mut wall,
+    );
+    let floor = dewsph::physics::fluid::MIN_MEAN_HEIGHT_OVER_H * H;
+    let mut in_reach = 0;
+    for b in (1..count).filter(|&b| (pos[b] - pos[0]).norm() < kernel.support_radius()) {
+        let want = -u * (-pos[b][1]) / floor;
+        assert!(
+            (wall.velocity[b][0] - want).abs() < 1e-12 * u && wall.velocity[b][1] == 0.0,
+            "wall at {:?}: velocity {:?}, want {want}",
+            pos[b],
+            wall.velocity[b]
+        );
+        in_reach += 1;
+    }
+    assert!(in_reach >= 6, "{in_reach} wall particles in reach");
+}

@@ -54,6 +54,10 @@ pub trait Backend<const D: usize> {
     fn heat(&mut self, time_s: f64);
     /// Vapour transport rates (Eq. 12 or the Brookshaw form, applied to the vapour density).
     fn humidity(&mut self);
+    /// The implicit incompressible pressure solve for a step of `dt` ([`crate::physics::iisph`]):
+    /// the pressures, and their acceleration added to the force pass's. Only scenes with
+    /// `fluid.pressure_solver = "iisph"` run it; a back end without it refuses them when it is made.
+    fn pressure(&mut self, dt: f64) -> crate::physics::iisph::SolveReport;
     /// Advances velocities, positions, temperatures and vapour by `dt` (symplectic Euler for
     /// motion, forward Euler for temperature and vapour).
     fn integrate(&mut self, dt: f64);

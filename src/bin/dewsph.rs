@@ -256,6 +256,18 @@ fn run(args: RunArgs) -> Result<(), String> {
         .map(|(l, n)| format!("{} {}", l.name(), n))
         .collect();
     eprintln!("time step bound by: {}", bound.join(", "));
+    let solves = summary.solves;
+    if solves.solves > 0 {
+        eprintln!(
+            "pressure solves: {}, {:.1} iterations each, {} at the iteration limit; worst mean \
+             density error {:.2e}, worst particle {:.2e}",
+            solves.solves,
+            solves.iterations as f64 / solves.solves as f64,
+            solves.unconverged,
+            solves.worst_mean_density_error,
+            solves.worst_max_density_error
+        );
+    }
     Ok(())
 }
 
@@ -297,17 +309,24 @@ fn print_flow(n: &dewsph::scene::FlowNumbers, f: &dewsph::scene::Fluid) {
         "  speeds: buoyant √((g β ΔT + Δa₂) H) = {:.4} m/s, initial {:.4} m/s, hydrostatic √(g H) = {:.4} m/s",
         n.buoyant_speed, n.initial_speed, n.hydrostatic_speed
     );
-    println!(
-        "  sound speed: c = {} m/s, the rule c ≥ 10 max(U, √(g H)) asks {:.4} m/s: {}; expected density variation {:.3} %",
-        n.sound_speed,
-        n.required_sound_speed,
-        match (&f.waive_sound_speed_rule, n.keeps_rule()) {
-            (_, true) => "kept".to_string(),
-            (Some(r), false) => format!("waived ({r})"),
-            (None, false) => "broken".to_string(),
-        },
-        100.0 * n.expected_density_variation
-    );
+    if f.pressure_solver == dewsph::scene::PressureSolverKind::Iisph {
+        println!(
+            "  pressure solver: implicit incompressible (IISPH), mean density error ≤ {:.2e}, at most {} iterations; c = {} m/s serves only the artificial viscosity (no Mach guard)",
+            f.density_tolerance, f.max_pressure_iterations, n.sound_speed
+        );
+    } else {
+        println!(
+            "  sound speed: c = {} m/s, the rule c ≥ 10 max(U, √(g H)) asks {:.4} m/s: {}; expected density variation {:.3} %",
+            n.sound_speed,
+            n.required_sound_speed,
+            match (&f.waive_sound_speed_rule, n.keeps_rule()) {
+                (_, true) => "kept".to_string(),
+                (Some(r), false) => format!("waived ({r})"),
+                (None, false) => "broken".to_string(),
+            },
+            100.0 * n.expected_density_variation
+        );
+    }
     println!(
         "  pressure: negative {}, background p_bg = {:.4} Pa",
         match f.negative_pressure {

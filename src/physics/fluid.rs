@@ -128,6 +128,12 @@ impl<const D: usize> MomentumParams<D> {
     }
 }
 
+/// The floor of the air's mean height above a face in the no-slip extrapolation, in `h`. Air at
+/// rest stands about `h` above the face on this average; the weakly compressible runs of the
+/// shipped scenes never come below a tenth of it, the implicit solver's (whose walls push with the
+/// air's own pressure only) do, and without the floor the mirror blew up at step 765.
+pub const MIN_MEAN_HEIGHT_OVER_H: f64 = 0.1;
+
 /// The state of the wall particles the flow passes read, recomputed by every density pass (indexed
 /// by particle; entries of air particles are unused).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -195,6 +201,7 @@ pub fn wall_state<const D: usize>(
     out.velocity.resize(n, Vector::zeros());
     let v = params.lattice_volume;
     let w0 = nb.kernel.w(0.0);
+    let h = params.smoothing_length;
     (
         &mut out.rest_density,
         &mut out.density,
@@ -235,10 +242,14 @@ pub fn wall_state<const D: usize>(
                 let missing = deficit.get(id[b] as usize).copied().unwrap_or(0.0);
                 *rho = m_air + *rest * (v * w_wall + missing);
                 *p = eos.pressure(*rho, *rest).max(0.0);
-                // Through the face when there is one (and the air's mean lies above it).
+                // Through the face when there is one (and the air's mean lies above it). The
+                // air's mean height is floored at `MIN_MEAN_HEIGHT_OVER_H · h`: air pressed onto
+                // the face would otherwise make the extrapolation, and the viscous force, grow
+                // without bound (the implicit solver's walls let air that close).
                 let scale = match face {
                     Some(f) if h_sum > 0.0 => {
-                        (-f.height(nb.position[b][f.axis])).max(0.0) / (h_sum / w_air)
+                        let mean_height = (h_sum / w_air).max(MIN_MEAN_HEIGHT_OVER_H * h);
+                        (-f.height(nb.position[b][f.axis])).max(0.0) / mean_height
                     }
                     _ => 1.0,
                 };
@@ -353,6 +364,42 @@ pub fn momentum<const D: usize>(
     params: &MomentumParams<D>,
     acceleration: &mut [Vector<D>],
 ) {
+    let fields = (kind, mass, density, velocity, temperature);
+    accelerations(nb, fields, Some(pressure), wall, params, acceleration);
+}
+
+/// [`momentum`] without its pressure terms: the viscous, artificial-viscosity and body
+/// accelerations an implicit pressure solver starts from ([`super::iisph`]).
+#[allow(clippy::too_many_arguments)]
+pub fn non_pressure_momentum<const D: usize>(
+    nb: &Neighborhood<D>,
+    kind: &[Kind],
+    mass: &[f64],
+    density: &[f64],
+    velocity: &[Vector<D>],
+    temperature: &[f64],
+    wall: &WallState<D>,
+    params: &MomentumParams<D>,
+    acceleration: &mut [Vector<D>],
+) {
+    let fields = (kind, mass, density, velocity, temperature);
+    accelerations(nb, fields, None, wall, params, acceleration);
+}
+
+/// The kind, mass, density, velocity and temperature the momentum sums read.
+type MomentumFields<'a, const D: usize> =
+    (&'a [Kind], &'a [f64], &'a [f64], &'a [Vector<D>], &'a [f64]);
+
+/// The one loop of [`momentum`] and [`non_pressure_momentum`] (`pressure: None` leaves the
+/// pressure terms out).
+fn accelerations<const D: usize>(
+    nb: &Neighborhood<D>,
+    (kind, mass, density, velocity, temperature): MomentumFields<D>,
+    pressure: Option<&[f64]>,
+    wall: &WallState<D>,
+    params: &MomentumParams<D>,
+    acceleration: &mut [Vector<D>],
+) {
     let h = params.smoothing_length;
     let av = params.artificial_viscosity * params.sound_speed * h;
     let eta2 = super::brookshaw::ETA2_OVER_H2 * h * h;
@@ -362,7 +409,7 @@ pub fn momentum<const D: usize>(
             *a = Vector::zeros();
             return;
         }
-        let pi = pressure[i] / (density[i] * density[i]);
+        let pi = pressure.map_or(0.0, |p| p[i] / (density[i] * density[i]));
         let mut acc = Vector::<D>::zeros();
         nb.for_each(i, |j, r_ij, r| {
             // One kernel derivative serves the gradient and the Brookshaw weight.
@@ -372,18 +419,23 @@ pub fn momentum<const D: usize>(
             } else {
                 Vector::<D>::zeros()
             };
-            let (m_j, rho_j, p_j, v_j) = if kind[j] == Kind::Air {
-                (mass[j], density[j], pressure[j], velocity[j])
+            let (m_j, rho_j, v_j) = if kind[j] == Kind::Air {
+                (mass[j], density[j], velocity[j])
             } else {
                 (
                     wall.rest_density[j] * v_lat,
                     wall.density[j],
-                    wall.pressure[j],
                     wall.velocity[j],
                 )
             };
-            let pj = p_j / (rho_j * rho_j);
-            acc -= grad * (m_j * (pi + pj));
+            if let Some(p) = pressure {
+                let p_j = if kind[j] == Kind::Air {
+                    p[j]
+                } else {
+                    wall.pressure[j]
+                };
+                acc -= grad * (m_j * (pi + p_j / (rho_j * rho_j)));
+            }
             let v_ij = velocity[i] - v_j;
             let air = kind[j] == Kind::Air;
             if params.viscosity > 0.0 && (air || params.no_slip) {

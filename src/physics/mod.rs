@@ -9,6 +9,7 @@ pub mod convection;
 pub mod fluid;
 pub mod heat;
 pub mod humidity;
+pub mod iisph;
 pub mod phase;
 pub mod shifting;
 pub mod substitution;

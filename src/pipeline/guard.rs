@@ -32,7 +32,11 @@ impl Guard {
         let f = scene.fluid.as_ref()?;
         Some(Guard {
             sound_speed: f.sound_speed,
-            max_mach: f.max_mach_number,
+            // An incompressible solve has no acoustic Mach number to keep small.
+            max_mach: match f.pressure_solver {
+                crate::scene::PressureSolverKind::Wcsph => f.max_mach_number,
+                crate::scene::PressureSolverKind::Iisph => f64::INFINITY,
+            },
             max_density_variation: f.max_density_variation,
             warn: f.on_compressibility_violation == OnViolation::Warn,
             warned: [false; 2],

@@ -9,8 +9,8 @@
 //! * no `[humidity]` table, or no vapour: no humidity, phase or surface pass;
 //! * no `[surface]` table: no surface pass (condensed water stays as drops at the contact points).
 //!
-//! Per step: neighbours → density + EOS → forces → heat → humidity → choose `dt` → integrate →
-//! phase (RH, dew point, condensation) → check the state.
+//! Per step: neighbours → density + EOS → forces → heat → humidity → choose `dt` → (implicit
+//! pressure solve) → integrate → phase (RH, dew point, condensation) → check the state.
 
 pub mod guard;
 pub mod timestep;
@@ -30,12 +30,16 @@ pub enum Pass {
     Neighbors,
     /// Summation density and the equation of state.
     Density,
-    /// Pressure, viscosity, gravity and buoyancy accelerations.
+    /// Pressure, viscosity, gravity and buoyancy accelerations (without the pressure under an
+    /// implicit solve).
     Forces,
     /// Conduction rates (the scene's heat operator, plus the Eq. 11 ambient where it has one).
     Heat,
     /// Vapour transport rates (Eq. 12 or the Brookshaw form).
     Humidity,
+    /// The implicit incompressible pressure solve for the chosen `dt` (IISPH scenes only), its
+    /// acceleration added to the force pass's.
+    Pressure,
     /// Advances velocities, positions, temperatures and vapour by `dt`.
     Integrate,
     /// RH, dew points and condensation onto cold solids.
@@ -46,12 +50,13 @@ pub enum Pass {
 
 impl Pass {
     /// Every pass, in step order (also the order of the per-pass statistics).
-    pub const ALL: [Pass; 8] = [
+    pub const ALL: [Pass; 9] = [
         Pass::Neighbors,
         Pass::Density,
         Pass::Forces,
         Pass::Heat,
         Pass::Humidity,
+        Pass::Pressure,
         Pass::Integrate,
         Pass::Phase,
         Pass::Surface,
@@ -65,6 +70,7 @@ impl Pass {
             Pass::Forces => "forces",
             Pass::Heat => "heat",
             Pass::Humidity => "humidity",
+            Pass::Pressure => "pressure",
             Pass::Integrate => "integrate",
             Pass::Phase => "phase",
             Pass::Surface => "surface",
@@ -106,6 +112,13 @@ impl Plan {
         }
         if humidity {
             step.push(Pass::Humidity);
+        }
+        if scene
+            .fluid
+            .as_ref()
+            .is_some_and(|f| f.pressure_solver == crate::scene::PressureSolverKind::Iisph)
+        {
+            step.push(Pass::Pressure);
         }
         step.push(Pass::Integrate);
         if humidity {
@@ -155,7 +168,8 @@ pub struct Simulation<const D: usize, B: Backend<D>> {
     convection: ConvectionModel,
     guard: Option<guard::Guard>,
     reorder_every: usize,
-    stats: [PassStats; 8],
+    stats: [PassStats; 9],
+    solves: SolveTotals,
     limit_counts: [u64; 6],
     /// Steps taken so far.
     pub step: u64,
@@ -233,7 +247,11 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
         let limits = Limits {
             smoothing_length: scene.smoothing_length,
             max_step: scene.max_time_step,
-            sound_speed: scene.fluid.as_ref().map(|f| f.sound_speed),
+            // An incompressible solve has no acoustic limit: its CFL limit is the flow's speed.
+            sound_speed: scene.fluid.as_ref().map(|f| match f.pressure_solver {
+                crate::scene::PressureSolverKind::Wcsph => f.sound_speed,
+                crate::scene::PressureSolverKind::Iisph => 0.0,
+            }),
             viscosity: scene.fluid.as_ref().map(|f| f.kinematic_viscosity),
             conduction: plan.contains(Pass::Heat),
             diffusion: plan.contains(Pass::Humidity),
@@ -246,6 +264,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             guard: guard::Guard::for_scene(scene),
             reorder_every: scene.reorder_every,
             stats: Default::default(),
+            solves: SolveTotals::default(),
             limit_counts: [0; 6],
             step: 0,
             time_s: 0.0,
@@ -300,6 +319,10 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             Pass::Forces => self.backend.forces(),
             Pass::Heat => self.backend.heat(self.time_s),
             Pass::Humidity => self.backend.humidity(),
+            Pass::Pressure => {
+                let r = self.backend.pressure(dt);
+                self.solves.add(&r);
+            }
             Pass::Integrate => self.backend.integrate(dt),
             Pass::Phase => {
                 self.backend.phase(self.time_s + dt);
@@ -323,9 +346,12 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
         let passes = self.plan.step.clone();
         let mut dt = 0.0;
         let mut limit = DtLimit::MaxStep;
+        let mut chosen = false;
         for pass in passes {
-            if pass == Pass::Integrate {
+            // The step is chosen before the first pass that needs it.
+            if (pass == Pass::Pressure || pass == Pass::Integrate) && !chosen {
                 (dt, limit) = timestep::choose(&self.limits, &self.backend.rates());
+                chosen = true;
             }
             self.run_pass(pass, dt);
         }
@@ -365,12 +391,42 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             .collect()
     }
 
+    /// The pressure solves so far (all zero without an implicit solve).
+    pub fn pressure_solves(&self) -> SolveTotals {
+        self.solves
+    }
+
     /// How many steps each limit bound.
     pub fn limit_counts(&self) -> Vec<(DtLimit, u64)> {
         DtLimit::ALL
             .iter()
             .map(|&l| (l, self.limit_counts[l as usize]))
             .collect()
+    }
+}
+
+/// What the implicit pressure solves of a run did, summed over its steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveTotals {
+    /// Solves run (one a step).
+    pub solves: u64,
+    /// Jacobi iterations over all of them.
+    pub iterations: u64,
+    /// Solves that stopped at the iteration limit before the tolerance.
+    pub unconverged: u64,
+    /// The largest mean density error a solve ended at (a fraction).
+    pub worst_mean_density_error: f64,
+    /// The largest density error of one particle at the end of a solve (a fraction).
+    pub worst_max_density_error: f64,
+}
+
+impl SolveTotals {
+    fn add(&mut self, r: &crate::physics::iisph::SolveReport) {
+        self.solves += 1;
+        self.iterations += r.iterations as u64;
+        self.unconverged += u64::from(!r.converged);
+        self.worst_mean_density_error = self.worst_mean_density_error.max(r.mean_density_error);
+        self.worst_max_density_error = self.worst_max_density_error.max(r.max_density_error);
     }
 }
 

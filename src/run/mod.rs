@@ -67,6 +67,8 @@ pub struct Summary {
     pub passes: Vec<(Pass, PassStats)>,
     /// How many steps each time-step limit bound.
     pub limits: Vec<(DtLimit, u64)>,
+    /// The implicit pressure solves of the run (all zero without one).
+    pub solves: crate::pipeline::SolveTotals,
 }
 
 /// The CPU configuration a scene asks for.
@@ -128,6 +130,14 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
         domain,
         kernel,
         eos,
+        incompressible: scene.fluid.as_ref().and_then(|f| {
+            (f.pressure_solver == crate::scene::PressureSolverKind::Iisph).then_some(
+                crate::physics::iisph::IisphParams {
+                    tolerance: f.density_tolerance,
+                    max_iterations: f.max_pressure_iterations,
+                },
+            )
+        }),
         momentum: MomentumParams {
             gravity,
             up,
@@ -522,5 +532,6 @@ fn run_with<const D: usize, B: Backend<D>>(
         frames: writer.frames.len(),
         passes: sim.stats(),
         limits: sim.limit_counts(),
+        solves: sim.pressure_solves(),
     })
 }

@@ -19,6 +19,11 @@ pub const DEFAULT_MAX_MACH: f64 = 0.3;
 pub const DEFAULT_MAX_DENSITY_VARIATION: f64 = 0.05;
 /// The factor of the sound-speed rule, `c ≥ RULE_FACTOR · U`.
 pub const RULE_FACTOR: f64 = 10.0;
+/// IISPH's default mean density error: 0.1 %, ten times below the sound-speed rule's design
+/// variation.
+pub const DEFAULT_DENSITY_TOLERANCE: f64 = 1e-3;
+/// IISPH's default iteration limit.
+pub const DEFAULT_MAX_PRESSURE_ITERATIONS: usize = 100;
 
 /// A scene's flow in numbers: the scales the sound-speed rule uses and the dimensionless groups a
 /// user compares with a real flow. Diffusivities are the scene's (effective) ones.
@@ -162,6 +167,22 @@ impl Scene {
                 1.0,
                 false,
             )?,
+            pressure_solver: f.pressure_solver.unwrap_or(PressureSolverKind::Wcsph),
+            density_tolerance: c.range(
+                "fluid.density_tolerance",
+                f.density_tolerance.unwrap_or(DEFAULT_DENSITY_TOLERANCE),
+                0.0,
+                true,
+                0.05,
+                false,
+            )?,
+            max_pressure_iterations: c.count(
+                "fluid.max_pressure_iterations",
+                f.max_pressure_iterations
+                    .unwrap_or(DEFAULT_MAX_PRESSURE_ITERATIONS as i64),
+                1,
+                100_000,
+            )?,
         })
     }
 
@@ -179,7 +200,9 @@ impl Scene {
 
         let n = self.flow_numbers().expect("a fluid table");
         let f = self.fluid.as_ref().unwrap();
-        if !n.keeps_rule() && f.waive_sound_speed_rule.is_none() {
+        // An incompressible solve holds the density itself: the rule sizes a weakly compressible c.
+        let weakly_compressible = f.pressure_solver == PressureSolverKind::Wcsph;
+        if weakly_compressible && !n.keeps_rule() && f.waive_sound_speed_rule.is_none() {
             let form = match f.body_force {
                 BodyForceKind::FullGravity => format!(
                     "full gravity: √(g H) = {:.3} m/s with H = {:.4} m; the Boussinesq form \

@@ -163,6 +163,17 @@ pub enum BodyForceKind {
     Boussinesq,
 }
 
+/// `fluid.pressure_solver`: how the air's pressure is found.
+#[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureSolverKind {
+    /// Weakly compressible: the Tait equation of state at the numerical sound speed.
+    Wcsph,
+    /// Implicit incompressible SPH (Ihmsen et al. 2014): the pressures that hold the density at
+    /// rest, solved each step ([`crate::physics::iisph`]).
+    Iisph,
+}
+
 /// `fluid.negative_pressure`: whether the equation of state may give tension.
 #[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -240,6 +251,12 @@ pub struct Fluid {
     pub waive_sound_speed_rule: Option<String>,
     /// The particle-shifting coefficient `A` (0: none), `physics::shifting`.
     pub particle_shifting: f64,
+    /// Weakly compressible or implicit incompressible.
+    pub pressure_solver: PressureSolverKind,
+    /// IISPH: the mean density error a solve stops at (a fraction; 1e-3 when the file gives none).
+    pub density_tolerance: f64,
+    /// IISPH: the iteration limit of a solve (100 when the file gives none).
+    pub max_pressure_iterations: usize,
 }
 
 /// Eq. 11: the simulated (high-participation) box and the ambient standing in for the rest.

@@ -84,6 +84,9 @@ pub(super) struct FluidFile {
     pub(super) on_compressibility_violation: Option<super::OnViolation>,
     pub(super) waive_sound_speed_rule: Option<String>,
     pub(super) particle_shifting: Option<f64>,
+    pub(super) pressure_solver: Option<super::PressureSolverKind>,
+    pub(super) density_tolerance: Option<f64>,
+    pub(super) max_pressure_iterations: Option<i64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]

@@ -205,6 +205,27 @@ impl Scene {
                 condensation_rate: h.condensation_rate.unwrap_or(super::CondensationRate::Excess),
             }),
         };
+        if let Some(f) = fluid
+            .as_ref()
+            .filter(|f| f.pressure_solver == super::PressureSolverKind::Iisph)
+        {
+            // The implicit solve's equation is symmetric only with equal air masses, which the
+            // Boussinesq form gives (one rest density); conjugate gradients cannot clamp.
+            if f.body_force != super::BodyForceKind::Boussinesq {
+                return Err(c.invalid(
+                    "fluid.pressure_solver",
+                    "\"iisph\" under full gravity",
+                    "\"iisph\" only with fluid.body_force = \"boussinesq\" (its pressure equation is symmetric only with equal air masses)",
+                ));
+            }
+            if f.negative_pressure == super::NegativePressure::Clamp {
+                return Err(c.invalid(
+                    "fluid.negative_pressure",
+                    "\"clamp\" with fluid.pressure_solver = \"iisph\"",
+                    "\"allow\" (the implicit solve is for air filling its box; it has no free surface)",
+                ));
+            }
+        }
         if let (Some(_), Some(f)) = (&ambient, &fluid) {
             // The layer is air at rest at one density and pressure; under full gravity the air
             // beside it is stratified, and the layer would push it out.
@@ -220,6 +241,15 @@ impl Scene {
                     "fluid.particle_shifting",
                     f.particle_shifting,
                     "0 with an [ambient] table (shifting would push the air at the open faces outward)",
+                ));
+            }
+            // The layer's pressure part is the weakly compressible pair force at the layer's
+            // equation-of-state pressure; the implicit solve has no layer term.
+            if f.pressure_solver == super::PressureSolverKind::Iisph {
+                return Err(c.invalid(
+                    "fluid.pressure_solver",
+                    "\"iisph\"",
+                    "\"wcsph\" with an [ambient] table (the substitution's pressure part is weakly compressible)",
                 ));
             }
         }

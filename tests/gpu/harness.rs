@@ -326,6 +326,7 @@ pub fn config(c: &Cloud) -> CpuConfig<3> {
         domain: c.domain,
         kernel: c.kernel,
         eos: EOS,
+        incompressible: None,
         momentum: MomentumParams {
             gravity: Vector::<3>::new(0.0, 0.0, -9.81),
             up: Vector::<3>::new(0.0, 0.0, 1.0),

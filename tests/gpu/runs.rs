@@ -432,7 +432,8 @@ fn the_device_guard_stops_where_the_cpu_does() {
 }
 
 /// What only the CPU back end does is refused by name before any device is opened: particle
-/// shifting, face-held and insulating thermostats, diffusion-limited condensation. Each scene is
+/// shifting, face-held and insulating thermostats, diffusion-limited condensation, the implicit
+/// pressure solver. Each scene is
 /// the default one with the feature switched on.
 #[test]
 fn cpu_only_features_are_refused_by_name() {
@@ -466,6 +467,13 @@ fn cpu_only_features_are_refused_by_name() {
                 "diffusivity_m2_per_s = 2.5e-3\ncondensation_rate = \"diffusion_limited\"",
             ),
             "humidity.condensation_rate",
+        ),
+        (
+            base.replace(
+                "body_force = \"boussinesq\"",
+                "body_force = \"boussinesq\"\npressure_solver = \"iisph\"",
+            ),
+            "fluid.pressure_solver",
         ),
     ];
     for (text, key) in cases {

@@ -6,6 +6,7 @@ use crate::physics::fluid::{MomentumParams, TaitEos};
 use crate::physics::heat::HeatScheme;
 use crate::physics::heat::ambient::{AmbientLayer, AmbientModel};
 use crate::physics::humidity::HumidityScheme;
+use crate::physics::iisph::IisphParams;
 
 /// Everything the passes need that does not change during a run.
 #[derive(Clone, Debug)]
@@ -16,6 +17,9 @@ pub struct CpuConfig<const D: usize> {
     pub kernel: Kernel<D>,
     /// Tait equation of state giving the air's pressure from its density and temperature.
     pub eos: TaitEos,
+    /// The implicit incompressible solve that replaces the equation of state (`None`: weakly
+    /// compressible).
+    pub incompressible: Option<IisphParams>,
     /// Gravity, viscosities and the Eq. 1–2 convection constants of the momentum pass.
     pub momentum: MomentumParams<D>,
     /// Which air–air conduction operator the heat pass uses.

@@ -123,6 +123,10 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             self.layer_rest = rest;
         }
         self.scratch = std::mem::replace(&mut self.p.density, out);
+        if self.cfg.incompressible.is_some() {
+            // The pressures are the last solve's: the next solve's warm start.
+            return;
+        }
         let mut pressure = std::mem::take(&mut self.p.pressure);
         fluid::equation_of_state(
             &self.p.kind,
@@ -137,18 +141,32 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
 
     fn forces(&mut self) {
         let mut acc = std::mem::take(&mut self.acceleration);
-        fluid::momentum(
-            &self.neighborhood(),
-            &self.p.kind,
-            &self.p.mass,
-            &self.p.density,
-            &self.p.pressure,
-            &self.p.velocity,
-            &self.p.temperature,
-            &self.wall,
-            &self.cfg.momentum,
-            &mut acc,
-        );
+        if self.cfg.incompressible.is_some() {
+            fluid::non_pressure_momentum(
+                &self.neighborhood(),
+                &self.p.kind,
+                &self.p.mass,
+                &self.p.density,
+                &self.p.velocity,
+                &self.p.temperature,
+                &self.wall,
+                &self.cfg.momentum,
+                &mut acc,
+            );
+        } else {
+            fluid::momentum(
+                &self.neighborhood(),
+                &self.p.kind,
+                &self.p.mass,
+                &self.p.density,
+                &self.p.pressure,
+                &self.p.velocity,
+                &self.p.temperature,
+                &self.wall,
+                &self.cfg.momentum,
+                &mut acc,
+            );
+        }
         if self.cfg.ambient.is_some() && self.cfg.moving {
             let rest = self.layer_rest;
             crate::physics::substitution::add_pressure(
@@ -256,6 +274,51 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         self.boundary_power = power;
         self.heat_rate = rate;
         self.face_scratch = exchanged;
+    }
+
+    fn pressure(&mut self, dt: f64) -> crate::physics::iisph::SolveReport {
+        let params = self
+            .cfg
+            .incompressible
+            .expect("the plan runs the pressure pass only for an implicit solve");
+        let mut pressure = std::mem::take(&mut self.p.pressure);
+        let m = &self.cfg.momentum;
+        let p = &self.p;
+        let rest: Vec<f64> = (0..p.len())
+            .into_par_iter()
+            .map(|i| {
+                if p.kind[i] == Kind::Air {
+                    m.rest_density_at(p.temperature[i])
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let fields = crate::physics::iisph::IisphFields {
+            kind: &p.kind,
+            mass: &p.mass,
+            density: &p.density,
+            velocity: &p.velocity,
+            acceleration: &self.acceleration,
+            wall_rest: &self.wall.rest_density,
+            rest: &rest,
+            lattice_volume: m.lattice_volume,
+        };
+        let mut pressure_acc = vec![Vector::zeros(); pressure.len()];
+        let report = crate::physics::iisph::solve(
+            &self.neighborhood(),
+            &fields,
+            dt,
+            &params,
+            &mut pressure,
+            &mut pressure_acc,
+        );
+        self.p.pressure = pressure;
+        log::debug!("pressure solve: {report:?}");
+        for (a, ap) in self.acceleration.iter_mut().zip(&pressure_acc) {
+            *a += ap;
+        }
+        report
     }
 
     fn max_density_variation(&mut self, compression_only: bool) -> f64 {

@@ -17,24 +17,12 @@ use std::sync::Arc;
 use super::ambient::LayerPart;
 use super::state::DeviceState;
 use super::supported::Supported;
-use super::{GpuContext, GpuError, Precision};
+use super::{GpuContext, GpuError, Precision, Transfers};
 use crate::backend::cpu::{CpuBackend, CpuConfig};
 use crate::backend::{Backend, HeatBooks, Rates};
 use crate::health::RunError;
 use crate::particles::{CondensationEvent, Drop, Particles};
 use crate::physics::convection::ConvectionModel;
-
-/// Host–device traffic, counted so that tests can hold the back end to "read back only for output".
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Transfers {
-    /// Whole-state copies to the host (output, and the phase pass).
-    pub downloads: usize,
-    /// Whole-state copies to the device (start, and after the phase pass).
-    pub uploads: usize,
-    /// Reads of a few numbers (the limiter's maxima, the health flag, the list's length, the
-    /// condensation events).
-    pub small_reads: usize,
-}
 
 /// The GPU back end.
 pub struct GpuBackend<const D: usize> {
@@ -419,6 +407,10 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
             }
         });
         self.rates.set(None);
+    }
+
+    fn pressure(&mut self, _dt: f64) -> crate::physics::iisph::SolveReport {
+        unreachable!("check_supported refuses an implicit pressure solve when the back end is made")
     }
 
     fn humidity(&mut self) {

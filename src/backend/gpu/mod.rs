@@ -28,7 +28,7 @@ mod state;
 mod supported;
 
 use ambient::DeviceLayer;
-pub use backend::{GpuBackend, Transfers};
+pub use backend::GpuBackend;
 pub use context::GpuContext;
 use grid::GridShape;
 
@@ -263,4 +263,16 @@ pub(super) fn vec4<const D: usize>(x: &Vector<D>) -> [f64; 4] {
         v[k] = x[k];
     }
     v
+}
+
+/// Host–device traffic, counted so that tests can hold the back end to "read back only for output".
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Transfers {
+    /// Whole-state copies to the host (output, and the phase pass).
+    pub downloads: usize,
+    /// Whole-state copies to the device (start, and after the phase pass).
+    pub uploads: usize,
+    /// Reads of a few numbers (the limiter's maxima, the health flag, the list's length, the
+    /// condensation events).
+    pub small_reads: usize,
 }

@@ -28,6 +28,12 @@ impl<const D: usize> GpuBackend<D> {
                     .into(),
             ));
         }
+        if cfg.incompressible.is_some() {
+            return Err(GpuError::Unsupported(
+                "the implicit incompressible solver (fluid.pressure_solver = \"iisph\"); use --backend cpu"
+                    .into(),
+            ));
+        }
         if cfg.shifting > 0.0 {
             return Err(GpuError::Unsupported(
                 "particle shifting (fluid.particle_shifting); use --backend cpu".into(),

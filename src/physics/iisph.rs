@@ -1,0 +1,301 @@
+//! Implicit incompressible SPH (Ihmsen et al. 2014, "Implicit Incompressible SPH", IEEE TVCG
+//! 20(3)): the pressures that make the density after the step equal the rest density, so that the
+//! time step is bound by the flow (CFL, forces, diffusion) and not by a numerical sound speed.
+//!
+//! The step, with `a⁰` the non-pressure acceleration (viscosity, body forces, Eq. 2) of the force
+//! pass and `v* = v + Δt a⁰`:
+//!
+//! * the density the advection alone would give, from the continuity equation with the kernel sums
+//!   of the summation density: `ρ*_i = ρ_i + Δt D(v*)_i`, `D(v)_i = Σ_air m_j (v_i − v_j)·∇W_ij +
+//!   Σ_wall Ψ_b v_i·∇W_ib` ([`divergence`]), walls at rest and standing for `Ψ_b = ρ_w,b V`, their
+//!   share of the summation density ([`super::fluid::summation_density`]);
+//! * the pressure acceleration `a^p = −G(y)`, `y = p/ρ²`, `G(y)_i = Σ_air m_j (y_i + y_j)∇W_ij +
+//!   Σ_wall Ψ_b y_i ∇W_ib` ([`gradient`]): the weakly compressible scheme's air–air pair force and,
+//!   at walls, Akinci et al. 2012's boundary term (the air's own pressure, once);
+//! * the pressure equation `Δt² D(a^p) = ρ_rest − ρ*`, that is `K y = −(ρ_rest − ρ*)/Δt²` with
+//!   `K = D∘G`. With equal air masses `G` is the transpose of `D`, so `K` is symmetric and positive
+//!   semi-definite and the system is solved by conjugate gradients with a Jacobi preconditioner,
+//!   from the last step's pressures. Ihmsen et al. iterate it by relaxed Jacobi (`ω = 0.5`); here
+//!   that diverged in the bulk of a 3D lattice at `h = 1.3 Δx`, and pressure mirroring at walls
+//!   (`p_b = p_i`, which would make a uniform pressure exert no net force there) breaks the symmetry
+//!   and made the system indefinite;
+//! * stopped when the mean predicted density error `|ρ*_i + Δt² D(a^p)_i − ρ_rest,i|/ρ_rest,i` over
+//!   the air is at most the tolerance, or at the iteration limit.
+//!
+//! Every sum is a gather over the neighbour list in its order and every dot product is summed in
+//! particle order, so the pressures are the same bits with any number of threads.
+
+use rayon::prelude::*;
+
+use super::Neighborhood;
+use crate::particles::{Kind, Vector};
+
+/// The settings of a solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IisphParams {
+    /// Largest mean density error `|ρ/ρ_rest − 1|` the solve stops at (a fraction).
+    pub tolerance: f64,
+    /// Iteration limit; a solve that reaches it reports `converged = false`.
+    pub max_iterations: usize,
+}
+
+/// What one solve did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveReport {
+    /// Conjugate-gradient iterations taken.
+    pub iterations: usize,
+    /// Mean predicted density error over the air at the pressures returned (a fraction).
+    pub mean_density_error: f64,
+    /// Largest predicted density error of one air particle at those pressures (a fraction).
+    pub max_density_error: f64,
+    /// Whether the mean error reached the tolerance within the iteration limit.
+    pub converged: bool,
+}
+
+/// The fields the solve reads; `wall_rest` is the walls' `ρ_w,b` of the density pass, `rest` each
+/// air particle's rest density.
+pub struct IisphFields<'a, const D: usize> {
+    /// Air or solid, per particle.
+    pub kind: &'a [Kind],
+    /// Mass, kg (every air particle the same: the equation is symmetric only then).
+    pub mass: &'a [f64],
+    /// Summation density of this step's density pass, kg/m³.
+    pub density: &'a [f64],
+    /// Velocity at the step's start, m/s.
+    pub velocity: &'a [Vector<D>],
+    /// Non-pressure acceleration of the force pass, m/s².
+    pub acceleration: &'a [Vector<D>],
+    /// The walls' rest density `ρ_w,b`, kg/m³.
+    pub wall_rest: &'a [f64],
+    /// The rest density each air particle is held to, kg/m³.
+    pub rest: &'a [f64],
+    /// The lattice volume `V` a wall particle stands for, m^D.
+    pub lattice_volume: f64,
+}
+
+/// Solves for the pressures of a step of length `dt` (`pressure` holds the warm start on entry,
+/// the solution on return; solids get 0) and writes the pressure acceleration of each air
+/// particle into `pressure_acceleration` (zero for solids).
+pub fn solve<const D: usize>(
+    nb: &Neighborhood<D>,
+    f: &IisphFields<D>,
+    dt: f64,
+    params: &IisphParams,
+    pressure: &mut [f64],
+    pressure_acceleration: &mut [Vector<D>],
+) -> SolveReport {
+    let n = f.kind.len();
+    let air = |j: usize| f.kind[j] == Kind::Air;
+    let v_star: Vec<Vector<D>> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            if air(i) {
+                f.velocity[i] + f.acceleration[i] * dt
+            } else {
+                Vector::zeros()
+            }
+        })
+        .collect();
+    // b = −(ρ_rest − ρ*)/Δt², the right-hand side of K y = b.
+    let mut rhs = vec![0.0; n];
+    divergence(nb, f, &v_star, &mut rhs);
+    let dt2 = dt * dt;
+    rhs.par_iter_mut().enumerate().for_each(|(i, b)| {
+        *b = if air(i) {
+            -(f.rest[i] - (f.density[i] + dt * *b)) / dt2
+        } else {
+            0.0
+        };
+    });
+    // y = p/ρ², from the warm start.
+    let mut y: Vec<f64> = (0..n)
+        .map(|i| {
+            if air(i) {
+                pressure[i] / (f.density[i] * f.density[i])
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let mut ky = vec![0.0; n];
+    let mut g = vec![Vector::<D>::zeros(); n];
+    apply(nb, f, &y, &mut g, &mut ky);
+    let mut r: Vec<f64> = (0..n).map(|i| rhs[i] - ky[i]).collect();
+    let mut report = measure(f, dt2, &r, params.tolerance);
+    if report.converged || params.max_iterations == 0 {
+        // The warm start holds: its acceleration is the `G(y)` just computed.
+        for (a, gi) in pressure_acceleration.iter_mut().zip(&g) {
+            *a = -*gi;
+        }
+    } else {
+        let precondition = diagonal(nb, f);
+        let mut z: Vec<f64> = (0..n).map(|i| r[i] * precondition[i]).collect();
+        let mut d = z.clone();
+        let mut rz = dot(&r, &z);
+        while rz > 0.0 {
+            apply(nb, f, &d, &mut g, &mut ky);
+            let dkd = dot(&d, &ky);
+            if dkd <= 0.0 {
+                break;
+            }
+            let alpha = rz / dkd;
+            for i in 0..n {
+                y[i] += alpha * d[i];
+                r[i] -= alpha * ky[i];
+                z[i] = r[i] * precondition[i];
+            }
+            let rz_new = dot(&r, &z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            for i in 0..n {
+                d[i] = z[i] + beta * d[i];
+            }
+            let iterations = report.iterations + 1;
+            report = measure(f, dt2, &r, params.tolerance);
+            report.iterations = iterations;
+            if report.converged || report.iterations >= params.max_iterations {
+                break;
+            }
+        }
+        gradient(nb, f, &y, pressure_acceleration);
+        pressure_acceleration.par_iter_mut().for_each(|a| *a = -*a);
+    }
+    for i in 0..n {
+        pressure[i] = if air(i) {
+            y[i] * f.density[i] * f.density[i]
+        } else {
+            0.0
+        };
+    }
+    report
+}
+
+/// The report of residual `r` (no iterations counted): the predicted density error of air particle
+/// `i` is `Δt² r_i / ρ_rest,i`.
+fn measure<const D: usize>(f: &IisphFields<D>, dt2: f64, r: &[f64], tolerance: f64) -> SolveReport {
+    let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0usize);
+    for i in (0..r.len()).filter(|&i| f.kind[i] == Kind::Air) {
+        let e = (dt2 * r[i] / f.rest[i]).abs();
+        sum += e;
+        max = max.max(e);
+        count += 1;
+    }
+    let mean = if count > 0 { sum / count as f64 } else { 0.0 };
+    SolveReport {
+        iterations: 0,
+        mean_density_error: mean,
+        max_density_error: max,
+        converged: mean <= tolerance,
+    }
+}
+
+/// `Σ a_i b_i` in particle order (the same bits with any thread count).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The kernel gradient `∇W_ij` for `r_ij`.
+#[inline]
+fn grad<const D: usize>(nb: &Neighborhood<D>, r_ij: Vector<D>, r: f64) -> Vector<D> {
+    if r > 0.0 {
+        r_ij * (nb.kernel.dw_dr(r) / r)
+    } else {
+        Vector::zeros()
+    }
+}
+
+/// `G(y)_i = Σ_air m_j (y_i + y_j) ∇W_ij + Σ_wall Ψ_b y_i ∇W_ib`: minus the pressure
+/// acceleration of `y = p/ρ²` (zero for solids).
+pub fn gradient<const D: usize>(
+    nb: &Neighborhood<D>,
+    f: &IisphFields<D>,
+    y: &[f64],
+    out: &mut [Vector<D>],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, a)| {
+        *a = Vector::zeros();
+        if f.kind[i] != Kind::Air {
+            return;
+        }
+        nb.for_each(i, |j, r_ij, r| {
+            let g = grad(nb, r_ij, r);
+            if f.kind[j] == Kind::Air {
+                *a += g * (f.mass[j] * (y[i] + y[j]));
+            } else {
+                *a += g * (f.wall_rest[j] * f.lattice_volume * y[i]);
+            }
+        });
+    });
+}
+
+/// `D(v)_i = Σ_air m_j (v_i − v_j)·∇W_ij + Σ_wall Ψ_b v_i·∇W_ib`: the rate of the summation
+/// density of air particle `i` under velocities `v` (walls at rest; zero for solids).
+pub fn divergence<const D: usize>(
+    nb: &Neighborhood<D>,
+    f: &IisphFields<D>,
+    v: &[Vector<D>],
+    out: &mut [f64],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, d)| {
+        *d = 0.0;
+        if f.kind[i] != Kind::Air {
+            return;
+        }
+        nb.for_each(i, |j, r_ij, r| {
+            let g = grad(nb, r_ij, r);
+            *d += if f.kind[j] == Kind::Air {
+                f.mass[j] * (v[i] - v[j]).dot(&g)
+            } else {
+                f.wall_rest[j] * f.lattice_volume * v[i].dot(&g)
+            };
+        });
+    });
+}
+
+/// `K y = D(G(y))` (with `G(y)` left in `g`).
+fn apply<const D: usize>(
+    nb: &Neighborhood<D>,
+    f: &IisphFields<D>,
+    y: &[f64],
+    g: &mut [Vector<D>],
+    out: &mut [f64],
+) {
+    gradient(nb, f, y, g);
+    divergence(nb, f, g, out);
+}
+
+/// The inverse of `K`'s diagonal, the Jacobi preconditioner (0 for solids and isolated air):
+/// `K_ii = Σ_air m_j (c_i + m_i ∇W_ij)·∇W_ij + Σ_wall Ψ_b c_i·∇W_ib` with
+/// `c_i = Σ_air m_j ∇W_ij + Σ_wall Ψ_b ∇W_ib`, `y_i`'s part of `G(y)_i`.
+fn diagonal<const D: usize>(nb: &Neighborhood<D>, f: &IisphFields<D>) -> Vec<f64> {
+    (0..f.kind.len())
+        .into_par_iter()
+        .map(|i| {
+            if f.kind[i] != Kind::Air {
+                return 0.0;
+            }
+            let psi = |b: usize| f.wall_rest[b] * f.lattice_volume;
+            let mut c = Vector::<D>::zeros();
+            let mut own = 0.0;
+            nb.for_each(i, |j, r_ij, r| {
+                let g = grad(nb, r_ij, r);
+                if f.kind[j] == Kind::Air {
+                    c += g * f.mass[j];
+                    own += f.mass[j] * f.mass[i] * g.norm_squared();
+                } else {
+                    c += g * psi(j);
+                }
+            });
+            let mut k = own;
+            nb.for_each(i, |j, r_ij, r| {
+                let g = grad(nb, r_ij, r);
+                k += if f.kind[j] == Kind::Air {
+                    f.mass[j]
+                } else {
+                    psi(j)
+                } * c.dot(&g);
+            });
+            if k > 0.0 { 1.0 / k } else { 0.0 }
+        })
+        .collect()
+}

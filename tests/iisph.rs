@@ -1,0 +1,309 @@
+//! The implicit incompressible solver ([`dewsph::physics::iisph`]): its divergence against the
+//! summation density it stands for, its gradient as the divergence's adjoint (which makes the
+//! pressure equation symmetric), a solve's predicted density against the divergence of the
+//! velocities it returns, and a run of a heated box: every solve converged, the density held, the
+//! same bits with 1 and 2 threads.
+
+mod common;
+
+use common::*;
+use dewsph::backend::Backend;
+use dewsph::domain::Domain;
+use dewsph::kernel::{Kernel, KernelKind};
+use dewsph::neighbor::UniformGrid;
+use dewsph::particles::{Kind, Vector};
+use dewsph::physics::Neighborhood;
+use dewsph::physics::fluid::summation_density;
+use dewsph::physics::iisph::{IisphFields, IisphParams, divergence, gradient, solve};
+use dewsph::rng::SplitMix;
+
+const DX: f64 = 0.01;
+const RHO: f64 = 1.2;
+
+/// A jittered 12 × 12 block of air (±10 % of a spacing) on three lattice layers of wall, periodic
+/// along x, with random velocities of up to `speed`.
+struct Block {
+    position: Vec<Vector<2>>,
+    kind: Vec<Kind>,
+    velocity: Vec<Vector<2>>,
+    domain: Domain<2>,
+    kernel: Kernel<2>,
+    volume: f64,
+}
+
+fn block(seed: u64, speed: f64) -> Block {
+    let n = 12;
+    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, 1.3 * DX);
+    let mut rng = SplitMix(seed);
+    let (mut position, mut kind, mut velocity) = (Vec::new(), Vec::new(), Vec::new());
+    for j in 0..n + 3 {
+        for i in 0..n {
+            let air = j >= 3;
+            let jitter = if air { 0.2 * DX } else { 0.0 };
+            position.push(Vector::<2>::new(
+                (i as f64 + 0.5) * DX + jitter * rng.symmetric(),
+                (j as f64 - 2.5) * DX + jitter * rng.symmetric(),
+            ));
+            kind.push(if air { Kind::Air } else { Kind::Solid });
+            velocity.push(if air {
+                Vector::<2>::new(speed * rng.symmetric(), speed * rng.symmetric())
+            } else {
+                Vector::zeros()
+            });
+        }
+    }
+    Block {
+        position,
+        kind,
+        velocity,
+        domain: Domain::new(
+            Vector::<2>::new(0.0, -3.0 * DX),
+            Vector::<2>::new(n as f64 * DX, 1.0),
+            [true, false],
+        ),
+        volume: kernel.lattice_volume(DX),
+        kernel,
+    }
+}
+
+impl Block {
+    /// The summation density at positions `x` (walls at `ρ V`, as the density pass counts them).
+    fn density(&self, x: &[Vector<2>]) -> Vec<f64> {
+        let list = UniformGrid::list(self.domain, self.kernel.support_radius(), x);
+        let nb = Neighborhood {
+            position: x,
+            neighbors: &list,
+            kernel: &self.kernel,
+            domain: &self.domain,
+        };
+        let n = x.len();
+        let mut out = vec![0.0; n];
+        summation_density(
+            &nb,
+            &self.kind,
+            &vec![RHO * self.volume; n],
+            &vec![RHO; n],
+            self.volume,
+            &vec![RHO; n],
+            &mut out,
+        );
+        out
+    }
+
+    /// Positions moved by `t v` (air only).
+    fn moved(&self, v: &[Vector<2>], t: f64) -> Vec<Vector<2>> {
+        (0..self.position.len())
+            .map(|i| {
+                if self.kind[i] == Kind::Air {
+                    self.position[i] + v[i] * t
+                } else {
+                    self.position[i]
+                }
+            })
+            .collect()
+    }
+}
+
+/// Runs `f` with the block's neighbourhood and its solver fields (density from the summation, the
+/// given rest densities, no non-pressure acceleration).
+fn with_fields<R>(
+    b: &Block,
+    rest: &[f64],
+    f: impl FnOnce(&Neighborhood<2>, &IisphFields<2>) -> R,
+) -> R {
+    let n = b.position.len();
+    let list = UniformGrid::list(b.domain, b.kernel.support_radius(), &b.position);
+    let nb = Neighborhood {
+        position: &b.position,
+        neighbors: &list,
+        kernel: &b.kernel,
+        domain: &b.domain,
+    };
+    let density = b.density(&b.position);
+    let (mass, wall_rest) = (vec![RHO * b.volume; n], vec![RHO; n]);
+    let acceleration = vec![Vector::zeros(); n];
+    let fields = IisphFields {
+        kind: &b.kind,
+        mass: &mass,
+        density: &density,
+        velocity: &b.velocity,
+        acceleration: &acceleration,
+        wall_rest: &wall_rest,
+        rest,
+        lattice_volume: b.volume,
+    };
+    f(&nb, &fields)
+}
+
+/// `D(v)` is the rate of the summation density under `v`, walls included: against the central
+/// difference of the summation density itself, `(ρ(x + ε v) − ρ(x − ε v))/2ε`, whose error is
+/// `O(ε²)` (here about 1e-9 of the rate).
+#[test]
+fn the_divergence_is_the_rate_of_the_summation_density() {
+    for seed in [1, 2, 3] {
+        let b = block(seed, 0.1);
+        let n = b.position.len();
+        let rate = with_fields(&b, &vec![RHO; n], |nb, f| {
+            let mut out = vec![0.0; n];
+            divergence(nb, f, &b.velocity, &mut out);
+            out
+        });
+        let eps = 1e-5;
+        let (up, down) = (
+            b.density(&b.moved(&b.velocity, eps)),
+            b.density(&b.moved(&b.velocity, -eps)),
+        );
+        let scale = rate.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+        let mut near_wall = 0;
+        for i in (0..n).filter(|&i| b.kind[i] == Kind::Air) {
+            let fd = (up[i] - down[i]) / (2.0 * eps);
+            assert!(
+                (rate[i] - fd).abs() < 1e-6 * scale,
+                "seed {seed}, particle {i} at {:?}: D = {}, the summation density's rate {fd}",
+                b.position[i],
+                rate[i]
+            );
+            near_wall += usize::from(b.position[i][1] < 2.6 * DX);
+        }
+        assert!(near_wall >= 24, "{near_wall} air particles see the wall");
+    }
+}
+
+/// `⟨y, D v⟩ = ⟨v, G y⟩` for any `v` and `y`: the pressure gradient is the divergence's adjoint
+/// (equal air masses), so `K = D∘G` is symmetric and conjugate gradients apply. Round-off only.
+#[test]
+fn the_gradient_is_the_adjoint_of_the_divergence() {
+    for seed in [4, 5, 6] {
+        let b = block(seed, 0.1);
+        let n = b.position.len();
+        let mut rng = SplitMix(seed + 100);
+        let y: Vec<f64> = (0..n)
+            .map(|i| {
+                if b.kind[i] == Kind::Air {
+                    rng.symmetric()
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let (dv, gy) = with_fields(&b, &vec![RHO; n], |nb, f| {
+            let mut dv = vec![0.0; n];
+            divergence(nb, f, &b.velocity, &mut dv);
+            let mut gy = vec![Vector::zeros(); n];
+            gradient(nb, f, &y, &mut gy);
+            (dv, gy)
+        });
+        let lhs: f64 = (0..n).map(|i| y[i] * dv[i]).sum();
+        let rhs: f64 = (0..n).map(|i| b.velocity[i].dot(&gy[i])).sum();
+        let scale: f64 = (0..n).map(|i| (y[i] * dv[i]).abs()).sum();
+        assert!(
+            (lhs - rhs).abs() < 1e-12 * scale,
+            "seed {seed}: ⟨y, Dv⟩ = {lhs}, ⟨v, Gy⟩ = {rhs}"
+        );
+    }
+}
+
+/// A solve to 1e-9 from zero pressures on the jittered block with its walls, the target the
+/// current density less 0.1 %: the density its returned acceleration predicts, `ρ + Δt D(v + Δt
+/// a^p)`, computed here from `divergence`, meets the target to the tolerance, and the report says
+/// so; solved again from its own pressures it takes no iteration and returns the same
+/// acceleration. Without the pressure the prediction misses by the compression it must undo.
+#[test]
+fn a_solve_returns_pressures_that_hold_the_predicted_density() {
+    let b = block(7, 0.05);
+    let n = b.position.len();
+    let density = b.density(&b.position);
+    let rest: Vec<f64> = density.iter().map(|r| r * 0.999).collect();
+    let dt = 2e-3;
+    let params = IisphParams {
+        tolerance: 1e-9,
+        max_iterations: 5000,
+    };
+    let (report, predicted, unpressured) = with_fields(&b, &rest, |nb, f| {
+        let mut p = vec![0.0; n];
+        let mut ap = vec![Vector::zeros(); n];
+        let report = solve(nb, f, dt, &params, &mut p, &mut ap);
+        // Warm-started from its own answer, a second solve takes no iteration and returns the
+        // same acceleration.
+        let mut again = vec![Vector::zeros(); n];
+        let second = solve(nb, f, dt, &params, &mut p.clone(), &mut again);
+        let scale = ap.iter().fold(0.0f64, |m, a| m.max(a.norm()));
+        assert!(second.converged && second.iterations == 0, "{second:?}");
+        for i in 0..n {
+            assert!(
+                (again[i] - ap[i]).norm() <= 1e-9 * scale,
+                "particle {i}: {:?} against {:?}",
+                again[i],
+                ap[i]
+            );
+        }
+        let v_new: Vec<Vector<2>> = (0..n).map(|i| b.velocity[i] + ap[i] * dt).collect();
+        let (mut with, mut without) = (vec![0.0; n], vec![0.0; n]);
+        divergence(nb, f, &v_new, &mut with);
+        divergence(nb, f, &b.velocity, &mut without);
+        (report, with, without)
+    });
+    assert!(report.converged && report.iterations > 0, "{report:?}");
+    let mean = |rate: &[f64]| {
+        let air: Vec<usize> = (0..n).filter(|&i| b.kind[i] == Kind::Air).collect();
+        air.iter()
+            .map(|&i| ((density[i] + dt * rate[i]) / rest[i] - 1.0).abs())
+            .sum::<f64>()
+            / air.len() as f64
+    };
+    let (held, free) = (mean(&predicted), mean(&unpressured));
+    assert!(
+        held <= 1e-9 * (1.0 + 1e-6) && (held - report.mean_density_error).abs() < 1e-12,
+        "mean predicted error {held}, the report's {}",
+        report.mean_density_error
+    );
+    assert!(free > 5e-4, "without pressure the error is {free}");
+}
+
+/// A box of air heated from below (the `iisph_*` bad fixtures' base, valid): 60 steps. Every solve
+/// reaches its tolerance within the limit, the largest density variation stays within ten
+/// tolerances, the step is not bound by the (unused) sound speed, and the particles are the same
+/// bits with 1 and 2 threads.
+#[test]
+fn a_heated_box_under_the_implicit_solver_holds_its_density_with_any_thread_count() {
+    let text = std::fs::read_to_string("tests/scenes/bad/iisph_tolerance_out_of_range.toml")
+        .unwrap()
+        .replace("density_tolerance = 0.2\n", "")
+        .replace("steps = 10", "steps = 60");
+    let sc = scene(&text);
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut sim = simulation::<2>(&sc, sc.build::<2>());
+                let mut worst: f64 = 0.0;
+                let mut dt_min = f64::INFINITY;
+                for _ in 0..60 {
+                    let info = sim.advance().unwrap();
+                    dt_min = dt_min.min(info.dt_s);
+                    worst = worst.max(sim.backend.max_density_variation(false));
+                }
+                (
+                    sim.backend.particles().clone(),
+                    sim.pressure_solves(),
+                    worst,
+                    dt_min,
+                )
+            })
+    };
+    let (one, solves, worst, dt_min) = run(1);
+    let (two, ..) = run(2);
+    assert!(one == two, "1 and 2 threads differ");
+    assert_eq!(solves.solves, 60);
+    assert_eq!(solves.unconverged, 0, "{solves:?}");
+    assert!(solves.worst_mean_density_error <= 1e-3, "{solves:?}");
+    assert!(worst <= 1e-2, "largest density variation {worst}");
+    // The weakly compressible CFL limit at c = 1 m/s would be 0.25 h / c = 1.6 ms.
+    assert!(dt_min > 0.25 * 0.0065 / 1.0, "smallest step {dt_min} s");
+    let kinetic: f64 = (0..one.len())
+        .map(|i| 0.5 * one.mass[i] * one.velocity[i].norm_squared())
+        .sum();
+    assert!(kinetic > 0.0, "the heated box must move");
+}

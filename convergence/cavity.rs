@@ -215,6 +215,43 @@ fn the_coarse_cavity_matches_de_vahl_davis() {
     held_to_committed_row(&fresh, &committed());
 }
 
+/// The coarse cavity (Ra = 1e3, 20 particles across) under the implicit incompressible solver
+/// (`fluid.pressure_solver = "iisph"`, tolerance 1e-3), against de Vahl Davis 1983 and the weakly
+/// compressible run of the same scene. Measured: `Nu` 1.095 (−2.1 %, the WCSPH run +1.9 %) in 673
+/// steps against WCSPH's 8748. Asserted: `Nu` within the WCSPH case's 3 % and the hot and cold walls'
+/// balance within its 1.5 %, in a tenth of the steps the weakly compressible CFL limit alone would take. Not asserted: the mid-line velocity
+/// maxima are 18 % and 16 % low (`u_max` 2.99 against 3.649, `v_max` 3.09 against 3.697; WCSPH
+/// −2.9 % and −7.7 %), a shortfall not yet explained (`docs/flow.md`).
+#[test]
+fn the_coarse_cavity_under_the_implicit_solver_matches_de_vahl_davis_in_nu() {
+    let (ra, n) = (1e3, 20);
+    let text = cavity::scene_text(ra, n).replace(
+        "body_force = \"boussinesq\"",
+        "body_force = \"boussinesq\"\npressure_solver = \"iisph\"",
+    );
+    let scene = dewsph::scene::Scene::from_str(&text, "cavity").unwrap();
+    let (m, _) = in_pool(|| cavity::run_scene(&scene, ra, t_end_over_tau(ra), 0))
+        .unwrap_or_else(|e| panic!("cavity under IISPH: {e}"));
+    let r = reference(ra).unwrap();
+    let err = (m.nu_avg - r.nu_avg) / r.nu_avg;
+    assert!(err.abs() < 0.03, "Nu {} ({err:+.3})", m.nu_avg);
+    assert!(
+        (m.nu_cold - m.nu_avg).abs() < 0.015 * m.nu_avg,
+        "hot {} cold {}",
+        m.nu_avg,
+        m.nu_cold
+    );
+    // The weakly compressible run's CFL limit alone, 0.25 h/c, would take this many steps.
+    let f = scene.fluid.as_ref().unwrap();
+    let t_end = t_end_over_tau(ra) * cavity::SIDE_M.powi(2) / cavity::diffusivities(ra).0;
+    let acoustic = t_end / (0.25 * scene.smoothing_length / f.sound_speed);
+    assert!(
+        (m.steps as f64) * 10.0 < acoustic,
+        "{} steps against {acoustic:.0}",
+        m.steps
+    );
+}
+
 /// The committed table's row for the same `(ra, resolution)` as the one fresh row, to a relative
 /// 1e-9 in every column but the wall-clock ones.
 fn held_to_committed_row(fresh: &[u8], committed: &Path) {

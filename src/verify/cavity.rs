@@ -270,8 +270,19 @@ pub fn run_with_fields(
     grid: usize,
 ) -> Result<(Measured, Vec<FieldPoint>), RunError> {
     let scene = Scene::from_str(&scene_text(ra, n), "cavity").expect("the cavity scene is valid");
+    run_scene(&scene, ra, t_end_over_tau, grid)
+}
+
+/// As [`run_with_fields`], for a cavity scene at `ra` given whole (the scene of [`scene_text`]
+/// with another pressure solver, say).
+pub fn run_scene(
+    scene: &Scene,
+    ra: f64,
+    t_end_over_tau: f64,
+    grid: usize,
+) -> Result<(Measured, Vec<FieldPoint>), RunError> {
     let particles = scene.build::<2>();
-    let mut sim = Simulation::new(&scene, CpuBackend::new(cpu_config::<2>(&scene), particles));
+    let mut sim = Simulation::new(scene, CpuBackend::new(cpu_config::<2>(scene), particles));
     let (alpha, _) = diffusivities(ra);
     let tau = SIDE_M * SIDE_M / alpha;
     let t_end = t_end_over_tau * tau;

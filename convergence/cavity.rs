@@ -215,23 +215,40 @@ fn the_coarse_cavity_matches_de_vahl_davis() {
     held_to_committed_row(&fresh, &committed());
 }
 
-/// The coarse cavity (Ra = 1e3, 20 particles across) under the implicit incompressible solver
-/// (`fluid.pressure_solver = "iisph"`, tolerance 1e-3), against de Vahl Davis 1983 and the weakly
-/// compressible run of the same scene. Measured: `Nu` 1.095 (−2.1 %, the WCSPH run +1.9 %) in 673
-/// steps against WCSPH's 8748. Asserted: `Nu` within the WCSPH case's 3 % and the hot and cold walls'
-/// balance within its 1.5 %, in a tenth of the steps the weakly compressible CFL limit alone would take. Not asserted: the mid-line velocity
-/// maxima are 18 % and 16 % low (`u_max` 2.99 against 3.649, `v_max` 3.09 against 3.697; WCSPH
-/// −2.9 % and −7.7 %), a shortfall not yet explained (`docs/flow.md`).
-#[test]
-fn the_coarse_cavity_under_the_implicit_solver_matches_de_vahl_davis_in_nu() {
-    let (ra, n) = (1e3, 20);
-    let text = cavity::scene_text(ra, n).replace(
+/// The coarse cavity (Ra = 1e3, 20 particles across) under the implicit incompressible solver:
+/// `fluid.pressure_solver = "iisph"` at the tolerance 1e-3.
+fn implicit_cavity(max_step_s: Option<f64>) -> dewsph::scene::Scene {
+    let mut text = cavity::scene_text(1e3, 20).replace(
         "body_force = \"boussinesq\"",
         "body_force = \"boussinesq\"\npressure_solver = \"iisph\"",
     );
-    let scene = dewsph::scene::Scene::from_str(&text, "cavity").unwrap();
-    let (m, _) = in_pool(|| cavity::run_scene(&scene, ra, t_end_over_tau(ra), 0))
-        .unwrap_or_else(|e| panic!("cavity under IISPH: {e}"));
+    if let Some(dt) = max_step_s {
+        text = text.replace("max_time_step_s = 1.0", &format!("max_time_step_s = {dt}"));
+    }
+    dewsph::scene::Scene::from_str(&text, "cavity").unwrap()
+}
+
+/// The coarse cavity under the implicit solver against de Vahl Davis 1983 and the weakly
+/// compressible run of the same scene, and against itself at a step cut to 0.01 s (a 7.7th of
+/// the viscous limit that bounds it). Measured: `Nu` 1.089 (−2.6 %, the WCSPH run +1.9 %) in 673
+/// steps against WCSPH's 8748; at the cut step `Nu` 1.081, `u_max` −8.6 % and `v_max` −4.2 % from
+/// the uncut run. Asserted: `Nu` within the WCSPH case's 3 % and the hot and cold walls' balance
+/// within its 1.5 %, in a tenth of the steps the weakly compressible CFL limit alone would take;
+/// the cut run within 1.5 % in `Nu` and 12 % in each velocity maximum of the uncut one (a
+/// tolerance held per step instead of per CFL time of the flow gave −2.7 % and −25 %,
+/// `physics::iisph::step_tolerance`). Not asserted: the velocity maxima against de Vahl Davis,
+/// 17 % and 18 % low (`u_max` 3.05 against 3.649, `v_max` 3.05 against 3.697; WCSPH −2.9 % and
+/// −7.7 %), a shortfall that moves with the particle shift's strength (`docs/flow.md`).
+#[test]
+fn the_coarse_cavity_under_the_implicit_solver_matches_de_vahl_davis_in_nu() {
+    let ra = 1e3;
+    let scene = implicit_cavity(None);
+    let run = |scene: &dewsph::scene::Scene| {
+        in_pool(|| cavity::run_scene(scene, ra, t_end_over_tau(ra), 0))
+            .unwrap_or_else(|e| panic!("cavity under IISPH: {e}"))
+            .0
+    };
+    let m = run(&scene);
     let r = reference(ra).unwrap();
     let err = (m.nu_avg - r.nu_avg) / r.nu_avg;
     assert!(err.abs() < 0.03, "Nu {} ({err:+.3})", m.nu_avg);
@@ -249,6 +266,70 @@ fn the_coarse_cavity_under_the_implicit_solver_matches_de_vahl_davis_in_nu() {
         (m.steps as f64) * 10.0 < acoustic,
         "{} steps against {acoustic:.0}",
         m.steps
+    );
+    // The same flow at a step cut below the one its physics allows.
+    let cut = run(&implicit_cavity(Some(0.01)));
+    assert!(
+        cut.steps > 7 * m.steps,
+        "{} steps against {}",
+        cut.steps,
+        m.steps
+    );
+    let rel = |a: f64, b: f64| (a - b).abs() / b;
+    assert!(
+        rel(cut.nu_avg, m.nu_avg) < 0.015,
+        "Nu {} at the cut step, {} uncut",
+        cut.nu_avg,
+        m.nu_avg
+    );
+    for (name, a, b) in [("u_max", cut.u_max, m.u_max), ("v_max", cut.v_max, m.v_max)] {
+        assert!(rel(a, b) < 0.12, "{name} {a} at the cut step, {b} uncut");
+    }
+}
+
+/// The kinetic energy of the air, J per metre of depth.
+fn kinetic_energy<B: dewsph::backend::Backend<2>>(
+    sim: &mut dewsph::pipeline::Simulation<2, B>,
+) -> f64 {
+    let p = sim.backend.particles();
+    (0..p.len())
+        .filter(|&i| p.kind[i] == dewsph::particles::Kind::Air)
+        .map(|i| 0.5 * p.mass[i] * p.velocity[i].norm_squared())
+        .sum()
+}
+
+/// The first 2.7 s of the coarse cavity (its flow starting from rest) under the implicit solver
+/// at a 3 ms step, 26 times below the viscous limit, against the weakly compressible run of the
+/// same scene: the kinetic energies agree within a factor 2 (measured: 0.97 of the weakly
+/// compressible run's). With the particle shift applied whole at each of the short steps instead
+/// of scaled by the step over the flow's (`physics::iisph::step_fraction`), the solver undoes each
+/// shift's density change within the next step and the energy was 5.3 times the weakly
+/// compressible run's; with the tolerance held per step as well, 1400 times.
+#[test]
+fn the_implicit_cavity_at_a_short_step_starts_with_the_weakly_compressible_energy() {
+    use dewsph::backend::cpu::CpuBackend;
+    use dewsph::pipeline::Simulation;
+    use dewsph::run::cpu_config;
+    let t_end = 2.7;
+    let energy = |scene: &dewsph::scene::Scene| {
+        in_pool(|| {
+            let mut sim = Simulation::new(
+                scene,
+                CpuBackend::new(cpu_config::<2>(scene), scene.build::<2>()),
+            );
+            while sim.time_s < t_end {
+                sim.advance().unwrap_or_else(|e| panic!("{e}"));
+            }
+            kinetic_energy(&mut sim)
+        })
+    };
+    let implicit = energy(&implicit_cavity(Some(0.003)));
+    let weak =
+        energy(&dewsph::scene::Scene::from_str(&cavity::scene_text(1e3, 20), "cavity").unwrap());
+    let ratio = implicit / weak;
+    assert!(
+        weak > 0.0 && (0.5..2.0).contains(&ratio),
+        "implicit {implicit:.3e} J/m, weakly compressible {weak:.3e} J/m"
     );
 }
 

@@ -218,6 +218,7 @@ fn a_solve_returns_pressures_that_hold_the_predicted_density() {
     let params = IisphParams {
         tolerance: 1e-9,
         max_iterations: 5000,
+        courant: 0.25,
     };
     let (report, predicted, unpressured) = with_fields(&b, &rest, |nb, f| {
         let mut p = vec![0.0; n];

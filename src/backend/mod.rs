@@ -55,9 +55,11 @@ pub trait Backend<const D: usize> {
     /// Vapour transport rates (Eq. 12 or the Brookshaw form, applied to the vapour density).
     fn humidity(&mut self);
     /// The implicit incompressible pressure solve for a step of `dt` ([`crate::physics::iisph`]):
-    /// the pressures, and their acceleration added to the force pass's. Only scenes with
-    /// `fluid.pressure_solver = "iisph"` run it; a back end without it refuses them when it is made.
-    fn pressure(&mut self, dt: f64) -> crate::physics::iisph::SolveReport;
+    /// the pressures, and their acceleration added to the force pass's. `flow_step` is the step
+    /// the flow alone would allow ([`crate::pipeline::timestep::flow_step`]): the particle shift of
+    /// the integration that follows is scaled by `dt` over it. Only scenes with `fluid.pressure_solver = "iisph"` run it; a back end without it refuses
+    /// them when it is made.
+    fn pressure(&mut self, dt: f64, flow_step: f64) -> crate::physics::iisph::SolveReport;
     /// Advances velocities, positions, temperatures and vapour by `dt` (symplectic Euler for
     /// motion, forward Euler for temperature and vapour).
     fn integrate(&mut self, dt: f64);

@@ -311,7 +311,7 @@ fn print_flow(n: &dewsph::scene::FlowNumbers, f: &dewsph::scene::Fluid) {
     );
     if f.pressure_solver == dewsph::scene::PressureSolverKind::Iisph {
         println!(
-            "  pressure solver: implicit incompressible (IISPH), mean density error ≤ {:.2e}, at most {} iterations; c = {} m/s serves only the artificial viscosity (no Mach guard)",
+            "  pressure solver: implicit incompressible (IISPH), mean density error ≤ {:.2e} per CFL time of the flow, at most {} iterations; c = {} m/s serves only the artificial viscosity (no Mach guard)",
             f.density_tolerance, f.max_pressure_iterations, n.sound_speed
         );
     } else {

@@ -20,7 +20,14 @@
 //!   (`p_b = p_i`, which would make a uniform pressure exert no net force there) breaks the symmetry
 //!   and made the system indefinite;
 //! * stopped when the mean predicted density error `|ρ*_i + Δt² D(a^p)_i − ρ_rest,i|/ρ_rest,i` over
-//!   the air is at most the tolerance, or at the iteration limit.
+//!   the air is at most the step's tolerance ([`step_tolerance`]), or at the iteration limit.
+//!
+//! The scene's tolerance holds per CFL time of the flow, `t_c = C h/|v*|max` (`C` the Courant
+//! number of the time step's CFL limit), not per step ([`step_tolerance`]): a density error `r`
+//! left by a step is a divergence error `r/Δt`, a velocity error of order `r h/Δt`, which at a
+//! fixed `r` grows without bound as the step shrinks, and the solve's corrections of it then drive
+//! the flow. Scaled by `Δt/t_c`, it stays under `tolerance · |v*|max/C` whatever the step; at the
+//! CFL step itself the tolerance is Ihmsen et al.'s, per step (`docs/flow.md`).
 //!
 //! Every sum is a gather over the neighbour list in its order and every dot product is summed in
 //! particle order, so the pressures are the same bits with any number of threads.
@@ -37,6 +44,9 @@ pub struct IisphParams {
     pub tolerance: f64,
     /// Iteration limit; a solve that reaches it reports `converged = false`.
     pub max_iterations: usize,
+    /// Courant number `C` of the time step's CFL limit: the flow's CFL time is `C h/|v|max`
+    /// ([`step_tolerance`]).
+    pub courant: f64,
 }
 
 /// What one solve did.
@@ -48,8 +58,33 @@ pub struct SolveReport {
     pub mean_density_error: f64,
     /// Largest predicted density error of one air particle at those pressures (a fraction).
     pub max_density_error: f64,
-    /// Whether the mean error reached the tolerance within the iteration limit.
+    /// Whether the mean error reached the step's tolerance within the iteration limit.
     pub converged: bool,
+    /// The step's tolerance ([`step_tolerance`]) the solve stopped at (a fraction).
+    pub tolerance: f64,
+}
+
+/// Smallest tolerance a step is given: the round-off of the kernel sums of a summation density,
+/// below which a solve could not tell its error from noise.
+pub const TOLERANCE_FLOOR: f64 = 1e-12;
+
+/// The tolerance of a step of `dt`: the scene's `params.tolerance`, which holds per CFL time of
+/// the flow `t_c = C h/max_speed` (`max_speed` the largest predicted air speed `|v*|`, `h` the
+/// smoothing length), times `Δt/t_c` where the step is shorter, and never below
+/// [`TOLERANCE_FLOOR`]. A density error `r` left by a step is a divergence error `r/Δt`, a
+/// velocity error of order `r h/Δt`; so scaled it stays under `tolerance · max_speed/C` whatever
+/// the step.
+pub fn step_tolerance(params: &IisphParams, dt: f64, max_speed: f64, h: f64) -> f64 {
+    let fraction = (dt * max_speed / (params.courant * h)).min(1.0);
+    (params.tolerance * fraction).max(TOLERANCE_FLOOR)
+}
+
+/// The step `dt` over the step the flow and its diffusion allow, `flow_step`
+/// ([`crate::pipeline::timestep::flow_step`]), at most 1 and 0 where nothing bounds the flow.
+/// The particle shift of a step under the implicit solver is scaled by it, so that per unit time
+/// it is what it is at the flow's step, however far `time.max_time_step_s` cuts the step.
+pub fn step_fraction(dt: f64, flow_step: f64) -> f64 {
+    (dt / flow_step).min(1.0)
 }
 
 /// The fields the solve reads; `wall_rest` is the walls' `ρ_w,b` of the density pass, `rest` each
@@ -96,6 +131,10 @@ pub fn solve<const D: usize>(
             }
         })
         .collect();
+    let max_speed = (0..n)
+        .filter(|&i| air(i))
+        .fold(0.0f64, |m, i| m.max(v_star[i].norm()));
+    let tolerance = step_tolerance(params, dt, max_speed, nb.kernel.smoothing_length());
     // b = −(ρ_rest − ρ*)/Δt², the right-hand side of K y = b.
     let mut rhs = vec![0.0; n];
     divergence(nb, f, &v_star, &mut rhs);
@@ -121,7 +160,7 @@ pub fn solve<const D: usize>(
     let mut g = vec![Vector::<D>::zeros(); n];
     apply(nb, f, &y, &mut g, &mut ky);
     let mut r: Vec<f64> = (0..n).map(|i| rhs[i] - ky[i]).collect();
-    let mut report = measure(f, dt2, &r, params.tolerance);
+    let mut report = measure(f, dt2, &r, tolerance);
     if report.converged || params.max_iterations == 0 {
         // The warm start holds: its acceleration is the `G(y)` just computed.
         for (a, gi) in pressure_acceleration.iter_mut().zip(&g) {
@@ -151,7 +190,7 @@ pub fn solve<const D: usize>(
                 d[i] = z[i] + beta * d[i];
             }
             let iterations = report.iterations + 1;
-            report = measure(f, dt2, &r, params.tolerance);
+            report = measure(f, dt2, &r, tolerance);
             report.iterations = iterations;
             if report.converged || report.iterations >= params.max_iterations {
                 break;
@@ -186,6 +225,7 @@ fn measure<const D: usize>(f: &IisphFields<D>, dt2: f64, r: &[f64], tolerance: f
         mean_density_error: mean,
         max_density_error: max,
         converged: mean <= tolerance,
+        tolerance,
     }
 }
 

@@ -171,6 +171,8 @@ pub struct Simulation<const D: usize, B: Backend<D>> {
     stats: [PassStats; 9],
     solves: SolveTotals,
     limit_counts: [u64; 6],
+    /// This step's flow step ([`timestep::flow_step`]), chosen with the step.
+    flow_step: f64,
     /// Steps taken so far.
     pub step: u64,
     /// Simulated time, s.
@@ -265,6 +267,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             reorder_every: scene.reorder_every,
             stats: Default::default(),
             solves: SolveTotals::default(),
+            flow_step: f64::INFINITY,
             limit_counts: [0; 6],
             step: 0,
             time_s: 0.0,
@@ -320,7 +323,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             Pass::Heat => self.backend.heat(self.time_s),
             Pass::Humidity => self.backend.humidity(),
             Pass::Pressure => {
-                let r = self.backend.pressure(dt);
+                let r = self.backend.pressure(dt, self.flow_step);
                 self.solves.add(&r);
             }
             Pass::Integrate => self.backend.integrate(dt),
@@ -350,7 +353,9 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
         for pass in passes {
             // The step is chosen before the first pass that needs it.
             if (pass == Pass::Pressure || pass == Pass::Integrate) && !chosen {
-                (dt, limit) = timestep::choose(&self.limits, &self.backend.rates());
+                let rates = self.backend.rates();
+                (dt, limit) = timestep::choose(&self.limits, &rates);
+                self.flow_step = timestep::flow_step(&self.limits, &rates);
                 chosen = true;
             }
             self.run_pass(pass, dt);
@@ -410,7 +415,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
 pub struct SolveTotals {
     /// Solves run (one a step).
     pub solves: u64,
-    /// Jacobi iterations over all of them.
+    /// Conjugate-gradient iterations over all of them.
     pub iterations: u64,
     /// Solves that stopped at the iteration limit before the tolerance.
     pub unconverged: u64,

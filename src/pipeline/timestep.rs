@@ -114,6 +114,16 @@ pub fn candidates(l: &Limits, r: &Rates) -> Vec<(DtLimit, f64)> {
     out
 }
 
+/// The step the flow and its diffusion allow: the smallest of the limits but the scene's
+/// `max_time_step_s` (infinite where none binds). Under the implicit solver the particle shift is
+/// set per this step ([`crate::physics::iisph::step_fraction`]).
+pub fn flow_step(l: &Limits, r: &Rates) -> f64 {
+    candidates(l, r)
+        .into_iter()
+        .filter(|&(k, _)| k != DtLimit::MaxStep)
+        .fold(f64::INFINITY, |m, (_, dt)| m.min(dt))
+}
+
 /// The step and the limit that bound it (the first of equal minima in [`DtLimit::ALL`] order).
 pub fn choose(l: &Limits, r: &Rates) -> (f64, DtLimit) {
     candidates(l, r)

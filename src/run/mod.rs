@@ -135,6 +135,7 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
                 crate::physics::iisph::IisphParams {
                     tolerance: f.density_tolerance,
                     max_iterations: f.max_pressure_iterations,
+                    courant: crate::pipeline::timestep::CFL,
                 },
             )
         }),

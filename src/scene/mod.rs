@@ -253,7 +253,8 @@ pub struct Fluid {
     pub particle_shifting: f64,
     /// Weakly compressible or implicit incompressible.
     pub pressure_solver: PressureSolverKind,
-    /// IISPH: the mean density error a solve stops at (a fraction; 1e-3 when the file gives none).
+    /// IISPH: the mean density error a solve stops at per CFL time of the flow (a fraction; 1e-3
+    /// when the file gives none), `physics::iisph::step_tolerance`.
     pub density_tolerance: f64,
     /// IISPH: the iteration limit of a solve (100 when the file gives none).
     pub max_pressure_iterations: usize,

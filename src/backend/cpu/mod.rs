@@ -37,6 +37,9 @@ pub struct CpuBackend<const D: usize> {
     pub(crate) condensing_onto: Vec<usize>,
     /// The step of the last integration, s (the diffusion-limited condensation's).
     pub(crate) last_dt: f64,
+    /// Under the implicit solver, the particle shift's scale for this step's integration: the
+    /// step over the flow's step, set by the pressure pass before it.
+    pub(crate) shift_fraction: f64,
     /// Reused output buffer of the density pass.
     pub(crate) scratch: Vec<f64>,
     /// Reused buffer of the face-held thermostats' exchange temperatures.
@@ -276,11 +279,12 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         self.face_scratch = exchanged;
     }
 
-    fn pressure(&mut self, dt: f64) -> crate::physics::iisph::SolveReport {
+    fn pressure(&mut self, dt: f64, flow_step: f64) -> crate::physics::iisph::SolveReport {
         let params = self
             .cfg
             .incompressible
             .expect("the plan runs the pressure pass only for an implicit solve");
+        self.shift_fraction = crate::physics::iisph::step_fraction(dt, flow_step);
         let mut pressure = std::mem::take(&mut self.p.pressure);
         let m = &self.cfg.momentum;
         let p = &self.p;

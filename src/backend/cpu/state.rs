@@ -25,6 +25,7 @@ impl<const D: usize> CpuBackend<D> {
             condensing: Vec::new(),
             condensing_onto: Vec::new(),
             last_dt: 0.0,
+            shift_fraction: 1.0,
             scratch: Vec::new(),
             face_scratch: Vec::new(),
             layer_sums: Default::default(),
@@ -61,8 +62,16 @@ impl<const D: usize> CpuBackend<D> {
     }
 
     /// Particle shifting after the positions moved (with the neighbour list and densities of this
-    /// step's start).
+    /// step's start). Under the implicit solver the shift is scaled by the step over the flow's
+    /// step, as the pressure pass found it ([`crate::physics::iisph::step_fraction`]): the solver
+    /// undoes within the next step whatever density change a shift makes, so the full shift at
+    /// every one of many shorter steps drives the air at `δρ h/Δt` (see `docs/flow.md`).
     pub(super) fn shift(&mut self) {
+        let strength = if self.cfg.incompressible.is_some() {
+            self.cfg.shifting * self.shift_fraction
+        } else {
+            self.cfg.shifting
+        };
         let p = &mut self.p;
         let volume: Vec<f64> = (0..p.len()).map(|i| p.mass[i] / p.density[i]).collect();
         let mut q: Vec<f64> = (0..p.len()).map(|i| p.vapour[i] / p.mass[i]).collect();
@@ -78,7 +87,7 @@ impl<const D: usize> CpuBackend<D> {
             &p.kind,
             &volume,
             self.cfg.momentum.lattice_volume,
-            self.cfg.shifting,
+            strength,
             &mut p.position,
             &mut p.velocity,
             &mut p.temperature,

@@ -409,7 +409,7 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
         self.rates.set(None);
     }
 
-    fn pressure(&mut self, _dt: f64) -> crate::physics::iisph::SolveReport {
+    fn pressure(&mut self, _dt: f64, _flow_step: f64) -> crate::physics::iisph::SolveReport {
         unreachable!("check_supported refuses an implicit pressure solve when the back end is made")
     }
 

@@ -5,7 +5,7 @@
 //! doubles its extent along x. Run with `cargo bench --bench part_a`; criterion prints the median
 //! of each (10 samples). The paper's Part A takes 36 ms (100k) and 72 ms (200k) on a GTX 960.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, SamplingMode, criterion_group, criterion_main};
 use dewsph::backend::Backend;
 use dewsph::backend::cpu::CpuBackend;
 use dewsph::pipeline::Simulation;
@@ -13,6 +13,16 @@ use dewsph::run::cpu_config;
 use dewsph::scene::Scene;
 
 const SCENE: &str = include_str!("part_a_100k.toml");
+
+/// The scene's text under the implicit solver at a density tolerance.
+fn implicit(text: &str, tolerance: f64) -> String {
+    text.replace(
+        "body_force = \"boussinesq\"",
+        &format!(
+            "body_force = \"boussinesq\"\npressure_solver = \"iisph\"\ndensity_tolerance = {tolerance}"
+        ),
+    )
+}
 
 /// The 100k scene, or the 200k one (the box and its blocks twice as long along x).
 fn scene(double: bool) -> Scene {
@@ -45,6 +55,8 @@ fn bench(c: &mut Criterion) {
         if !double {
             // The process's peak resident memory so far: the 100k scene built and stepped, no
             // frame written (the 200k scene comes after, so only the first reading is its own).
+            let (narrow, blocks) = sim.backend.neighbor_list().narrow_blocks();
+            eprintln!("part A {label}: {narrow} of {blocks} neighbour-list blocks in 16 bits");
             if let Some(kb) = peak_resident_kb() {
                 eprintln!(
                     "part A {label}: peak resident memory {:.1} MB, {:.0} B per particle",
@@ -65,8 +77,71 @@ fn bench(c: &mut Criterion) {
         g.bench_function("humidity", |bn| bn.iter(|| b.humidity()));
         g.bench_function("phase", |bn| bn.iter(|| b.phase(t)));
         g.bench_function("integrate", |bn| bn.iter(|| b.integrate(1e-9)));
+        if !double {
+            // The whole step under the implicit solver (tolerance 1e-3), from its fourth step on:
+            // the start of the flow, its conjugate-gradient iterations still growing.
+            let sc = Scene::from_str(&implicit(SCENE, 1e-3), "part_a").unwrap();
+            let mut sim =
+                Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
+            for _ in 0..3 {
+                sim.advance().unwrap();
+            }
+            g.sampling_mode(SamplingMode::Flat);
+            g.bench_function("step_iisph", |b| b.iter(|| sim.advance().unwrap()));
+            let s = sim.pressure_solves();
+            eprintln!(
+                "part A {label} under IISPH: {:.1} iterations a solve over {} solves, {} at the limit, step {:.2e} s",
+                s.iterations as f64 / s.solves as f64,
+                s.solves,
+                s.unconverged,
+                sim.last.map_or(0.0, |l| l.dt_s)
+            );
+        }
         g.finish();
     }
+}
+
+/// Simulated time each sample of the work–precision view advances, s.
+const SPAN_S: f64 = 0.05;
+
+/// The work–precision view of the flow: Part A's scene at 20³ air particles (a 0.2 m cube, 8000
+/// air and 2400 wall particles) advanced by [`SPAN_S`] of simulated time, weakly compressible at
+/// the scene's sound speed (6.6 m/s, its CFL step 0.49 ms) and implicit at the tolerances 3e-3
+/// and 1e-3 (at the scene's 5 ms cap; at 1e-2 the guard stopped the flow at step 138, a particle
+/// 6.2 % compressed). Each case prints the worst density variation
+/// `|ρ/ρ_rest − 1|` over its measured steps and its step; the median over `SPAN_S`, times
+/// `1/SPAN_S`, is its wall time per simulated second. The flow first runs 0.05 s from rest.
+fn work_precision(c: &mut Criterion) {
+    let small = SCENE
+        .replace("0.47", "0.20")
+        .replace("max_m = [0.20, 0.20, 0.50]", "max_m = [0.20, 0.20, 0.23]");
+    let mut g = c.benchmark_group("part_a_work_precision");
+    g.sample_size(10);
+    g.sampling_mode(SamplingMode::Flat);
+    for (name, text) in [
+        ("wcsph", small.clone()),
+        ("iisph_3e-3", implicit(&small, 3e-3)),
+        ("iisph_1e-3", implicit(&small, 1e-3)),
+    ] {
+        let sc = Scene::from_str(&text, "part_a_small").unwrap_or_else(|e| panic!("{e}"));
+        let mut sim = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
+        let span = |sim: &mut Simulation<3, CpuBackend<3>>| {
+            let (end, mut worst, mut steps) = (sim.time_s + SPAN_S, 0.0f64, 0u64);
+            while sim.time_s < end - 1e-12 {
+                sim.advance().unwrap();
+                worst = worst.max(sim.backend.max_density_variation(false));
+                steps += 1;
+            }
+            (worst, steps)
+        };
+        span(&mut sim);
+        let (worst, steps) = span(&mut sim);
+        eprintln!(
+            "part A 20^3 {name}: {steps} steps per {SPAN_S} s, worst density variation {worst:.2e}"
+        );
+        g.bench_function(name, |b| b.iter(|| span(&mut sim)));
+    }
+    g.finish();
 }
 
 /// `VmHWM` of `/proc/self/status`, kB (Linux; `None` elsewhere).
@@ -82,5 +157,5 @@ fn peak_resident_kb() -> Option<u64> {
         .ok()
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench, work_precision);
 criterion_main!(benches);

@@ -49,7 +49,7 @@ fn moment_errors<const D: usize>(kind: KernelKind, h: f64, n: usize) -> (f64, f6
     let i = 0;
     let mut m0 = vol * k.w(0.0);
     let mut m2 = SMatrix::<f64, D, D>::zeros();
-    for &j in nb.of(i) {
+    for j in nb.of(i) {
         let rij = dom.displacement(&pts[i], &pts[j as usize]);
         let r = rij.norm();
         m0 += vol * k.w(r);
@@ -144,7 +144,7 @@ fn interpolation_errors<const D: usize>(
     for i in 0..pts.len() {
         let (mut num, mut den) = (vol * k.w(0.0) * f(&pts[i]), vol * k.w(0.0));
         let (mut g, mut m) = (Vector::<D>::zeros(), SMatrix::<f64, D, D>::zeros());
-        for &j in nb.of(i) {
+        for j in nb.of(i) {
             let j = j as usize;
             let rij = dom.displacement(&pts[i], &pts[j]);
             let r = rij.norm();

@@ -9,7 +9,7 @@ use proptest::prelude::*;
 fn sorted_rows(list: &NeighborList) -> Vec<Vec<u32>> {
     (0..list.particles())
         .map(|i| {
-            let mut row = list.of(i).to_vec();
+            let mut row: Vec<u32> = list.of(i).collect();
             row.sort_unstable();
             row
         })
@@ -36,7 +36,7 @@ fn agree<const D: usize>(
             points[i]
         );
         // No duplicates: the grid must visit each cell once even on short periodic axes.
-        let mut dedup = fast.of(i).to_vec();
+        let mut dedup: Vec<u32> = fast.of(i).collect();
         dedup.sort_unstable();
         dedup.dedup();
         prop_assert_eq!(dedup.len(), fast.of(i).len());
@@ -123,7 +123,7 @@ macro_rules! dimension_suite {
                 grid.bin(&one);
                 let list = grid.neighbors(&one);
                 assert_eq!(list.particles(), 1);
-                assert!(list.of(0).is_empty());
+                assert_eq!(list.of(0).len(), 0);
             }
         }
     };
@@ -190,6 +190,77 @@ fn a_list_of_several_blocks_agrees_with_the_oracle_row_by_row() {
     let rebuilt = NeighborList::from_rows(fast.offsets.clone(), &fast.indices());
     assert_eq!(rebuilt, fast);
     for i in [0, BLOCK - 1, BLOCK, 2 * BLOCK, n - 1] {
-        assert_eq!(rebuilt.of(i), fast.of(i));
+        assert!(rebuilt.of(i).eq(fast.of(i)));
+    }
+}
+
+/// Blocks keep their rows in 16 bits, less their smallest index, where the indices span fewer
+/// than 65,536 particles, and whole where they do not: a list whose second block alone holds one
+/// index 100,000 above the rest reads back every row as given, in order, from two narrow blocks
+/// and one wide one.
+#[test]
+fn rows_whose_indices_span_more_than_sixteen_bits_are_kept_whole() {
+    use dewsph::neighbor::BLOCK;
+    let n = 3 * BLOCK;
+    let mut rows: Vec<Vec<u32>> = (0..n)
+        .map(|i| vec![((i + 5) % n) as u32, ((i + 1) % n) as u32])
+        .collect();
+    rows[BLOCK + 3].push(100_000 + n as u32);
+    let mut offsets = vec![0];
+    for r in &rows {
+        offsets.push(offsets.last().unwrap() + r.len());
+    }
+    let list = NeighborList::from_rows(offsets, &rows.concat());
+    assert_eq!(list.narrow_blocks(), (2, 3));
+    for (i, row) in rows.iter().enumerate() {
+        assert_eq!(list.of(i).collect::<Vec<_>>(), *row, "row {i}");
+    }
+}
+
+/// The pair sums' gather ([`dewsph::physics::Neighborhood::for_each`]) visits each particle's
+/// row as the list holds it, in order, where the rows are narrow and their blocks' smallest index
+/// is not 0: a cloud of three blocks in cell order, every row against the oracle's.
+#[test]
+fn the_gather_visits_each_narrow_row_in_order() {
+    use dewsph::kernel::{Kernel, KernelKind};
+    use dewsph::neighbor::BLOCK;
+    use dewsph::physics::Neighborhood;
+    let n = 2 * BLOCK + 777;
+    let mut seed = 0x2545_F491_4F6C_DD1Du64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let cloud: Vec<Vector<2>> = (0..n).map(|_| Vector::<2>::new(next(), next())).collect();
+    let domain = Domain::new(
+        Vector::<2>::zeros(),
+        Vector::<2>::new(1.0, 1.0),
+        [false, false],
+    );
+    let support = 0.03;
+    let mut grid = UniformGrid::new(domain, support);
+    grid.bin(&cloud);
+    let points: Vec<Vector<2>> = grid.cell_order().iter().map(|&i| cloud[i]).collect();
+    let list = UniformGrid::list(domain, support, &points);
+    assert_eq!(list.narrow_blocks(), (3, 3));
+    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, support / 2.0);
+    let nb = Neighborhood {
+        position: &points,
+        neighbors: &list,
+        kernel: &kernel,
+        domain: &domain,
+    };
+    let oracle = sorted_rows(&brute_force(&points, &domain, support));
+    // The last block's smallest index, its rows' base, is far from 0.
+    let base = (2 * BLOCK..n).flat_map(|i| list.of(i)).min().unwrap();
+    assert!(base as usize > BLOCK, "base {base}");
+    for i in 0..n {
+        let mut seen = Vec::new();
+        nb.for_each(i, |j, _, _| seen.push(j as u32));
+        assert_eq!(seen, list.of(i).collect::<Vec<_>>(), "row {i}");
+        seen.sort_unstable();
+        assert_eq!(seen, oracle[i], "row {i} against the oracle");
     }
 }

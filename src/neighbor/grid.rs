@@ -228,7 +228,7 @@ impl<const D: usize> UniformGrid<D> {
             "bin() the same positions before neighbors()"
         );
         let s2 = self.support * self.support;
-        let chunks: Vec<(Vec<usize>, Vec<u32>)> = (0..positions.len().div_ceil(CHUNK))
+        let chunks: Vec<(Vec<usize>, super::Rows)> = (0..positions.len().div_ceil(CHUNK))
             .into_par_iter()
             .map(|chunk| {
                 let range = chunk * CHUNK..((chunk + 1) * CHUNK).min(positions.len());
@@ -250,9 +250,8 @@ impl<const D: usize> UniformGrid<D> {
                     });
                     counts.push(list.len() - before);
                 }
-                // The block is kept as the list's storage: no slack from its growth.
-                list.shrink_to_fit();
-                (counts, list)
+                // The block, narrowed where it can be, is kept as the list's storage.
+                (counts, super::Rows::new(list))
             })
             .collect();
         NeighborList::from_blocks(chunks)

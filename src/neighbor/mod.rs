@@ -16,29 +16,93 @@ use crate::particles::Vector;
 pub const BLOCK: usize = 2048;
 
 /// Neighbours of every particle, in compressed sparse rows kept in blocks of [`BLOCK`] particles:
-/// the neighbours of `i` are `blocks[i / BLOCK][offsets[i] - base .. offsets[i + 1] - base]`, with
-/// `base = offsets[(i / BLOCK) * BLOCK]`, never including `i` itself. Each block is the list its
-/// parallel work item wrote, kept as it is: one list's worth of memory, never two.
+/// the neighbours of `i` are row `offsets[i] - base .. offsets[i + 1] - base` of block `i / BLOCK`,
+/// with `base = offsets[(i / BLOCK) * BLOCK]`, never including `i` itself. Each block is the list
+/// its parallel work item wrote, kept as it is: one list's worth of memory, never two. A block
+/// whose indices span fewer than 65,536 particles keeps them in 16 bits, less its smallest
+/// ([`Row::Narrow`]): in the cell order the runs reorder the particles into, a block's neighbours
+/// lie within about two layers of cells of it, 14,000 particles in Part A's 100k scene.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct NeighborList {
     /// Row starts over all particles, one per particle plus a final end (length `N + 1`).
     pub offsets: Vec<usize>,
     /// The rows of particles `k·BLOCK ..` in block `k`.
-    blocks: Vec<Vec<u32>>,
+    blocks: Vec<Rows>,
 }
+
+/// One block's rows, narrow or wide.
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Rows {
+    /// Indices less `base`, in 16 bits.
+    Narrow { base: u32, rows: Vec<u16> },
+    /// Indices as they are.
+    Wide(Vec<u32>),
+}
+
+impl Rows {
+    /// The narrow form where the indices' span allows it, else the wide (without slack).
+    fn new(mut list: Vec<u32>) -> Self {
+        let lo = list.iter().copied().min().unwrap_or(0);
+        let hi = list.iter().copied().max().unwrap_or(0);
+        if hi - lo <= u32::from(u16::MAX) {
+            Rows::Narrow {
+                base: lo,
+                rows: list.iter().map(|&j| (j - lo) as u16).collect(),
+            }
+        } else {
+            list.shrink_to_fit();
+            Rows::Wide(list)
+        }
+    }
+}
+
+/// The neighbours of one particle: an iterator over their indices, whose two forms a hot loop
+/// can match once and then iterate as plain slices.
+#[derive(Clone, Debug)]
+pub enum Row<'a> {
+    /// `base + d` for each `d`.
+    Narrow(u32, std::slice::Iter<'a, u16>),
+    /// The indices themselves.
+    Wide(std::slice::Iter<'a, u32>),
+}
+
+impl Iterator for Row<'_> {
+    type Item = u32;
+
+    #[inline]
+    fn next(&mut self) -> Option<u32> {
+        match self {
+            Row::Narrow(base, d) => d.next().map(|&d| *base + u32::from(d)),
+            Row::Wide(j) => j.next().copied(),
+        }
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        match self {
+            Row::Narrow(_, d) => d.size_hint(),
+            Row::Wide(j) => j.size_hint(),
+        }
+    }
+}
+
+impl ExactSizeIterator for Row<'_> {}
 
 impl NeighborList {
     /// The list of rows `indices[offsets[i]..offsets[i + 1]]` (one array of all rows).
     pub fn from_rows(offsets: Vec<usize>, indices: &[u32]) -> Self {
         let n = offsets.len().saturating_sub(1);
         let blocks = (0..n.div_ceil(BLOCK))
-            .map(|k| indices[offsets[k * BLOCK]..offsets[((k + 1) * BLOCK).min(n)]].to_vec())
+            .map(|k| {
+                Rows::new(indices[offsets[k * BLOCK]..offsets[((k + 1) * BLOCK).min(n)]].to_vec())
+            })
             .collect();
         NeighborList { offsets, blocks }
     }
 
-    /// The list made of its blocks' rows: `counts[k]` holds the row lengths of block `k`.
-    pub(crate) fn from_blocks(parts: Vec<(Vec<usize>, Vec<u32>)>) -> Self {
+    /// The list made of its blocks' rows: `counts[k]` holds the row lengths of block `k`. Each
+    /// block is made narrow or wide ([`Rows::new`]) by the work item that wrote it, so that the
+    /// whole list is never held in 32 bits at once.
+    fn from_blocks(parts: Vec<(Vec<usize>, Rows)>) -> Self {
         let n: usize = parts.iter().map(|(c, _)| c.len()).sum();
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0);
@@ -52,17 +116,21 @@ impl NeighborList {
         NeighborList { offsets, blocks }
     }
 
-    /// Neighbours of particle `i`.
+    /// Neighbours of particle `i`, in their fixed order.
     #[inline]
-    pub fn of(&self, i: usize) -> &[u32] {
+    pub fn of(&self, i: usize) -> Row<'_> {
         let k = i / BLOCK;
         let base = self.offsets[k * BLOCK];
-        &self.blocks[k][self.offsets[i] - base..self.offsets[i + 1] - base]
+        let span = self.offsets[i] - base..self.offsets[i + 1] - base;
+        match &self.blocks[k] {
+            Rows::Narrow { base, rows } => Row::Narrow(*base, rows[span].iter()),
+            Rows::Wide(rows) => Row::Wide(rows[span].iter()),
+        }
     }
 
     /// Every row, one after the other (as [`NeighborList::from_rows`] takes them).
     pub fn indices(&self) -> Vec<u32> {
-        self.blocks.concat()
+        (0..self.particles()).flat_map(|i| self.of(i)).collect()
     }
 
     /// Number of particles the list covers.
@@ -73,6 +141,16 @@ impl NeighborList {
     /// Total number of (ordered) neighbour pairs.
     pub fn pairs(&self) -> usize {
         self.offsets.last().copied().unwrap_or(0)
+    }
+
+    /// How many blocks keep their rows in 16 bits, of how many.
+    pub fn narrow_blocks(&self) -> (usize, usize) {
+        let narrow = self
+            .blocks
+            .iter()
+            .filter(|b| matches!(b, Rows::Narrow { .. }))
+            .count();
+        (narrow, self.blocks.len())
     }
 }
 

@@ -16,8 +16,12 @@ pub mod substitution;
 
 use crate::domain::Domain;
 use crate::kernel::Kernel;
-use crate::neighbor::NeighborList;
+use crate::neighbor::{NeighborList, Row};
 use crate::particles::Vector;
+
+/// Neighbours a row can have before [`Neighborhood::for_each`] widens it on the heap (a 3D
+/// particle at `h = 1.3 Δx` has about 80).
+const ROW_BUFFER: usize = 128;
 
 /// What every pair sum needs: positions, their neighbours, the kernel and the box.
 #[derive(Clone, Copy)]
@@ -37,7 +41,25 @@ impl<'a, const D: usize> Neighborhood<'a, D> {
     #[inline]
     pub fn for_each(&self, i: usize, mut f: impl FnMut(usize, Vector<D>, f64)) {
         let xi = &self.position[i];
-        for &j in self.neighbors.of(i) {
+        // A narrow row is widened into a buffer first, so that the body below is compiled once.
+        let mut buf = [0u32; ROW_BUFFER];
+        let heap: Vec<u32>;
+        let row: &[u32] = match self.neighbors.of(i) {
+            Row::Wide(j) => j.as_slice(),
+            Row::Narrow(base, d) => {
+                let d = d.as_slice();
+                if d.len() <= ROW_BUFFER {
+                    for (b, &d) in buf.iter_mut().zip(d) {
+                        *b = base + u32::from(d);
+                    }
+                    &buf[..d.len()]
+                } else {
+                    heap = d.iter().map(|&d| base + u32::from(d)).collect();
+                    &heap
+                }
+            }
+        };
+        for &j in row {
             let j = j as usize;
             let r_ij = self.domain.displacement(xi, &self.position[j]);
             f(j, r_ij, r_ij.norm());

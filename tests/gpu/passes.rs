@@ -93,10 +93,10 @@ fn neighbors_should_match_reference() {
             let (mut at_support, mut other_order) = (0, 0);
             for i in 0..c.pos.len() {
                 let (a, b) = (c.nbrs.of(i), gpu.of(i));
-                if a != b {
+                if !a.clone().eq(b.clone()) {
                     other_order += 1;
                 }
-                let (mut a, mut b) = (a.to_vec(), b.to_vec());
+                let (mut a, mut b): (Vec<u32>, Vec<u32>) = (a.collect(), b.collect());
                 a.sort_unstable();
                 b.sort_unstable();
                 for j in a

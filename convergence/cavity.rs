@@ -236,7 +236,7 @@ fn implicit_cavity(max_step_s: Option<f64>) -> dewsph::scene::Scene {
 /// within its 1.5 %, in a tenth of the steps the weakly compressible CFL limit alone would take;
 /// the cut run within 1.5 % in `Nu` and 12 % in each velocity maximum of the uncut one (a
 /// tolerance held per step instead of per CFL time of the flow gave −2.7 % and −25 %,
-/// `physics::iisph::step_tolerance`). Not asserted: the velocity maxima against de Vahl Davis,
+/// `physics::iisph::step_tolerance`; the particle shift unscaled by the step, `Nu` +3.1 %). Not asserted: the velocity maxima against de Vahl Davis,
 /// 17 % and 18 % low (`u_max` 3.05 against 3.649, `v_max` 3.05 against 3.697; WCSPH −2.9 % and
 /// −7.7 %), a shortfall that moves with the particle shift's strength (`docs/flow.md`).
 #[test]
@@ -304,7 +304,8 @@ fn kinetic_energy<B: dewsph::backend::Backend<2>>(
 /// compressible run's). With the particle shift applied whole at each of the short steps instead
 /// of scaled by the step over the flow's (`physics::iisph::step_fraction`), the solver undoes each
 /// shift's density change within the next step and the energy was 5.3 times the weakly
-/// compressible run's; with the tolerance held per step as well, 1400 times.
+/// compressible run's; with the tolerance held per step as well, 1400 times. The bound is chosen:
+/// the two schemes start the same buoyant flow, and the faults are far outside it.
 #[test]
 fn the_implicit_cavity_at_a_short_step_starts_with_the_weakly_compressible_energy() {
     use dewsph::backend::cpu::CpuBackend;

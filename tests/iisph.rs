@@ -203,10 +203,11 @@ fn the_gradient_is_the_adjoint_of_the_divergence() {
     }
 }
 
-/// A solve to 1e-9 from zero pressures on the jittered block with its walls, the target the
-/// current density less 0.1 %: the density its returned acceleration predicts, `ρ + Δt D(v + Δt
-/// a^p)`, computed here from `divergence`, meets the target to the tolerance, and the report says
-/// so; solved again from its own pressures it takes no iteration and returns the same
+/// A solve at the tolerance 1e-9 per CFL time (the step's tolerance about 4e-11, scaled by the
+/// step over the block's CFL time, `step_tolerance`) from zero pressures on the jittered block
+/// with its walls, the target the current density less 0.1 %: the density its returned
+/// acceleration predicts, `ρ + Δt D(v + Δt a^p)`, computed here from `divergence`, meets the
+/// target to the step's tolerance, and the report says so; solved again from its own pressures it takes no iteration and returns the same
 /// acceleration. Without the pressure the prediction misses by the compression it must undo.
 #[test]
 fn a_solve_returns_pressures_that_hold_the_predicted_density() {
@@ -254,7 +255,9 @@ fn a_solve_returns_pressures_that_hold_the_predicted_density() {
     };
     let (held, free) = (mean(&predicted), mean(&unpressured));
     assert!(
-        held <= 1e-9 * (1.0 + 1e-6) && (held - report.mean_density_error).abs() < 1e-12,
+        report.tolerance < 1e-10
+            && held <= report.tolerance * (1.0 + 1e-6)
+            && (held - report.mean_density_error).abs() < 1e-12,
         "mean predicted error {held}, the report's {}",
         report.mean_density_error
     );

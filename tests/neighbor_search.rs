@@ -195,23 +195,27 @@ fn a_list_of_several_blocks_agrees_with_the_oracle_row_by_row() {
 }
 
 /// Blocks keep their rows in 16 bits, less their smallest index, where the indices span fewer
-/// than 65,536 particles, and whole where they do not: a list whose second block alone holds one
-/// index 100,000 above the rest reads back every row as given, in order, from two narrow blocks
-/// and one wide one.
+/// than 65,536 particles, and whole where they do not: four blocks, the second with one index
+/// 100,000 above the rest, the third spanning exactly 65,535 and the fourth 65,536, read back
+/// every row as given, in order, from two narrow blocks and two wide ones.
 #[test]
 fn rows_whose_indices_span_more_than_sixteen_bits_are_kept_whole() {
     use dewsph::neighbor::BLOCK;
-    let n = 3 * BLOCK;
+    let n = 4 * BLOCK;
     let mut rows: Vec<Vec<u32>> = (0..n)
-        .map(|i| vec![((i + 5) % n) as u32, ((i + 1) % n) as u32])
+        .map(|i| vec![(i + 5) as u32, (i + 1) as u32])
         .collect();
-    rows[BLOCK + 3].push(100_000 + n as u32);
+    // Each block's smallest index is its first particle's + 1.
+    let lo = |k: usize| (k * BLOCK + 1) as u32;
+    rows[BLOCK + 3].push(lo(1) + 100_000);
+    rows[2 * BLOCK + 7].push(lo(2) + 65_535);
+    rows[3 * BLOCK + 7].push(lo(3) + 65_536);
     let mut offsets = vec![0];
     for r in &rows {
         offsets.push(offsets.last().unwrap() + r.len());
     }
     let list = NeighborList::from_rows(offsets, &rows.concat());
-    assert_eq!(list.narrow_blocks(), (2, 3));
+    assert_eq!(list.narrow_blocks(), (2, 4));
     for (i, row) in rows.iter().enumerate() {
         assert_eq!(list.of(i).collect::<Vec<_>>(), *row, "row {i}");
     }
@@ -219,7 +223,9 @@ fn rows_whose_indices_span_more_than_sixteen_bits_are_kept_whole() {
 
 /// The pair sums' gather ([`dewsph::physics::Neighborhood::for_each`]) visits each particle's
 /// row as the list holds it, in order, where the rows are narrow and their blocks' smallest index
-/// is not 0: a cloud of three blocks in cell order, every row against the oracle's.
+/// is not 0: a cloud of three blocks in cell order, every row against the oracle's, at a support
+/// that gives about 14 neighbours and at one that gives more than the gather's 128-entry buffer
+/// holds (its rows widened on the heap).
 #[test]
 fn the_gather_visits_each_narrow_row_in_order() {
     use dewsph::kernel::{Kernel, KernelKind};
@@ -239,28 +245,35 @@ fn the_gather_visits_each_narrow_row_in_order() {
         Vector::<2>::new(1.0, 1.0),
         [false, false],
     );
-    let support = 0.03;
-    let mut grid = UniformGrid::new(domain, support);
-    grid.bin(&cloud);
-    let points: Vec<Vector<2>> = grid.cell_order().iter().map(|&i| cloud[i]).collect();
-    let list = UniformGrid::list(domain, support, &points);
-    assert_eq!(list.narrow_blocks(), (3, 3));
-    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, support / 2.0);
-    let nb = Neighborhood {
-        position: &points,
-        neighbors: &list,
-        kernel: &kernel,
-        domain: &domain,
-    };
-    let oracle = sorted_rows(&brute_force(&points, &domain, support));
-    // The last block's smallest index, its rows' base, is far from 0.
-    let base = (2 * BLOCK..n).flat_map(|i| list.of(i)).min().unwrap();
-    assert!(base as usize > BLOCK, "base {base}");
-    for i in 0..n {
-        let mut seen = Vec::new();
-        nb.for_each(i, |j, _, _| seen.push(j as u32));
-        assert_eq!(seen, list.of(i).collect::<Vec<_>>(), "row {i}");
-        seen.sort_unstable();
-        assert_eq!(seen, oracle[i], "row {i} against the oracle");
+    for support in [0.03, 0.12] {
+        let mut grid = UniformGrid::new(domain, support);
+        grid.bin(&cloud);
+        let points: Vec<Vector<2>> = grid.cell_order().iter().map(|&i| cloud[i]).collect();
+        let list = UniformGrid::list(domain, support, &points);
+        assert_eq!(list.narrow_blocks(), (3, 3));
+        // The last block's smallest index, its rows' base, is far from 0.
+        let base = (2 * BLOCK..n).flat_map(|i| list.of(i)).min().unwrap();
+        assert!(base as usize > BLOCK, "base {base}");
+        let kernel = Kernel::<2>::new(KernelKind::CubicSpline, support / 2.0);
+        let nb = Neighborhood {
+            position: &points,
+            neighbors: &list,
+            kernel: &kernel,
+            domain: &domain,
+        };
+        let oracle = sorted_rows(&brute_force(&points, &domain, support));
+        let mut longest = 0;
+        for i in 0..n {
+            let mut seen = Vec::new();
+            nb.for_each(i, |j, _, _| seen.push(j as u32));
+            assert_eq!(seen, list.of(i).collect::<Vec<_>>(), "row {i}");
+            seen.sort_unstable();
+            assert_eq!(seen, oracle[i], "row {i} against the oracle");
+            longest = longest.max(seen.len());
+        }
+        assert!(
+            (support > 0.1) == (longest > 128),
+            "support {support}: longest row {longest}"
+        );
     }
 }

@@ -120,8 +120,8 @@ impl NeighborList {
     #[inline]
     pub fn of(&self, i: usize) -> Row<'_> {
         let k = i / BLOCK;
-        let base = self.offsets[k * BLOCK];
-        let span = self.offsets[i] - base..self.offsets[i + 1] - base;
+        let start = self.offsets[k * BLOCK];
+        let span = self.offsets[i] - start..self.offsets[i + 1] - start;
         match &self.blocks[k] {
             Rows::Narrow { base, rows } => Row::Narrow(*base, rows[span].iter()),
             Rows::Wide(rows) => Row::Wide(rows[span].iter()),

@@ -65,7 +65,10 @@ pub struct SolveReport {
 }
 
 /// Smallest tolerance a step is given: the round-off of the kernel sums of a summation density,
-/// below which a solve could not tell its error from noise.
+/// below which a solve could not tell its error from noise. A still or nearly still flow brings
+/// the step's tolerance down to it, and its solves then run to the iteration limit and are
+/// counted as unconverged: a slow flow, not a failing solve, which `dewsph run`'s count does not
+/// tell apart.
 pub const TOLERANCE_FLOOR: f64 = 1e-12;
 
 /// The tolerance of a step of `dt`: the scene's `params.tolerance`, which holds per CFL time of
@@ -82,7 +85,8 @@ pub fn step_tolerance(params: &IisphParams, dt: f64, max_speed: f64, h: f64) -> 
 /// The step `dt` over the step the flow and its diffusion allow, `flow_step`
 /// ([`crate::pipeline::timestep::flow_step`]), at most 1 and 0 where nothing bounds the flow.
 /// The particle shift of a step under the implicit solver is scaled by it, so that per unit time
-/// it is what it is at the flow's step, however far `time.max_time_step_s` cuts the step.
+/// it is what it is at the flow's step, however far `time.max_time_step_s` cuts the step (the
+/// shift's per-step limit is scaled with it, [`super::shifting::shift`]).
 pub fn step_fraction(dt: f64, flow_step: f64) -> f64 {
     (dt / flow_step).min(1.0)
 }

@@ -42,13 +42,14 @@ impl<'a, const D: usize> Neighborhood<'a, D> {
     pub fn for_each(&self, i: usize, mut f: impl FnMut(usize, Vector<D>, f64)) {
         let xi = &self.position[i];
         // A narrow row is widened into a buffer first, so that the body below is compiled once.
-        let mut buf = [0u32; ROW_BUFFER];
+        let mut buf: [u32; ROW_BUFFER];
         let heap: Vec<u32>;
         let row: &[u32] = match self.neighbors.of(i) {
             Row::Wide(j) => j.as_slice(),
             Row::Narrow(base, d) => {
                 let d = d.as_slice();
                 if d.len() <= ROW_BUFFER {
+                    buf = [0; ROW_BUFFER];
                     for (b, &d) in buf.iter_mut().zip(d) {
                         *b = base + u32::from(d);
                     }

@@ -21,7 +21,9 @@ use crate::particles::{Kind, Vector};
 pub const MAX_SHIFT_OVER_H: f64 = 0.1;
 
 /// Shifts the air particles in place (see the module documentation). `volume` is each particle's
-/// `m/ρ` (the walls count at `lattice_volume`), `strength` the coefficient `A`.
+/// `m/ρ` (the walls count at `lattice_volume`), `strength` the coefficient `A`; `fraction` scales
+/// the whole shift, its limit included (1 for a full step's; under the implicit solver the step
+/// over the flow's, [`super::iisph::step_fraction`]).
 #[allow(clippy::too_many_arguments)]
 pub fn shift<const D: usize>(
     nb: &Neighborhood<D>,
@@ -29,13 +31,15 @@ pub fn shift<const D: usize>(
     volume: &[f64],
     lattice_volume: f64,
     strength: f64,
+    fraction: f64,
     position: &mut [Vector<D>],
     velocity: &mut [Vector<D>],
     temperature: &mut [f64],
     specific_vapour: &mut [f64],
 ) {
     let h = nb.kernel.smoothing_length();
-    let limit = MAX_SHIFT_OVER_H * h;
+    let limit = MAX_SHIFT_OVER_H * h * fraction;
+    let strength = strength * fraction;
     // Each particle's shift and its corrections, gathered from the state before any moves.
     let moves: Vec<(Vector<D>, Vector<D>, f64, f64)> = (0..kind.len())
         .into_par_iter()

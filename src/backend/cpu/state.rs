@@ -67,10 +67,10 @@ impl<const D: usize> CpuBackend<D> {
     /// undoes within the next step whatever density change a shift makes, so the full shift at
     /// every one of many shorter steps drives the air at `δρ h/Δt` (see `docs/flow.md`).
     pub(super) fn shift(&mut self) {
-        let strength = if self.cfg.incompressible.is_some() {
-            self.cfg.shifting * self.shift_fraction
+        let fraction = if self.cfg.incompressible.is_some() {
+            self.shift_fraction
         } else {
-            self.cfg.shifting
+            1.0
         };
         let p = &mut self.p;
         let volume: Vec<f64> = (0..p.len()).map(|i| p.mass[i] / p.density[i]).collect();
@@ -87,7 +87,8 @@ impl<const D: usize> CpuBackend<D> {
             &p.kind,
             &volume,
             self.cfg.momentum.lattice_volume,
-            strength,
+            self.cfg.shifting,
+            fraction,
             &mut p.position,
             &mut p.velocity,
             &mut p.temperature,

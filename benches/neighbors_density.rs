@@ -146,7 +146,7 @@ fn bench(c: &mut Criterion) {
                     &kind,
                     &mass,
                     &density,
-                    &pressure,
+                    Some(&pressure),
                     &velocity,
                     &temperature,
                     &wall,

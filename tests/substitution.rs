@@ -256,7 +256,7 @@ fn the_layers_pressure_is_the_full_domains_pressure_force() {
         &vec![Kind::Air; n],
         &o.mass,
         &o.density,
-        &pressure,
+        Some(&pressure),
         &vec![dewsph::particles::Vector::<3>::zeros(); n],
         &vec![25.0; n],
         &WallState::default(),

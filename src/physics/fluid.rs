@@ -350,14 +350,16 @@ pub fn equation_of_state<const D: usize>(
 /// Astrophys. 30, 543) artificial viscosity `Π_ij = -α c h (v_ij·r_ij) / (ρ̄_ij (r² + η²))` for
 /// approaching air pairs (`v_ij·r_ij < 0`), else 0, and `b` the body acceleration
 /// ([`MomentumParams::body_acceleration`]). The air–air terms are antisymmetric in (i, j), so
-/// momentum is conserved to round-off without walls.
+/// momentum is conserved to round-off without walls. `pressure: None` leaves the pressure terms
+/// out: the viscous, artificial-viscosity and body accelerations an implicit pressure solver
+/// starts from ([`super::iisph`]).
 #[allow(clippy::too_many_arguments)]
 pub fn momentum<const D: usize>(
     nb: &Neighborhood<D>,
     kind: &[Kind],
     mass: &[f64],
     density: &[f64],
-    pressure: &[f64],
+    pressure: Option<&[f64]>,
     velocity: &[Vector<D>],
     temperature: &[f64],
     wall: &WallState<D>,
@@ -365,33 +367,14 @@ pub fn momentum<const D: usize>(
     acceleration: &mut [Vector<D>],
 ) {
     let fields = (kind, mass, density, velocity, temperature);
-    accelerations(nb, fields, Some(pressure), wall, params, acceleration);
-}
-
-/// [`momentum`] without its pressure terms: the viscous, artificial-viscosity and body
-/// accelerations an implicit pressure solver starts from ([`super::iisph`]).
-#[allow(clippy::too_many_arguments)]
-pub fn non_pressure_momentum<const D: usize>(
-    nb: &Neighborhood<D>,
-    kind: &[Kind],
-    mass: &[f64],
-    density: &[f64],
-    velocity: &[Vector<D>],
-    temperature: &[f64],
-    wall: &WallState<D>,
-    params: &MomentumParams<D>,
-    acceleration: &mut [Vector<D>],
-) {
-    let fields = (kind, mass, density, velocity, temperature);
-    accelerations(nb, fields, None, wall, params, acceleration);
+    accelerations(nb, fields, pressure, wall, params, acceleration);
 }
 
 /// The kind, mass, density, velocity and temperature the momentum sums read.
 type MomentumFields<'a, const D: usize> =
     (&'a [Kind], &'a [f64], &'a [f64], &'a [Vector<D>], &'a [f64]);
 
-/// The one loop of [`momentum`] and [`non_pressure_momentum`] (`pressure: None` leaves the
-/// pressure terms out).
+/// The loop of [`momentum`].
 fn accelerations<const D: usize>(
     nb: &Neighborhood<D>,
     (kind, mass, density, velocity, temperature): MomentumFields<D>,

@@ -192,7 +192,7 @@ fn forces_should_match_reference() {
             &c.kind,
             &c.mass,
             &density,
-            &pressure,
+            Some(&pressure),
             &velocity,
             &c.temperature,
             &wall,

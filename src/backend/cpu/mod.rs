@@ -144,32 +144,24 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
 
     fn forces(&mut self) {
         let mut acc = std::mem::take(&mut self.acceleration);
-        if self.cfg.incompressible.is_some() {
-            fluid::non_pressure_momentum(
-                &self.neighborhood(),
-                &self.p.kind,
-                &self.p.mass,
-                &self.p.density,
-                &self.p.velocity,
-                &self.p.temperature,
-                &self.wall,
-                &self.cfg.momentum,
-                &mut acc,
-            );
-        } else {
-            fluid::momentum(
-                &self.neighborhood(),
-                &self.p.kind,
-                &self.p.mass,
-                &self.p.density,
-                &self.p.pressure,
-                &self.p.velocity,
-                &self.p.temperature,
-                &self.wall,
-                &self.cfg.momentum,
-                &mut acc,
-            );
-        }
+        // The implicit solver adds its pressure acceleration in its own pass.
+        let pressure = self
+            .cfg
+            .incompressible
+            .is_none()
+            .then_some(&self.p.pressure[..]);
+        fluid::momentum(
+            &self.neighborhood(),
+            &self.p.kind,
+            &self.p.mass,
+            &self.p.density,
+            pressure,
+            &self.p.velocity,
+            &self.p.temperature,
+            &self.wall,
+            &self.cfg.momentum,
+            &mut acc,
+        );
         if self.cfg.ambient.is_some() && self.cfg.moving {
             let rest = self.layer_rest;
             crate::physics::substitution::add_pressure(

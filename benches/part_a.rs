@@ -24,6 +24,13 @@ fn implicit(text: &str, tolerance: f64) -> String {
     )
 }
 
+/// The scene's text with its 5 ms cap on the step lifted, so that the implicit solver runs at the
+/// step the flow and its diffusion allow (about 11.7 ms, bound by the diffusion).
+fn at_flow_step(text: &str) -> String {
+    assert!(text.contains("max_time_step_s = 0.005"));
+    text.replace("max_time_step_s = 0.005", "max_time_step_s = 1.0")
+}
+
 /// The 100k scene, or the 200k one (the box and its blocks twice as long along x).
 fn scene(double: bool) -> Scene {
     let text = if double {
@@ -124,17 +131,38 @@ fn bench(c: &mut Criterion) {
             }
             g.sampling_mode(SamplingMode::Flat);
             g.bench_function("step_iisph", |b| b.iter(|| sim.advance().unwrap()));
-            let s = sim.pressure_solves();
-            eprintln!(
-                "part A {label} under IISPH: {:.1} iterations a solve over {} solves, {} at the limit, step {:.3e} s",
-                s.iterations as f64 / s.solves as f64,
-                s.solves,
-                s.unconverged,
-                sim.last.map_or(0.0, |l| l.dt_s)
+            report_solves(&format!("part A {label} under IISPH"), &sim);
+            // The same at the step the flow allows (the scene's cap lifted): fewer, longer steps,
+            // whose solves the wall's error stalls less often (`docs/flow.md`). Its median over
+            // the step it prints is its wall time per simulated second.
+            let sc = Scene::from_str(&at_flow_step(&implicit(SCENE, 1e-3)), "part_a").unwrap();
+            let mut sim =
+                Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
+            for _ in 0..3 {
+                sim.advance().unwrap();
+            }
+            g.bench_function("step_iisph_flow_step", |b| {
+                b.iter(|| sim.advance().unwrap())
+            });
+            report_solves(
+                &format!("part A {label} under IISPH at the flow's step"),
+                &sim,
             );
         }
         g.finish();
     }
+}
+
+/// Prints what the implicit solves of `sim` did so far and its last step.
+fn report_solves(what: &str, sim: &Simulation<3, CpuBackend<3>>) {
+    let s = sim.pressure_solves();
+    eprintln!(
+        "{what}: {:.1} iterations a solve over {} solves, {} at the limit, step {:.3e} s",
+        s.iterations as f64 / s.solves as f64,
+        s.solves,
+        s.unconverged,
+        sim.last.map_or(0.0, |l| l.dt_s)
+    );
 }
 
 /// Simulated time each sample of the work–precision view advances, s.
@@ -144,9 +172,9 @@ const SPAN_S: f64 = 0.05;
 /// air and 2400 wall particles) advanced by [`SPAN_S`] of simulated time, weakly compressible at
 /// the scene's sound speed (6.6 m/s, its CFL step 0.49 ms) and implicit at the tolerances 3e-3
 /// and 1e-3 (at the scene's 5 ms cap; at 1e-2 the guard stopped the flow at step 138, a particle
-/// 6.2 % compressed). Each case prints the worst density variation
-/// `|ρ/ρ_rest − 1|` over its measured steps and its step; the median over `SPAN_S`, times
-/// `1/SPAN_S`, is its wall time per simulated second. The flow first runs 0.05 s from rest.
+/// 6.2 % compressed), and at 1e-3 with the cap lifted (the flow's own step). Each case prints the worst density variation
+/// `|ρ/ρ_rest − 1|` over its measured steps, its steps and the simulated time they advanced; the
+/// median over that time is its wall time per simulated second. The flow first runs 0.05 s from rest.
 fn work_precision(c: &mut Criterion) {
     let small = SCENE
         .replace("0.47", "0.20")
@@ -158,22 +186,28 @@ fn work_precision(c: &mut Criterion) {
         ("wcsph", small.clone()),
         ("iisph_3e-3", implicit(&small, 3e-3)),
         ("iisph_1e-3", implicit(&small, 1e-3)),
+        (
+            "iisph_1e-3_flow_step",
+            at_flow_step(&implicit(&small, 1e-3)),
+        ),
     ] {
         let sc = Scene::from_str(&text, "part_a_small").unwrap_or_else(|e| panic!("{e}"));
         let mut sim = Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
+        // A span ends at the first step past `SPAN_S`, so it may run a little longer: it returns
+        // the simulated time it advanced too.
         let span = |sim: &mut Simulation<3, CpuBackend<3>>| {
-            let (end, mut worst, mut steps) = (sim.time_s + SPAN_S, 0.0f64, 0u64);
-            while sim.time_s < end - 1e-12 {
+            let (start, mut worst, mut steps) = (sim.time_s, 0.0f64, 0u64);
+            while sim.time_s < start + SPAN_S - 1e-12 {
                 sim.advance().unwrap();
                 worst = worst.max(sim.backend.max_density_variation(false));
                 steps += 1;
             }
-            (worst, steps)
+            (worst, steps, sim.time_s - start)
         };
         span(&mut sim);
-        let (worst, steps) = span(&mut sim);
+        let (worst, steps, advanced) = span(&mut sim);
         eprintln!(
-            "part A 20^3 {name}: {steps} steps per {SPAN_S} s, worst density variation {worst:.2e}"
+            "part A 20^3 {name}: {steps} steps per {advanced:.4} s, worst density variation {worst:.2e}"
         );
         g.bench_function(name, |b| b.iter(|| span(&mut sim)));
     }

@@ -49,6 +49,9 @@ pub enum RunError {
         limit: f64,
         /// The scene key that sets the threshold.
         key: &'static str,
+        /// Whether the pressure is the implicit solve's (`fluid.pressure_solver = "iisph"`), which
+        /// the sound speed does not bound, so the remedy the message names differs.
+        implicit: bool,
     },
     /// An output file could not be written.
     Io {
@@ -95,10 +98,24 @@ impl fmt::Display for RunError {
                 value,
                 limit,
                 key,
-            } => write!(
-                f,
-                "step {step}: particle {particle}: {quantity} = {value:.4} passed {limit} ({key}); the weakly compressible flow is no longer near-incompressible, so the run stopped (frames written so far are intact; raise fluid.sound_speed_m_per_s, or set fluid.on_compressibility_violation = \"warn\")"
-            ),
+                implicit,
+            } => {
+                let (what, remedy) = if *implicit {
+                    (
+                        "the implicit solve no longer holds the air near its rest density",
+                        "lower fluid.density_tolerance or time.max_time_step_s, or raise fluid.max_pressure_iterations",
+                    )
+                } else {
+                    (
+                        "the weakly compressible flow is no longer near-incompressible",
+                        "raise fluid.sound_speed_m_per_s",
+                    )
+                };
+                write!(
+                    f,
+                    "step {step}: particle {particle}: {quantity} = {value:.4} passed {limit} ({key}); {what}, so the run stopped (frames written so far are intact; {remedy}, or set fluid.on_compressibility_violation = \"warn\")"
+                )
+            }
             RunError::Io { path, message } => write!(f, "{path}: cannot write: {message}"),
             RunError::Backend { message } => f.write_str(message),
         }

@@ -259,7 +259,13 @@ fn the_guard_stops_a_run_past_its_mach_number_or_density_variation() {
         simulation::<2>(&sc, p)
     };
     let mut sim = start(&fast, 2.5, 1.0);
-    match sim.advance() {
+    let first = sim.advance();
+    let message = first
+        .as_ref()
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    match first {
         Err(RunError::Compressibility {
             step,
             particle,
@@ -267,8 +273,15 @@ fn the_guard_stops_a_run_past_its_mach_number_or_density_variation() {
             value,
             limit,
             key,
+            implicit,
         }) => {
             assert_eq!((step, key, limit), (1, "fluid.max_mach_number", 0.3));
+            assert!(!implicit);
+            assert!(
+                message.contains("weakly compressible")
+                    && message.contains("raise fluid.sound_speed_m_per_s"),
+                "{message}"
+            );
             assert!(quantity.starts_with("Mach number"), "{quantity}");
             let p = sim.backend.particles();
             let fastest = (0..p.len())

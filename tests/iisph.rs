@@ -1,8 +1,8 @@
 //! The implicit incompressible solver ([`dewsph::physics::iisph`]): its divergence against the
 //! summation density it stands for, its gradient as the divergence's adjoint (which makes the
 //! pressure equation symmetric), a solve's predicted density against the divergence of the
-//! velocities it returns, and a run of a heated box: every solve converged, the density held, the
-//! same bits with 1 and 2 threads.
+//! velocities it returns, a run of a heated box (every solve converged, the density held, the
+//! same bits with 1 and 2 threads), and a run's totals of its solves.
 
 mod common;
 
@@ -15,8 +15,9 @@ use dewsph::particles::{Kind, Vector};
 use dewsph::physics::Neighborhood;
 use dewsph::physics::fluid::summation_density;
 use dewsph::physics::iisph::{
-    IisphFields, IisphParams, PairGradients, divergence, gradient, solve,
+    IisphFields, IisphParams, PairGradients, SolveReport, divergence, gradient, solve,
 };
+use dewsph::pipeline::{RunError, SolveTotals};
 use dewsph::rng::SplitMix;
 
 const DX: f64 = 0.01;
@@ -315,6 +316,7 @@ fn a_solve_returns_pressures_that_hold_the_predicted_density() {
         (report, with, without)
     });
     assert!(report.converged && report.iterations > 0, "{report:?}");
+    assert_eq!(report.scene_tolerance, params.tolerance, "{report:?}");
     let mean = |rate: &[f64]| {
         let air: Vec<usize> = (0..n).filter(|&i| b.kind[i] == Kind::Air).collect();
         air.iter()
@@ -371,6 +373,7 @@ fn a_heated_box_under_the_implicit_solver_holds_its_density_with_any_thread_coun
     assert!(one == two, "1 and 2 threads differ");
     assert_eq!(solves.solves, 60);
     assert_eq!(solves.unconverged, 0, "{solves:?}");
+    assert_eq!(solves.above_scene_tolerance, 0, "{solves:?}");
     assert!(solves.worst_mean_density_error <= 1e-3, "{solves:?}");
     assert!(worst <= 1e-2, "largest density variation {worst}");
     // The weakly compressible CFL limit at c = 1 m/s would be 0.25 h / c = 1.6 ms.
@@ -514,4 +517,68 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
         size(&p_fixed)
     );
     assert!(size(&p_fixed) > 10.0 * size(&p_shape));
+}
+
+/// A run's totals count a solve at the iteration limit whose error is still within the scene's
+/// tolerance (a slow flow, whose step's tolerance is scaled down) apart from one that ended above
+/// it: of a converged solve, one that missed only the step's tolerance and one above the scene's,
+/// two are unconverged and one is above the scene's tolerance.
+#[test]
+fn the_totals_count_apart_the_solves_that_end_above_the_scenes_tolerance() {
+    let report = |mean: f64, step: f64| SolveReport {
+        iterations: 100,
+        mean_density_error: mean,
+        max_density_error: 2.0 * mean,
+        converged: mean <= step,
+        tolerance: step,
+        scene_tolerance: 1e-3,
+    };
+    let mut totals = SolveTotals::default();
+    for r in [report(1e-5, 2e-5), report(5e-4, 1e-4), report(2e-3, 1e-3)] {
+        totals.add(&r);
+    }
+    assert_eq!(
+        (
+            totals.solves,
+            totals.unconverged,
+            totals.above_scene_tolerance
+        ),
+        (3, 2, 1),
+        "{totals:?}"
+    );
+    assert_eq!(totals.iterations, 300);
+    assert_eq!(totals.worst_mean_density_error, 2e-3);
+}
+
+/// Past the guard's density threshold an implicit run stops naming the implicit solve's remedies
+/// (its tolerance, its step, its iteration limit), not the sound speed, which does not bound it.
+#[test]
+fn an_implicit_run_past_the_density_threshold_names_the_solves_remedies() {
+    let text = std::fs::read_to_string("tests/scenes/bad/iisph_tolerance_out_of_range.toml")
+        .unwrap()
+        .replace("density_tolerance = 0.2\n", "")
+        .replace("[fluid]\n", "[fluid]\nmax_density_variation = 1e-9\n");
+    let sc = scene(&text);
+    let mut sim = simulation::<2>(&sc, sc.build::<2>());
+    let e = (0..10)
+        .find_map(|_| sim.advance().err())
+        .expect("the guard stops the run");
+    let message = e.to_string();
+    assert!(
+        matches!(
+            e,
+            RunError::Compressibility {
+                implicit: true,
+                key: "fluid.max_density_variation",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(
+        message.contains("implicit solve")
+            && message.contains("fluid.max_pressure_iterations")
+            && !message.contains("sound_speed"),
+        "{message}"
+    );
 }

@@ -259,11 +259,13 @@ fn run(args: RunArgs) -> Result<(), String> {
     let solves = summary.solves;
     if solves.solves > 0 {
         eprintln!(
-            "pressure solves: {}, {:.1} iterations each, {} at the iteration limit; worst mean \
-             density error {:.2e}, worst particle {:.2e}",
+            "pressure solves: {}, {:.1} iterations each, {} at the iteration limit ({} of them \
+             above the scene's density tolerance); worst mean density error {:.2e}, worst \
+             particle {:.2e}",
             solves.solves,
             solves.iterations as f64 / solves.solves as f64,
             solves.unconverged,
+            solves.above_scene_tolerance,
             solves.worst_mean_density_error,
             solves.worst_max_density_error
         );

@@ -76,13 +76,17 @@ pub struct SolveReport {
     pub converged: bool,
     /// The step's tolerance ([`step_tolerance`]) the solve stopped at (a fraction).
     pub tolerance: f64,
+    /// The scene's tolerance ([`IisphParams::tolerance`]) the step's is scaled down from (a
+    /// fraction). A solve that ended above it left the air further from its rest density than the
+    /// scene allows; one at the iteration limit but within it only missed the step's tolerance.
+    pub scene_tolerance: f64,
 }
 
 /// Smallest tolerance a step is given: the round-off of the kernel sums of a summation density,
 /// below which a solve could not tell its error from noise. A still or nearly still flow brings
 /// the step's tolerance down to it, and its solves then run to the iteration limit and are
-/// counted as unconverged: a slow flow, not a failing solve, which `dewsph run`'s count does not
-/// tell apart.
+/// counted as unconverged: a slow flow, not a failing solve. `dewsph run` counts apart the solves
+/// that ended above the scene's tolerance ([`SolveReport::scene_tolerance`]).
 pub const TOLERANCE_FLOOR: f64 = 1e-12;
 
 /// The tolerance of a step of `dt`: the scene's `params.tolerance`, which holds per CFL time of
@@ -237,6 +241,7 @@ pub fn solve<const D: usize>(
             0.0
         };
     }
+    report.scene_tolerance = params.tolerance;
     report
 }
 
@@ -257,6 +262,7 @@ fn measure<const D: usize>(f: &IisphFields<D>, dt2: f64, r: &[f64], tolerance: f
         max_density_error: max,
         converged: mean <= tolerance,
         tolerance,
+        scene_tolerance: 0.0,
     }
 }
 

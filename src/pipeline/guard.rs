@@ -17,6 +17,8 @@ use crate::scene::{OnViolation, Scene};
 #[derive(Clone, Debug)]
 pub struct Guard {
     sound_speed: f64,
+    /// Whether the pressure is the implicit solve's (the stop then names other remedies).
+    implicit: bool,
     max_mach: f64,
     max_density_variation: f64,
     warn: bool,
@@ -32,6 +34,7 @@ impl Guard {
         let f = scene.fluid.as_ref()?;
         Some(Guard {
             sound_speed: f.sound_speed,
+            implicit: f.pressure_solver == crate::scene::PressureSolverKind::Iisph,
             // An incompressible solve has no acoustic Mach number to keep small.
             max_mach: match f.pressure_solver {
                 crate::scene::PressureSolverKind::Wcsph => f.max_mach_number,
@@ -107,6 +110,7 @@ impl Guard {
             value,
             limit,
             key,
+            implicit: self.implicit,
         };
         if self.warn {
             self.warned[which] = true;

@@ -419,6 +419,9 @@ pub struct SolveTotals {
     pub iterations: u64,
     /// Solves that stopped at the iteration limit before the tolerance.
     pub unconverged: u64,
+    /// Solves whose mean density error ended above the scene's tolerance, not only the step's
+    /// (at most `unconverged`: the step's tolerance is at most the scene's).
+    pub above_scene_tolerance: u64,
     /// The largest mean density error a solve ended at (a fraction).
     pub worst_mean_density_error: f64,
     /// The largest density error of one particle at the end of a solve (a fraction).
@@ -426,10 +429,12 @@ pub struct SolveTotals {
 }
 
 impl SolveTotals {
-    fn add(&mut self, r: &crate::physics::iisph::SolveReport) {
+    /// Counts one solve's report in.
+    pub fn add(&mut self, r: &crate::physics::iisph::SolveReport) {
         self.solves += 1;
         self.iterations += r.iterations as u64;
         self.unconverged += u64::from(!r.converged);
+        self.above_scene_tolerance += u64::from(r.mean_density_error > r.scene_tolerance);
         self.worst_mean_density_error = self.worst_mean_density_error.max(r.mean_density_error);
         self.worst_max_density_error = self.worst_max_density_error.max(r.max_density_error);
     }

@@ -134,7 +134,9 @@ fn bench(c: &mut Criterion) {
             report_solves(&format!("part A {label} under IISPH"), &sim);
             // The same at the step the flow allows (the scene's cap lifted): fewer, longer steps,
             // whose solves the wall's error stalls less often (`docs/flow.md`). Its median over
-            // the step it prints is its wall time per simulated second.
+            // the step it prints is its wall time per simulated second over the steps sampled:
+            // criterion takes about the first twenty, which at this step reach the solves'
+            // stalling and at the cap do not, so the two medians compare only those steps.
             let sc = Scene::from_str(&at_flow_step(&implicit(SCENE, 1e-3)), "part_a").unwrap();
             let mut sim =
                 Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
@@ -172,9 +174,10 @@ const SPAN_S: f64 = 0.05;
 /// air and 2400 wall particles) advanced by [`SPAN_S`] of simulated time, weakly compressible at
 /// the scene's sound speed (6.6 m/s, its CFL step 0.49 ms) and implicit at the tolerances 3e-3
 /// and 1e-3 (at the scene's 5 ms cap; at 1e-2 the guard stopped the flow at step 138, a particle
-/// 6.2 % compressed), and at 1e-3 with the cap lifted (the flow's own step). Each case prints the worst density variation
-/// `|ρ/ρ_rest − 1|` over its measured steps, its steps and the simulated time they advanced; the
-/// median over that time is its wall time per simulated second. The flow first runs 0.05 s from rest.
+/// 6.2 % compressed), and at 1e-3 with the cap lifted (the flow's own step). Each case prints the
+/// worst density variation `|ρ/ρ_rest − 1|` over its measured steps, its steps and the simulated
+/// time they advanced; the median over that time is its wall time per simulated second. The flow
+/// first runs 0.05 s from rest.
 fn work_precision(c: &mut Criterion) {
     let small = SCENE
         .replace("0.47", "0.20")

@@ -335,16 +335,21 @@ fn a_solve_returns_pressures_that_hold_the_predicted_density() {
     assert!(free > 5e-4, "without pressure the error is {free}");
 }
 
+/// The text of a 2D box of air heated from below under the implicit solver, 10 steps: the
+/// `iisph_*` bad fixtures' base, made valid by dropping its out-of-range tolerance.
+fn heated_box() -> String {
+    std::fs::read_to_string("tests/scenes/bad/iisph_tolerance_out_of_range.toml")
+        .unwrap()
+        .replace("density_tolerance = 0.2\n", "")
+}
+
 /// A box of air heated from below (the `iisph_*` bad fixtures' base, valid): 60 steps. Every solve
 /// reaches its tolerance within the limit, the largest density variation stays within ten
 /// tolerances, the step is not bound by the (unused) sound speed, and the particles are the same
 /// bits with 1 and 2 threads.
 #[test]
 fn a_heated_box_under_the_implicit_solver_holds_its_density_with_any_thread_count() {
-    let text = std::fs::read_to_string("tests/scenes/bad/iisph_tolerance_out_of_range.toml")
-        .unwrap()
-        .replace("density_tolerance = 0.2\n", "")
-        .replace("steps = 10", "steps = 60");
+    let text = heated_box().replace("steps = 10", "steps = 60");
     let sc = scene(&text);
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
@@ -554,10 +559,7 @@ fn the_totals_count_apart_the_solves_that_end_above_the_scenes_tolerance() {
 /// (its tolerance, its step, its iteration limit), not the sound speed, which does not bound it.
 #[test]
 fn an_implicit_run_past_the_density_threshold_names_the_solves_remedies() {
-    let text = std::fs::read_to_string("tests/scenes/bad/iisph_tolerance_out_of_range.toml")
-        .unwrap()
-        .replace("density_tolerance = 0.2\n", "")
-        .replace("[fluid]\n", "[fluid]\nmax_density_variation = 1e-9\n");
+    let text = heated_box().replace("[fluid]\n", "[fluid]\nmax_density_variation = 1e-9\n");
     let sc = scene(&text);
     let mut sim = simulation::<2>(&sc, sc.build::<2>());
     let e = (0..10)

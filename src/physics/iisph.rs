@@ -190,7 +190,7 @@ pub fn solve<const D: usize>(
     apply(&pairs, f, &y, &mut g, &mut ky);
     let mut r: Vec<f64> = (0..n).map(|i| rhs[i] - ky[i]).collect();
     project(&mut r);
-    let mut report = measure(f, dt2, &r, tolerance);
+    let mut report = measure(f, dt2, &r, tolerance, params.tolerance);
     if report.converged || params.max_iterations == 0 {
         // The warm start holds: its acceleration is the `G(y)` just computed.
         for (a, gi) in pressure_acceleration.iter_mut().zip(&g) {
@@ -225,7 +225,7 @@ pub fn solve<const D: usize>(
                 d[i] = z[i] + beta * d[i];
             }
             let iterations = report.iterations + 1;
-            report = measure(f, dt2, &r, tolerance);
+            report = measure(f, dt2, &r, tolerance, params.tolerance);
             report.iterations = iterations;
             if report.converged || report.iterations >= params.max_iterations {
                 break;
@@ -241,13 +241,18 @@ pub fn solve<const D: usize>(
             0.0
         };
     }
-    report.scene_tolerance = params.tolerance;
     report
 }
 
 /// The report of residual `r` (no iterations counted): the predicted density error of air particle
 /// `i` is `Δt² r_i / ρ_rest,i`.
-fn measure<const D: usize>(f: &IisphFields<D>, dt2: f64, r: &[f64], tolerance: f64) -> SolveReport {
+fn measure<const D: usize>(
+    f: &IisphFields<D>,
+    dt2: f64,
+    r: &[f64],
+    tolerance: f64,
+    scene_tolerance: f64,
+) -> SolveReport {
     let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0usize);
     for i in (0..r.len()).filter(|&i| f.kind[i] == Kind::Air) {
         let e = (dt2 * r[i] / f.rest[i]).abs();
@@ -262,7 +267,7 @@ fn measure<const D: usize>(f: &IisphFields<D>, dt2: f64, r: &[f64], tolerance: f
         max_density_error: max,
         converged: mean <= tolerance,
         tolerance,
-        scene_tolerance: 0.0,
+        scene_tolerance,
     }
 }
 

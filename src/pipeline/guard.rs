@@ -32,13 +32,15 @@ impl Guard {
     /// The guard of a scene with a `[fluid]` table.
     pub fn for_scene(scene: &Scene) -> Option<Guard> {
         let f = scene.fluid.as_ref()?;
+        let implicit = f.pressure_solver == crate::scene::PressureSolverKind::Iisph;
         Some(Guard {
             sound_speed: f.sound_speed,
-            implicit: f.pressure_solver == crate::scene::PressureSolverKind::Iisph,
+            implicit,
             // An incompressible solve has no acoustic Mach number to keep small.
-            max_mach: match f.pressure_solver {
-                crate::scene::PressureSolverKind::Wcsph => f.max_mach_number,
-                crate::scene::PressureSolverKind::Iisph => f64::INFINITY,
+            max_mach: if implicit {
+                f64::INFINITY
+            } else {
+                f.max_mach_number
             },
             max_density_variation: f.max_density_variation,
             warn: f.on_compressibility_violation == OnViolation::Warn,

@@ -218,9 +218,16 @@ fn the_coarse_cavity_matches_de_vahl_davis() {
 /// The coarse cavity (Ra = 1e3, 20 particles across) under the implicit incompressible solver:
 /// `fluid.pressure_solver = "iisph"` at the tolerance 1e-3.
 fn implicit_cavity(max_step_s: Option<f64>) -> dewsph::scene::Scene {
+    implicit_cavity_corrected(max_step_s, "per_step")
+}
+
+/// [`implicit_cavity`] with `fluid.density_correction = correction`.
+fn implicit_cavity_corrected(max_step_s: Option<f64>, correction: &str) -> dewsph::scene::Scene {
     let mut text = cavity::scene_text(1e3, 20).replace(
         "body_force = \"boussinesq\"",
-        "body_force = \"boussinesq\"\npressure_solver = \"iisph\"",
+        &format!(
+            "body_force = \"boussinesq\"\npressure_solver = \"iisph\"\ndensity_correction = \"{correction}\""
+        ),
     );
     if let Some(dt) = max_step_s {
         text = text.replace("max_time_step_s = 1.0", &format!("max_time_step_s = {dt}"));
@@ -230,13 +237,16 @@ fn implicit_cavity(max_step_s: Option<f64>) -> dewsph::scene::Scene {
 
 /// The coarse cavity under the implicit solver against de Vahl Davis 1983 and the weakly
 /// compressible run of the same scene, and against itself at a step cut to 0.01 s (a 7.7th of
-/// the viscous limit that bounds it). Measured: `Nu` 1.089 (−2.6 %, the WCSPH run +1.9 %) in 673
-/// steps against WCSPH's 8748; at the cut step `Nu` 1.081, `u_max` −8.6 % and `v_max` −4.2 % from
-/// the uncut run. Asserted: `Nu` within the WCSPH case's 3 % and the hot and cold walls' balance
-/// within its 1.5 %, in a tenth of the steps the weakly compressible CFL limit alone would take;
-/// the cut run within 1.5 % in `Nu` and 12 % in each velocity maximum of the uncut one (a
-/// tolerance held per step instead of per CFL time of the flow gave −2.7 % and −25 %,
-/// `physics::iisph::step_tolerance`; the particle shift unscaled by the step, `Nu` +3.1 %). Not asserted: the velocity maxima against de Vahl Davis,
+/// the viscous limit that bounds it), with the density error corrected per step and per flow step
+/// (`fluid.density_correction`). Measured: `Nu` 1.089 (−2.6 %, the WCSPH run +1.9 %) in 673
+/// steps against WCSPH's 8748; at the cut step `Nu` 1.081, `u_max` −8.6 % and `v_max` −4.3 % from
+/// the uncut run, and per flow step `Nu` 1.091 (+0.2 %), `u_max` −7.9 % and `v_max` −1.4 %.
+/// Asserted: `Nu` within the WCSPH case's 3 % and the hot and cold walls' balance within its
+/// 1.5 %, in a tenth of the steps the weakly compressible CFL limit alone would take; each cut run
+/// within 1.5 % in `Nu` and 12 % in each velocity maximum of the uncut one (a tolerance held per
+/// step instead of per CFL time of the flow gave −2.7 % and −25 %, `physics::iisph::step_tolerance`;
+/// the particle shift unscaled by the step, `Nu` +3.1 %), and the one per flow step within 1.5 % in
+/// its walls' balance. Not asserted: the velocity maxima against de Vahl Davis,
 /// 17 % and 18 % low (`u_max` 3.05 against 3.649, `v_max` 3.05 against 3.697; WCSPH −2.9 % and
 /// −7.7 %), a shortfall that moves with the particle shift's strength (`docs/flow.md`).
 #[test]
@@ -285,6 +295,25 @@ fn the_coarse_cavity_under_the_implicit_solver_matches_de_vahl_davis_in_nu() {
     for (name, a, b) in [("u_max", cut.u_max, m.u_max), ("v_max", cut.v_max, m.v_max)] {
         assert!(rel(a, b) < 0.12, "{name} {a} at the cut step, {b} uncut");
     }
+    // The cut step again, with the density error corrected per flow step.
+    let spread = run(&implicit_cavity_corrected(Some(0.01), "per_flow_step"));
+    assert!(
+        rel(spread.nu_avg, m.nu_avg) < 0.015
+            && (spread.nu_cold - spread.nu_avg).abs() < 0.015 * spread.nu_avg,
+        "Nu {} (cold {}) at the cut step per flow step, {} uncut",
+        spread.nu_avg,
+        spread.nu_cold,
+        m.nu_avg
+    );
+    for (name, a, b) in [
+        ("u_max", spread.u_max, m.u_max),
+        ("v_max", spread.v_max, m.v_max),
+    ] {
+        assert!(
+            rel(a, b) < 0.12,
+            "{name} {a} at the cut step per flow step, {b} uncut"
+        );
+    }
 }
 
 /// The kinetic energy of the air, J per metre of depth.
@@ -300,8 +329,9 @@ fn kinetic_energy<B: dewsph::backend::Backend<2>>(
 
 /// The first 2.7 s of the coarse cavity (its flow starting from rest) under the implicit solver
 /// at a 3 ms step, 26 times below the viscous limit, against the weakly compressible run of the
-/// same scene: the kinetic energies agree within a factor 2 (measured: 0.97 of the weakly
-/// compressible run's). With the particle shift applied whole at each of the short steps instead
+/// same scene: the kinetic energies agree within a factor 2, with the density error corrected per
+/// step and per flow step (measured: 0.999 and 0.994 of the weakly compressible run's). With the
+/// particle shift applied whole at each of the short steps instead
 /// of scaled by the step over the flow's (`physics::iisph::step_fraction`), the solver undoes each
 /// shift's density change within the next step and the energy was 5.3 times the weakly
 /// compressible run's; with the tolerance held per step as well, 1400 times. The bound is chosen:
@@ -325,13 +355,16 @@ fn the_implicit_cavity_at_a_short_step_starts_with_the_weakly_compressible_energ
         })
     };
     let implicit = energy(&implicit_cavity(Some(0.003)));
+    let spread = energy(&implicit_cavity_corrected(Some(0.003), "per_flow_step"));
     let weak =
         energy(&dewsph::scene::Scene::from_str(&cavity::scene_text(1e3, 20), "cavity").unwrap());
-    let ratio = implicit / weak;
-    assert!(
-        weak > 0.0 && (0.5..2.0).contains(&ratio),
-        "implicit {implicit:.3e} J/m, weakly compressible {weak:.3e} J/m"
-    );
+    for (name, e) in [("per step", implicit), ("per flow step", spread)] {
+        let ratio = e / weak;
+        assert!(
+            weak > 0.0 && (0.5..2.0).contains(&ratio),
+            "implicit, corrected {name}, {e:.3e} J/m, weakly compressible {weak:.3e} J/m"
+        );
+    }
 }
 
 /// The committed table's row for the same `(ra, resolution)` as the one fresh row, to a relative

@@ -1,13 +1,9 @@
 //! The implicit incompressible solver ([`dewsph::physics::iisph`]): its divergence against the
 //! summation density it stands for, its gradient as the divergence's adjoint (which makes the
 //! pressure equation symmetric), a solve's predicted density against the divergence of the
-//! velocities it returns, a run of a heated box (every solve converged, the density held, the
-//! same bits with 1 and 2 threads), and a run's totals of its solves.
+//! velocities it returns, the same part way to rest under the correction per flow step, and the
+//! projected solve of a box without walls. Runs under the solver are in `tests/iisph_runs.rs`.
 
-mod common;
-
-use common::*;
-use dewsph::backend::Backend;
 use dewsph::domain::Domain;
 use dewsph::kernel::{Kernel, KernelKind};
 use dewsph::neighbor::UniformGrid;
@@ -15,9 +11,8 @@ use dewsph::particles::{Kind, Vector};
 use dewsph::physics::Neighborhood;
 use dewsph::physics::fluid::summation_density;
 use dewsph::physics::iisph::{
-    IisphFields, IisphParams, PairGradients, SolveReport, divergence, gradient, solve,
+    DensityCorrection, IisphFields, IisphParams, PairGradients, divergence, gradient, solve,
 };
-use dewsph::pipeline::{RunError, SolveTotals};
 use dewsph::rng::SplitMix;
 
 const DX: f64 = 0.01;
@@ -276,7 +271,8 @@ fn the_gradient_is_the_adjoint_of_the_divergence() {
 /// step over the block's CFL time, `step_tolerance`) from zero pressures on the jittered block
 /// with its walls, the target the current density less 0.1 %: the density its returned
 /// acceleration predicts, `ρ + Δt D(v + Δt a^p)`, computed here from `divergence`, meets the
-/// target to the step's tolerance, and the report says so; solved again from its own pressures it takes no iteration and returns the same
+/// target to the step's tolerance, and the report says so; one iteration fewer would not have
+/// met it; solved again from its own pressures it takes no iteration and returns the same
 /// acceleration. Without the pressure the prediction misses by the compression it must undo.
 #[test]
 fn a_solve_returns_pressures_that_hold_the_predicted_density() {
@@ -290,15 +286,24 @@ fn a_solve_returns_pressures_that_hold_the_predicted_density() {
         max_iterations: 5000,
         courant: 0.25,
         free_level: false,
+        correction: DensityCorrection::PerStep,
     };
     let (report, predicted, unpressured) = with_fields(&b, &rest, |nb, f| {
         let mut p = vec![0.0; n];
         let mut ap = vec![Vector::zeros(); n];
-        let report = solve(nb, f, dt, &params, &mut p, &mut ap);
+        let report = solve(nb, f, dt, f64::INFINITY, &params, &mut p, &mut ap);
         // Warm-started from its own answer, a second solve takes no iteration and returns the
         // same acceleration.
         let mut again = vec![Vector::zeros(); n];
-        let second = solve(nb, f, dt, &params, &mut p.clone(), &mut again);
+        let second = solve(
+            nb,
+            f,
+            dt,
+            f64::INFINITY,
+            &params,
+            &mut p.clone(),
+            &mut again,
+        );
         let scale = ap.iter().fold(0.0f64, |m, a| m.max(a.norm()));
         assert!(second.converged && second.iterations == 0, "{second:?}");
         for i in 0..n {
@@ -333,110 +338,88 @@ fn a_solve_returns_pressures_that_hold_the_predicted_density() {
         report.mean_density_error
     );
     assert!(free > 5e-4, "without pressure the error is {free}");
-}
-
-/// The text of a 2D box of air heated from below under the implicit solver, 10 steps: the
-/// `iisph_*` bad fixtures' base, made valid by dropping its out-of-range tolerance.
-fn heated_box() -> String {
-    std::fs::read_to_string("tests/scenes/bad/iisph_tolerance_out_of_range.toml")
-        .unwrap()
-        .replace("density_tolerance = 0.2\n", "")
-}
-
-/// A box of air heated from below (the `iisph_*` bad fixtures' base, valid): 60 steps. Every solve
-/// reaches its tolerance within the limit, the largest density variation stays within ten
-/// tolerances, the step is not bound by the (unused) sound speed, and the particles are the same
-/// bits with 1 and 2 threads.
-#[test]
-fn a_heated_box_under_the_implicit_solver_holds_its_density_with_any_thread_count() {
-    let text = heated_box().replace("steps = 10", "steps = 60");
-    let sc = scene(&text);
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let mut sim = simulation::<2>(&sc, sc.build::<2>());
-                let mut worst: f64 = 0.0;
-                let mut dt_min = f64::INFINITY;
-                for _ in 0..60 {
-                    let info = sim.advance().unwrap();
-                    dt_min = dt_min.min(info.dt_s);
-                    worst = worst.max(sim.backend.max_density_variation(false));
-                }
-                (
-                    sim.backend.particles().clone(),
-                    sim.pressure_solves(),
-                    worst,
-                    dt_min,
-                )
-            })
+    // The solve stops at the first iterate within the tolerance: one iteration fewer leaves the
+    // mean error above it.
+    let short = IisphParams {
+        max_iterations: report.iterations - 1,
+        ..params
     };
-    let (one, solves, worst, dt_min) = run(1);
-    let (two, ..) = run(2);
-    assert!(one == two, "1 and 2 threads differ");
-    assert_eq!(solves.solves, 60);
-    assert_eq!(solves.unconverged, 0, "{solves:?}");
-    assert_eq!(solves.above_scene_tolerance, 0, "{solves:?}");
-    assert!(solves.worst_mean_density_error <= 1e-3, "{solves:?}");
-    assert!(worst <= 1e-2, "largest density variation {worst}");
-    // The weakly compressible CFL limit at c = 1 m/s would be 0.25 h / c = 1.6 ms.
-    assert!(dt_min > 0.25 * 0.0065 / 1.0, "smallest step {dt_min} s");
-    let kinetic: f64 = (0..one.len())
-        .map(|i| 0.5 * one.mass[i] * one.velocity[i].norm_squared())
-        .sum();
-    assert!(kinetic > 0.0, "the heated box must move");
+    let fewer = with_fields(&b, &rest, |nb, f| {
+        let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
+        solve(nb, f, dt, f64::INFINITY, &short, &mut p, &mut ap)
+    });
+    assert!(
+        !fewer.converged && fewer.mean_density_error > fewer.tolerance,
+        "{fewer:?}"
+    );
 }
 
-/// Under the implicit solver the force pass leaves the pressure terms out (the pressure pass adds
-/// its own acceleration): 20 steps into the heated box, whose pressures are then the last solve's
-/// (the density pass keeps them as the next solve's warm start), the force pass's accelerations
-/// are the same bits with every pressure zeroed or doubled. Both force passes are tried: alone,
-/// and walking the conduction too.
+/// Under the correction per flow step ([`DensityCorrection::PerFlowStep`]) a solve holds each
+/// air particle part way to its rest density: a 2 ms step of an 8 ms flow step corrects a
+/// quarter of the error, so the density after the step, `ρ + Δt D(v + Δt a^p)` from the returned
+/// acceleration, is `ρ + (ρ_rest − ρ)/4` (the jittered block's errors are of order 1 %), and the
+/// report's errors are those densities' own against the rest density. With the step at the flow's
+/// (a share of 1) the pressures are the same bits as the correction per step.
 #[test]
-fn the_force_pass_under_the_implicit_solver_leaves_the_pressure_out() {
-    use dewsph::backend::cpu::CpuBackend;
-    use dewsph::run::cpu_config;
-    let text = std::fs::read_to_string("tests/scenes/bad/iisph_tolerance_out_of_range.toml")
-        .unwrap()
-        .replace("density_tolerance = 0.2\n", "");
-    let sc = scene(&text);
-    let mut sim = simulation::<2>(&sc, sc.build::<2>());
-    for _ in 0..20 {
-        sim.advance().unwrap();
-    }
-    let (start, t) = (sim.backend.particles().clone(), sim.time_s);
+fn a_solve_per_flow_step_holds_the_density_part_way_to_rest() {
+    let b = block(11, 0.05);
+    let n = b.position.len();
+    let density = b.density(&b.position);
+    let rest = vec![RHO; n];
+    let air: Vec<usize> = (0..n).filter(|&i| b.kind[i] == Kind::Air).collect();
+    let dt = 2e-3;
+    let params = |correction| IisphParams {
+        tolerance: 1e-9,
+        max_iterations: 5000,
+        courant: 0.25,
+        free_level: false,
+        correction,
+    };
+    let run = |correction, flow_step: f64| {
+        with_fields(&b, &rest, |nb, f| {
+            let mut p = vec![0.0; n];
+            let mut ap = vec![Vector::zeros(); n];
+            let report = solve(nb, f, dt, flow_step, &params(correction), &mut p, &mut ap);
+            let v_new: Vec<Vector<2>> = (0..n).map(|i| b.velocity[i] + ap[i] * dt).collect();
+            let mut rate = vec![0.0; n];
+            divergence(&PairGradients::new(nb), f, &v_new, &mut rate);
+            let after: Vec<f64> = (0..n).map(|i| density[i] + dt * rate[i]).collect();
+            (report, p, after)
+        })
+    };
+    let (report, _, after) = run(DensityCorrection::PerFlowStep, 4.0 * dt);
+    assert!(report.converged && report.iterations > 0, "{report:?}");
+    let mean = |e: &dyn Fn(usize) -> f64| air.iter().map(|&i| e(i)).sum::<f64>() / air.len() as f64;
+    let start = mean(&|i| (density[i] / rest[i] - 1.0).abs());
+    assert!(start > 3e-3, "the block's mean density error {start}");
+    let off_target =
+        mean(&|i| (after[i] - (density[i] + 0.25 * (rest[i] - density[i]))).abs() / rest[i]);
     assert!(
-        start.pressure.iter().any(|&p| p != 0.0),
-        "no pressure to leave out"
+        off_target <= report.tolerance * (1.0 + 1e-6),
+        "mean distance from a quarter way to rest {off_target}, tolerance {}",
+        report.tolerance
+    );
+    let left = mean(&|i| (after[i] / rest[i] - 1.0).abs());
+    let worst = air
+        .iter()
+        .map(|&i| (after[i] / rest[i] - 1.0).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        (left - report.mean_density_error).abs() < 1e-12
+            && (worst - report.max_density_error).abs() < 1e-12,
+        "errors after the step {left} (largest {worst}), the report's {report:?}"
     );
     assert!(
-        cpu_config::<2>(&sc).fuse_forces,
-        "the step walks the forces and the heat once"
+        (left / start - 0.75).abs() < 0.01,
+        "three quarters of the error left: {left} of {start}"
     );
-    for fuse_forces in [true, false] {
-        let accelerations = |scale: f64| {
-            let mut p = start.clone();
-            p.pressure.iter_mut().for_each(|x| *x *= scale);
-            let mut cfg = cpu_config::<2>(&sc);
-            cfg.fuse_forces = fuse_forces;
-            let mut b = CpuBackend::new(cfg, p);
-            b.neighbors(false);
-            b.density(t);
-            b.forces();
-            b.accelerations().to_vec()
-        };
-        let own = accelerations(1.0);
-        assert!(
-            own == accelerations(0.0),
-            "fused {fuse_forces}: the pressures entered"
-        );
-        assert!(
-            own == accelerations(2.0),
-            "fused {fuse_forces}: the pressures entered"
-        );
-    }
+    // A share of 1: the rest density itself is the target, bit for bit.
+    let (whole, p_whole, _) = run(DensityCorrection::PerFlowStep, dt);
+    let (per_step, p_step, _) = run(DensityCorrection::PerStep, 4.0 * dt);
+    assert!(
+        whole == per_step && p_whole == p_step,
+        "{whole:?} against {per_step:?}"
+    );
 }
 
 /// Without walls nothing holds the pressure's level, and the mean of a density error is not the
@@ -488,11 +471,12 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
             max_iterations: 5000,
             courant: 0.25,
             free_level,
+            correction: DensityCorrection::PerStep,
         };
         with_fields(&b, rest, |nb, f| {
             let mut p = vec![0.0; n];
             let mut ap = vec![Vector::zeros(); n];
-            let report = solve(nb, f, 2e-3, &params, &mut p, &mut ap);
+            let report = solve(nb, f, 2e-3, f64::INFINITY, &params, &mut p, &mut ap);
             (report, p)
         })
     };
@@ -522,65 +506,4 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
         size(&p_fixed)
     );
     assert!(size(&p_fixed) > 10.0 * size(&p_shape));
-}
-
-/// A run's totals count a solve at the iteration limit whose error is still within the scene's
-/// tolerance (a slow flow, whose step's tolerance is scaled down) apart from one that ended above
-/// it: of a converged solve, one that missed only the step's tolerance and one above the scene's,
-/// two are unconverged and one is above the scene's tolerance.
-#[test]
-fn the_totals_count_apart_the_solves_that_end_above_the_scenes_tolerance() {
-    let report = |mean: f64, step: f64| SolveReport {
-        iterations: 100,
-        mean_density_error: mean,
-        max_density_error: 2.0 * mean,
-        converged: mean <= step,
-        tolerance: step,
-        scene_tolerance: 1e-3,
-    };
-    let mut totals = SolveTotals::default();
-    for r in [report(1e-5, 2e-5), report(5e-4, 1e-4), report(2e-3, 1e-3)] {
-        totals.add(&r);
-    }
-    assert_eq!(
-        (
-            totals.solves,
-            totals.unconverged,
-            totals.above_scene_tolerance
-        ),
-        (3, 2, 1),
-        "{totals:?}"
-    );
-    assert_eq!(totals.iterations, 300);
-    assert_eq!(totals.worst_mean_density_error, 2e-3);
-}
-
-/// Past the guard's density threshold an implicit run stops naming the implicit solve's remedies
-/// (its tolerance, its step, its iteration limit), not the sound speed, which does not bound it.
-#[test]
-fn an_implicit_run_past_the_density_threshold_names_the_solves_remedies() {
-    let text = heated_box().replace("[fluid]\n", "[fluid]\nmax_density_variation = 1e-9\n");
-    let sc = scene(&text);
-    let mut sim = simulation::<2>(&sc, sc.build::<2>());
-    let e = (0..10)
-        .find_map(|_| sim.advance().err())
-        .expect("the guard stops the run");
-    let message = e.to_string();
-    assert!(
-        matches!(
-            e,
-            RunError::Compressibility {
-                implicit: true,
-                key: "fluid.max_density_variation",
-                ..
-            }
-        ),
-        "{e:?}"
-    );
-    assert!(
-        message.contains("implicit solve")
-            && message.contains("fluid.max_pressure_iterations")
-            && !message.contains("sound_speed"),
-        "{message}"
-    );
 }

@@ -525,15 +525,20 @@ fn the_flow_step_is_the_smallest_limit_but_the_cap() {
 /// `h` = 1 cm, `|v|` = 0.1 m/s and `C` = 0.25, `t_c` = 25 ms, so a 25 ms step keeps the scene's
 /// 1e-3, a 2.5 ms step gets 1e-4, a longer step no more than 1e-3, and a still flow the floor.
 /// The shift's fraction is the step over the flow's, at most 1, and 0 where nothing bounds the
-/// flow.
+/// flow; the share of the density error a step corrects per flow step is that fraction, but 1
+/// where nothing bounds the flow.
 #[test]
 fn the_implicit_tolerance_and_shift_scale_with_the_step() {
-    use dewsph::physics::iisph::{IisphParams, TOLERANCE_FLOOR, step_fraction, step_tolerance};
+    use dewsph::physics::iisph::{
+        DensityCorrection, IisphParams, TOLERANCE_FLOOR, correction_share, step_fraction,
+        step_tolerance,
+    };
     let p = IisphParams {
         tolerance: 1e-3,
         max_iterations: 100,
         courant: 0.25,
         free_level: false,
+        correction: DensityCorrection::PerStep,
     };
     let (h, v) = (0.01, 0.1);
     approx::assert_relative_eq!(step_tolerance(&p, 0.025, v, h), 1e-3, max_relative = 1e-12);
@@ -543,4 +548,12 @@ fn the_implicit_tolerance_and_shift_scale_with_the_step() {
     approx::assert_relative_eq!(step_fraction(1e-3, 4e-3), 0.25, max_relative = 1e-15);
     assert_eq!(step_fraction(1e-2, 4e-3), 1.0);
     assert_eq!(step_fraction(1e-3, f64::INFINITY), 0.0);
+    // The share of the density error a step corrects: all of it per step; per flow step the same
+    // fraction, but all of it where nothing bounds the flow.
+    let share = |c, dt, flow| correction_share(c, dt, flow);
+    assert_eq!(share(DensityCorrection::PerStep, 1e-3, 4e-3), 1.0);
+    let per_flow = DensityCorrection::PerFlowStep;
+    approx::assert_relative_eq!(share(per_flow, 1e-3, 4e-3), 0.25, max_relative = 1e-15);
+    assert_eq!(share(per_flow, 1e-2, 4e-3), 1.0);
+    assert_eq!(share(per_flow, 1e-3, f64::INFINITY), 1.0);
 }

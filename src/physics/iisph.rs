@@ -29,7 +29,11 @@
 //!   residual are held at zero mean, so the right-hand side's mean (the mean density error) is
 //!   left and every iterate keeps the warm start's mean, taken out first;
 //! * stopped when the mean predicted density error `|ρ*_i + Δt² D(a^p)_i − ρ_rest,i|/ρ_rest,i` over
-//!   the air is at most the step's tolerance ([`step_tolerance`]), or at the iteration limit.
+//!   the air is at most the step's tolerance ([`step_tolerance`]), or at the iteration limit;
+//! * under [`DensityCorrection::PerFlowStep`], `ρ_rest` in the pressure equation and the stopping
+//!   test is replaced by `ρ_i + s (ρ_rest,i − ρ_i)`: a step of `Δt` corrects the share
+//!   `s = min(1, Δt/Δt_flow)` of the density error it starts with ([`correction_share`]), while
+//!   the divergence of `v*` is still removed whole.
 //!
 //! The scene's tolerance holds per CFL time of the flow, `t_c = C h/|v*|max` (`C` the Courant
 //! number of the time step's CFL limit), not per step ([`step_tolerance`]): a density error `r`
@@ -61,6 +65,42 @@ pub struct IisphParams {
     /// on `y = p/ρ²` of zero mean over the air and holds each density to the rest density less
     /// the air's mean error, which no pressure can change ([`solve`]).
     pub free_level: bool,
+    /// Over what time a solve takes the air's density error back to the rest density.
+    pub correction: DensityCorrection,
+}
+
+/// `fluid.density_correction`: over what time the solve takes the density error the air carries
+/// into a step back to the rest density. The solve always removes the whole divergence of the
+/// predicted velocity `v*`; what differs is the density it holds the air to after the step.
+///
+/// A density error `e` corrected within one step `Δt` asks for a velocity of order `e h/Δt`. At
+/// the flow's own step that is the flow's own scale; a step cut shorter (by `time.max_time_step_s`)
+/// makes the same error drive a faster spurious flow, which then leaves a larger error for the
+/// next step. Spread over the flow's step `Δt_flow`, the correction asks for the velocity of the
+/// flow's step whatever the step (the constraint stabilisation of Baumgarte 1972, "Stabilization
+/// of constraints and integrals of motion in dynamical systems", Comput. Methods Appl. Mech. Eng.
+/// 1(1); `docs/flow.md`).
+#[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum DensityCorrection {
+    /// Ihmsen et al.'s: the density after each step is the rest density.
+    #[default]
+    PerStep,
+    /// A step of `Δt` takes the share `min(1, Δt/Δt_flow)` of each particle's density error
+    /// away ([`correction_share`]): the density after the step is `ρ + s (ρ_rest − ρ)`.
+    PerFlowStep,
+}
+
+/// The share `s` of each air particle's density error a step of `dt` corrects: 1 per step, and
+/// `min(1, dt/flow_step)` per flow step (`flow_step` as in [`step_fraction`]), which is 1 where
+/// nothing bounds the flow (the step is then the scene's largest, and the flow gives no longer
+/// time to spread the correction over).
+pub fn correction_share(correction: DensityCorrection, dt: f64, flow_step: f64) -> f64 {
+    match correction {
+        DensityCorrection::PerStep => 1.0,
+        DensityCorrection::PerFlowStep if flow_step.is_finite() => (dt / flow_step).min(1.0),
+        DensityCorrection::PerFlowStep => 1.0,
+    }
 }
 
 /// What one solve did.
@@ -68,11 +108,14 @@ pub struct IisphParams {
 pub struct SolveReport {
     /// Conjugate-gradient iterations taken.
     pub iterations: usize,
-    /// Mean predicted density error over the air at the pressures returned (a fraction).
+    /// Mean predicted density error `|ρ/ρ_rest − 1|` over the air after the step, at the
+    /// pressures returned (a fraction).
     pub mean_density_error: f64,
     /// Largest predicted density error of one air particle at those pressures (a fraction).
     pub max_density_error: f64,
-    /// Whether the mean error reached the step's tolerance within the iteration limit.
+    /// Whether the predicted densities' mean distance from the densities the air is held to (the
+    /// rest densities, or part way to them under [`DensityCorrection::PerFlowStep`]) reached the
+    /// step's tolerance within the iteration limit.
     pub converged: bool,
     /// The step's tolerance ([`step_tolerance`]) the solve stopped at (a fraction).
     pub tolerance: f64,
@@ -132,11 +175,14 @@ pub struct IisphFields<'a, const D: usize> {
 
 /// Solves for the pressures of a step of length `dt` (`pressure` holds the warm start on entry,
 /// the solution on return; solids get 0) and writes the pressure acceleration of each air
-/// particle into `pressure_acceleration` (zero for solids).
+/// particle into `pressure_acceleration` (zero for solids). `flow_step` is the step the flow
+/// allows, which a correction per flow step spreads the density error over
+/// ([`correction_share`]).
 pub fn solve<const D: usize>(
     nb: &Neighborhood<D>,
     f: &IisphFields<D>,
     dt: f64,
+    flow_step: f64,
     params: &IisphParams,
     pressure: &mut [f64],
     pressure_acceleration: &mut [Vector<D>],
@@ -158,13 +204,21 @@ pub fn solve<const D: usize>(
         .filter(|&i| air(i))
         .fold(0.0f64, |m, i| m.max(v_star[i].norm()));
     let tolerance = step_tolerance(params, dt, max_speed, nb.kernel.smoothing_length());
-    // b = −(ρ_rest − ρ*)/Δt², the right-hand side of K y = b.
+    // The density each air particle is held to after the step, `ρ + s (ρ_rest − ρ)`. At a share
+    // of 1 it is the rest density itself, bit for bit, wherever `ρ` is within a factor 2 of it
+    // (`ρ_rest − ρ` is then exact, by Sterbenz's lemma, and so is the sum): far beyond the 5 % a
+    // run accepts by default (`fluid.max_density_variation`).
+    let share = correction_share(params.correction, dt, flow_step);
+    let target: Vec<f64> = (0..n)
+        .map(|i| f.density[i] + share * (f.rest[i] - f.density[i]))
+        .collect();
+    // b = −(ρ_target − ρ*)/Δt², the right-hand side of K y = b.
     let mut rhs = vec![0.0; n];
     divergence(&pairs, f, &v_star, &mut rhs);
     let dt2 = dt * dt;
     rhs.par_iter_mut().enumerate().for_each(|(i, b)| {
         *b = if air(i) {
-            -(f.rest[i] - (f.density[i] + dt * *b)) / dt2
+            -(target[i] - (f.density[i] + dt * *b)) / dt2
         } else {
             0.0
         };
@@ -190,7 +244,7 @@ pub fn solve<const D: usize>(
     apply(&pairs, f, &y, &mut g, &mut ky);
     let mut r: Vec<f64> = (0..n).map(|i| rhs[i] - ky[i]).collect();
     project(&mut r);
-    let mut report = measure(f, dt2, &r, tolerance, params.tolerance);
+    let mut report = measure(f, dt2, &r, &target, tolerance, params.tolerance);
     if report.converged || params.max_iterations == 0 {
         // The warm start holds: its acceleration is the `G(y)` just computed.
         for (a, gi) in pressure_acceleration.iter_mut().zip(&g) {
@@ -225,7 +279,7 @@ pub fn solve<const D: usize>(
                 d[i] = z[i] + beta * d[i];
             }
             let iterations = report.iterations + 1;
-            report = measure(f, dt2, &r, tolerance, params.tolerance);
+            report = measure(f, dt2, &r, &target, tolerance, params.tolerance);
             report.iterations = iterations;
             if report.converged || report.iterations >= params.max_iterations {
                 break;
@@ -244,28 +298,33 @@ pub fn solve<const D: usize>(
     report
 }
 
-/// The report of residual `r` (no iterations counted): the predicted density error of air particle
-/// `i` is `Δt² r_i / ρ_rest,i`.
+/// The report of residual `r` (no iterations counted). Air particle `i`'s predicted density
+/// after the step is `ρ_target,i + Δt² r_i`: the solve has converged when the mean of
+/// `|Δt² r_i|/ρ_rest,i` (its distance from the density it is held to) is within `tolerance`, and
+/// the density error it reports is the predicted density's own, `|ρ_target,i − ρ_rest,i +
+/// Δt² r_i|/ρ_rest,i` (the two are the same where the whole error is corrected).
 fn measure<const D: usize>(
     f: &IisphFields<D>,
     dt2: f64,
     r: &[f64],
+    target: &[f64],
     tolerance: f64,
     scene_tolerance: f64,
 ) -> SolveReport {
-    let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0usize);
+    let (mut residual, mut sum, mut max, mut count) = (0.0, 0.0, 0.0f64, 0usize);
     for i in (0..r.len()).filter(|&i| f.kind[i] == Kind::Air) {
-        let e = (dt2 * r[i] / f.rest[i]).abs();
+        residual += (dt2 * r[i] / f.rest[i]).abs();
+        let e = ((target[i] - f.rest[i] + dt2 * r[i]) / f.rest[i]).abs();
         sum += e;
         max = max.max(e);
         count += 1;
     }
-    let mean = if count > 0 { sum / count as f64 } else { 0.0 };
+    let mean = |s: f64| if count > 0 { s / count as f64 } else { 0.0 };
     SolveReport {
         iterations: 0,
-        mean_density_error: mean,
+        mean_density_error: mean(sum),
         max_density_error: max,
-        converged: mean <= tolerance,
+        converged: mean(residual) <= tolerance,
         tolerance,
         scene_tolerance,
     }

@@ -419,8 +419,10 @@ pub struct SolveTotals {
     pub iterations: u64,
     /// Solves that stopped at the iteration limit before the tolerance.
     pub unconverged: u64,
-    /// Solves whose mean density error ended above the scene's tolerance, not only the step's
-    /// (at most `unconverged`: the step's tolerance is at most the scene's).
+    /// Solves whose mean density error ended above the scene's tolerance, not only the step's.
+    /// With the density error corrected per step these are at most `unconverged` (the step's
+    /// tolerance is at most the scene's); corrected per flow step, a converged solve may still
+    /// carry part of a larger error into the next step and be counted here.
     pub above_scene_tolerance: u64,
     /// The largest mean density error a solve ended at (a fraction).
     pub worst_mean_density_error: f64,

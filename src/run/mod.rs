@@ -137,6 +137,7 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
                     max_iterations: f.max_pressure_iterations,
                     courant: crate::pipeline::timestep::CFL,
                     free_level: scene.solid_blocks.is_empty(),
+                    correction: f.density_correction,
                 },
             )
         }),

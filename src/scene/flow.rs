@@ -183,6 +183,7 @@ impl Scene {
                 1,
                 100_000,
             )?,
+            density_correction: f.density_correction.unwrap_or_default(),
         })
     }
 

@@ -258,6 +258,9 @@ pub struct Fluid {
     pub density_tolerance: f64,
     /// IISPH: the iteration limit of a solve (100 when the file gives none).
     pub max_pressure_iterations: usize,
+    /// IISPH: over what time a solve takes the density error back to rest (per step when the
+    /// file gives none), `physics::iisph::DensityCorrection`.
+    pub density_correction: crate::physics::iisph::DensityCorrection,
 }
 
 /// Eq. 11: the simulated (high-participation) box and the ambient standing in for the rest.

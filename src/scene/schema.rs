@@ -87,6 +87,7 @@ pub(super) struct FluidFile {
     pub(super) pressure_solver: Option<super::PressureSolverKind>,
     pub(super) density_tolerance: Option<f64>,
     pub(super) max_pressure_iterations: Option<i64>,
+    pub(super) density_correction: Option<crate::physics::iisph::DensityCorrection>,
 }
 
 #[derive(Deserialize, Debug, Clone)]

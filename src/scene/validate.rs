@@ -226,6 +226,18 @@ impl Scene {
                 ));
             }
         }
+        if fluid.as_ref().is_some_and(|f| {
+            f.pressure_solver == super::PressureSolverKind::Wcsph
+                && f.density_correction != crate::physics::iisph::DensityCorrection::PerStep
+        }) {
+            // Only the implicit solve holds the density to a target; a weakly compressible run
+            // would ignore the key, and its user would believe it took effect.
+            return Err(c.invalid(
+                "fluid.density_correction",
+                "\"per_flow_step\" with fluid.pressure_solver = \"wcsph\"",
+                "\"per_step\" or none unless fluid.pressure_solver = \"iisph\" (only the implicit solve corrects the density error)",
+            ));
+        }
         if let (Some(_), Some(f)) = (&ambient, &fluid) {
             // The layer is air at rest at one density and pressure; under full gravity the air
             // beside it is stratified, and the layer would push it out.

@@ -212,6 +212,7 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             &self.neighborhood(),
             &fields,
             dt,
+            flow_step,
             &params,
             &mut pressure,
             &mut pressure_acc,

@@ -218,16 +218,19 @@ fn the_coarse_cavity_matches_de_vahl_davis() {
 /// The coarse cavity (Ra = 1e3, 20 particles across) under the implicit incompressible solver:
 /// `fluid.pressure_solver = "iisph"` at the tolerance 1e-3.
 fn implicit_cavity(max_step_s: Option<f64>) -> dewsph::scene::Scene {
-    implicit_cavity_corrected(max_step_s, "per_step")
+    implicit_cavity_with(max_step_s, "")
 }
 
-/// [`implicit_cavity`] with `fluid.density_correction = correction`.
-fn implicit_cavity_corrected(max_step_s: Option<f64>, correction: &str) -> dewsph::scene::Scene {
+/// The `[fluid]` lines of the density error corrected per flow step, spread over `k` of them.
+fn per_flow_steps(k: f64) -> String {
+    format!("density_correction = \"per_flow_step\"\ndensity_correction_flow_steps = {k:?}\n")
+}
+
+/// [`implicit_cavity`] with more `[fluid]` lines.
+fn implicit_cavity_with(max_step_s: Option<f64>, lines: &str) -> dewsph::scene::Scene {
     let mut text = cavity::scene_text(1e3, 20).replace(
         "body_force = \"boussinesq\"",
-        &format!(
-            "body_force = \"boussinesq\"\npressure_solver = \"iisph\"\ndensity_correction = \"{correction}\""
-        ),
+        &format!("body_force = \"boussinesq\"\npressure_solver = \"iisph\"\n{lines}"),
     );
     if let Some(dt) = max_step_s {
         text = text.replace("max_time_step_s = 1.0", &format!("max_time_step_s = {dt}"));
@@ -241,12 +244,16 @@ fn implicit_cavity_corrected(max_step_s: Option<f64>, correction: &str) -> dewsp
 /// (`fluid.density_correction`). Measured: `Nu` 1.089 (−2.6 %, the WCSPH run +1.9 %) in 673
 /// steps against WCSPH's 8748; at the cut step `Nu` 1.081, `u_max` −8.6 % and `v_max` −4.3 % from
 /// the uncut run, and per flow step `Nu` 1.091 (+0.2 %), `u_max` −7.9 % and `v_max` −1.4 %.
+/// Spread over three flow steps (`density_correction_flow_steps = 3`): uncut `Nu` 1.097 (−1.9 %
+/// from de Vahl Davis), its walls' balance 0.1 %; cut `Nu` 1.098 (+0.8 % from the uncut run per
+/// step), `u_max` −4.1 % and `v_max` +0.5 %.
 /// Asserted: `Nu` within the WCSPH case's 3 % and the hot and cold walls' balance within its
 /// 1.5 %, in a tenth of the steps the weakly compressible CFL limit alone would take; each cut run
 /// within 1.5 % in `Nu` and 12 % in each velocity maximum of the uncut one (a tolerance held per
 /// step instead of per CFL time of the flow gave −2.7 % and −25 %, `physics::iisph::step_tolerance`;
 /// the particle shift unscaled by the step, `Nu` +3.1 %), and the one per flow step within 1.5 % in
-/// its walls' balance. Not asserted: the velocity maxima against de Vahl Davis,
+/// its walls' balance; spread over three flow steps, the uncut run held as the uncut one and the
+/// cut run as the cut ones. Not asserted: the velocity maxima against de Vahl Davis,
 /// 17 % and 18 % low (`u_max` 3.05 against 3.649, `v_max` 3.05 against 3.697; WCSPH −2.9 % and
 /// −7.7 %), a shortfall that moves with the particle shift's strength (`docs/flow.md`).
 #[test]
@@ -296,7 +303,7 @@ fn the_coarse_cavity_under_the_implicit_solver_matches_de_vahl_davis_in_nu() {
         assert!(rel(a, b) < 0.12, "{name} {a} at the cut step, {b} uncut");
     }
     // The cut step again, with the density error corrected per flow step.
-    let spread = run(&implicit_cavity_corrected(Some(0.01), "per_flow_step"));
+    let spread = run(&implicit_cavity_with(Some(0.01), &per_flow_steps(1.0)));
     assert!(
         rel(spread.nu_avg, m.nu_avg) < 0.015
             && (spread.nu_cold - spread.nu_avg).abs() < 0.015 * spread.nu_avg,
@@ -312,6 +319,32 @@ fn the_coarse_cavity_under_the_implicit_solver_matches_de_vahl_davis_in_nu() {
         assert!(
             rel(a, b) < 0.12,
             "{name} {a} at the cut step per flow step, {b} uncut"
+        );
+    }
+    // Spread over three flow steps, so that it acts at the flow's own step too: against de Vahl
+    // Davis as the uncut run, and cut against the uncut run as the others.
+    let three = run(&implicit_cavity_with(None, &per_flow_steps(3.0)));
+    let three_err = (three.nu_avg - r.nu_avg) / r.nu_avg;
+    assert!(
+        three_err.abs() < 0.03 && (three.nu_cold - three.nu_avg).abs() < 0.015 * three.nu_avg,
+        "Nu {} (cold {}) over three flow steps ({three_err:+.3})",
+        three.nu_avg,
+        three.nu_cold
+    );
+    let three_cut = run(&implicit_cavity_with(Some(0.01), &per_flow_steps(3.0)));
+    assert!(
+        rel(three_cut.nu_avg, m.nu_avg) < 0.015,
+        "Nu {} at the cut step over three flow steps, {} uncut",
+        three_cut.nu_avg,
+        m.nu_avg
+    );
+    for (name, a, b) in [
+        ("u_max", three_cut.u_max, m.u_max),
+        ("v_max", three_cut.v_max, m.v_max),
+    ] {
+        assert!(
+            rel(a, b) < 0.12,
+            "{name} {a} at the cut step over three flow steps, {b} uncut"
         );
     }
 }
@@ -355,7 +388,7 @@ fn the_implicit_cavity_at_a_short_step_starts_with_the_weakly_compressible_energ
         })
     };
     let implicit = energy(&implicit_cavity(Some(0.003)));
-    let spread = energy(&implicit_cavity_corrected(Some(0.003), "per_flow_step"));
+    let spread = energy(&implicit_cavity_with(Some(0.003), &per_flow_steps(1.0)));
     let weak =
         energy(&dewsph::scene::Scene::from_str(&cavity::scene_text(1e3, 20), "cavity").unwrap());
     for (name, e) in [("per step", implicit), ("per flow step", spread)] {

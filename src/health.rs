@@ -103,7 +103,7 @@ impl fmt::Display for RunError {
                 let (what, remedy) = if *implicit {
                     (
                         "the implicit solve no longer holds the air near its rest density",
-                        "lower fluid.density_tolerance or time.max_time_step_s, or raise fluid.max_pressure_iterations",
+                        "lower fluid.density_tolerance or time.max_time_step_s, raise fluid.max_pressure_iterations, or lower fluid.density_correction_flow_steps where the correction is spread",
                     )
                 } else {
                     (

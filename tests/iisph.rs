@@ -287,6 +287,7 @@ fn a_solve_returns_pressures_that_hold_the_predicted_density() {
         courant: 0.25,
         free_level: false,
         correction: DensityCorrection::PerStep,
+        correction_flow_steps: 1.0,
     };
     let (report, predicted, unpressured) = with_fields(&b, &rest, |nb, f| {
         let mut p = vec![0.0; n];
@@ -374,6 +375,7 @@ fn a_solve_per_flow_step_holds_the_density_part_way_to_rest() {
         courant: 0.25,
         free_level: false,
         correction,
+        correction_flow_steps: 1.0,
     };
     let run = |correction, flow_step: f64| {
         with_fields(&b, &rest, |nb, f| {
@@ -472,6 +474,7 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
             courant: 0.25,
             free_level,
             correction: DensityCorrection::PerStep,
+            correction_flow_steps: 1.0,
         };
         with_fields(&b, rest, |nb, f| {
             let mut p = vec![0.0; n];

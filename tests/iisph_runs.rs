@@ -66,11 +66,12 @@ fn a_heated_box_under_the_implicit_solver_holds_its_density_with_any_thread_coun
 
 /// The correction per flow step reaches the run: the heated box's steps are held to 5 ms, shorter
 /// than its flow's step, so under `density_correction = "per_flow_step"` each solve takes away
-/// only part of the density error the step starts with. Over 200 steps (1 s) every solve converges, the
-/// air stays within the scene's tolerance of its rest density and within 1 % particle by
+/// only part of the density error the step starts with. Over 200 steps (1 s) every solve
+/// converges, the air stays within the scene's tolerance of its rest density and within 1 % particle by
 /// particle, and the solves take fewer than a third of the iterations of the correction per step
 /// (measured: 713 against 3,598; the warm start, the last step's pressure, then stands nearer each
-/// solve's answer).
+/// solve's answer). Spread over three flow steps (`density_correction_flow_steps = 3`) the same
+/// holds in fewer iterations still (measured: 560).
 #[test]
 fn the_correction_per_flow_step_holds_the_heated_box_in_fewer_iterations() {
     let totals = |text: &str| {
@@ -100,6 +101,20 @@ fn the_correction_per_flow_step_holds_the_heated_box_in_fewer_iterations() {
         "{} iterations per flow step against {} per step",
         per_flow.iterations,
         per_step.iterations
+    );
+    let over_three = spread.replace(
+        "density_correction = \"per_flow_step\"\n",
+        "density_correction = \"per_flow_step\"\ndensity_correction_flow_steps = 3\n",
+    );
+    let (three, worst) = totals(&over_three);
+    assert_eq!(three.unconverged, 0, "{three:?}");
+    assert_eq!(three.above_scene_tolerance, 0, "{three:?}");
+    assert!(worst <= 1e-2, "largest density variation {worst}");
+    assert!(
+        three.iterations < per_flow.iterations,
+        "{} iterations over three flow steps against {} over one",
+        three.iterations,
+        per_flow.iterations
     );
 }
 

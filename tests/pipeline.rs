@@ -539,6 +539,7 @@ fn the_implicit_tolerance_and_shift_scale_with_the_step() {
         courant: 0.25,
         free_level: false,
         correction: DensityCorrection::PerStep,
+        correction_flow_steps: 1.0,
     };
     let (h, v) = (0.01, 0.1);
     approx::assert_relative_eq!(step_tolerance(&p, 0.025, v, h), 1e-3, max_relative = 1e-12);
@@ -548,12 +549,25 @@ fn the_implicit_tolerance_and_shift_scale_with_the_step() {
     approx::assert_relative_eq!(step_fraction(1e-3, 4e-3), 0.25, max_relative = 1e-15);
     assert_eq!(step_fraction(1e-2, 4e-3), 1.0);
     assert_eq!(step_fraction(1e-3, f64::INFINITY), 0.0);
-    // The share of the density error a step corrects: all of it per step; per flow step the same
-    // fraction, but all of it where nothing bounds the flow.
-    let share = |c, dt, flow| correction_share(c, dt, flow);
-    assert_eq!(share(DensityCorrection::PerStep, 1e-3, 4e-3), 1.0);
+    // The share of the density error a step corrects: all of it per step; per flow step the
+    // step over `k` flow steps, at most 1, and all of it where nothing bounds the flow.
+    let share = |correction, k, dt, flow| {
+        let q = IisphParams {
+            correction,
+            correction_flow_steps: k,
+            ..p
+        };
+        correction_share(&q, dt, flow)
+    };
+    assert_eq!(share(DensityCorrection::PerStep, 3.0, 1e-3, 4e-3), 1.0);
     let per_flow = DensityCorrection::PerFlowStep;
-    approx::assert_relative_eq!(share(per_flow, 1e-3, 4e-3), 0.25, max_relative = 1e-15);
-    assert_eq!(share(per_flow, 1e-2, 4e-3), 1.0);
-    assert_eq!(share(per_flow, 1e-3, f64::INFINITY), 1.0);
+    approx::assert_relative_eq!(share(per_flow, 1.0, 1e-3, 4e-3), 0.25, max_relative = 1e-15);
+    approx::assert_relative_eq!(
+        share(per_flow, 2.0, 1e-3, 4e-3),
+        0.125,
+        max_relative = 1e-15
+    );
+    assert_eq!(share(per_flow, 1.0, 1e-2, 4e-3), 1.0);
+    approx::assert_relative_eq!(share(per_flow, 5.0, 1e-2, 4e-3), 0.5, max_relative = 1e-15);
+    assert_eq!(share(per_flow, 3.0, 1e-3, f64::INFINITY), 1.0);
 }

@@ -32,7 +32,7 @@
 //!   the air is at most the step's tolerance ([`step_tolerance`]), or at the iteration limit;
 //! * under [`DensityCorrection::PerFlowStep`], `ρ_rest` in the pressure equation and the stopping
 //!   test is replaced by `ρ_i + s (ρ_rest,i − ρ_i)`: a step of `Δt` corrects the share
-//!   `s = min(1, Δt/Δt_flow)` of the density error it starts with ([`correction_share`]), while
+//!   `s = min(1, Δt/(k Δt_flow))` of the density error it starts with ([`correction_share`]), while
 //!   the divergence of `v*` is still removed whole.
 //!
 //! The scene's tolerance holds per CFL time of the flow, `t_c = C h/|v*|max` (`C` the Courant
@@ -67,6 +67,9 @@ pub struct IisphParams {
     pub free_level: bool,
     /// Over what time a solve takes the air's density error back to the rest density.
     pub correction: DensityCorrection,
+    /// Under [`DensityCorrection::PerFlowStep`], the number `k ≥ 1` of the flow's steps the
+    /// correction is spread over ([`correction_share`]).
+    pub correction_flow_steps: f64,
 }
 
 /// `fluid.density_correction`: over what time the solve takes the density error the air carries
@@ -76,29 +79,31 @@ pub struct IisphParams {
 /// A density error `e` corrected within one step `Δt` asks for a velocity of order `e h/Δt`. At
 /// the flow's own step that is the flow's own scale; a step cut shorter (by `time.max_time_step_s`)
 /// makes the same error drive a faster spurious flow, which then leaves a larger error for the
-/// next step. Spread over the flow's step `Δt_flow`, the correction asks for the velocity of the
-/// flow's step whatever the step (the constraint stabilisation of Baumgarte 1972, "Stabilization
-/// of constraints and integrals of motion in dynamical systems", Comput. Methods Appl. Mech. Eng.
-/// 1(1); `docs/flow.md`).
+/// next step. Spread over `k` of the flow's steps `Δt_flow`, the correction asks for at most the
+/// velocity of the flow's step whatever the step (the constraint stabilisation of Baumgarte 1972,
+/// "Stabilization of constraints and integrals of motion in dynamical systems", Comput. Methods
+/// Appl. Mech. Eng. 1(1), with `k Δt_flow` as its time; `docs/flow.md`).
 #[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum DensityCorrection {
     /// Ihmsen et al.'s: the density after each step is the rest density.
     #[default]
     PerStep,
-    /// A step of `Δt` takes the share `min(1, Δt/Δt_flow)` of each particle's density error
+    /// A step of `Δt` takes the share `min(1, Δt/(k Δt_flow))` of each particle's density error
     /// away ([`correction_share`]): the density after the step is `ρ + s (ρ_rest − ρ)`.
     PerFlowStep,
 }
 
 /// The share `s` of each air particle's density error a step of `dt` corrects: 1 per step, and
-/// `min(1, dt/flow_step)` per flow step (`flow_step` as in [`step_fraction`]), which is 1 where
-/// nothing bounds the flow (the step is then the scene's largest, and the flow gives no longer
-/// time to spread the correction over).
-pub fn correction_share(correction: DensityCorrection, dt: f64, flow_step: f64) -> f64 {
-    match correction {
+/// `min(1, dt/(k flow_step))` per flow step (`k` = [`IisphParams::correction_flow_steps`],
+/// `flow_step` as in [`step_fraction`]), which is 1 where nothing bounds the flow (the step is then
+/// the scene's largest, and the flow gives no time to spread the correction over).
+pub fn correction_share(params: &IisphParams, dt: f64, flow_step: f64) -> f64 {
+    match params.correction {
         DensityCorrection::PerStep => 1.0,
-        DensityCorrection::PerFlowStep if flow_step.is_finite() => (dt / flow_step).min(1.0),
+        DensityCorrection::PerFlowStep if flow_step.is_finite() => {
+            (dt / (params.correction_flow_steps * flow_step)).min(1.0)
+        }
         DensityCorrection::PerFlowStep => 1.0,
     }
 }
@@ -208,7 +213,7 @@ pub fn solve<const D: usize>(
     // of 1 it is the rest density itself, bit for bit, wherever `ρ` is within a factor 2 of it
     // (`ρ_rest − ρ` is then exact, by Sterbenz's lemma, and so is the sum): far beyond the 5 % a
     // run accepts by default (`fluid.max_density_variation`).
-    let share = correction_share(params.correction, dt, flow_step);
+    let share = correction_share(params, dt, flow_step);
     let target: Vec<f64> = (0..n)
         .map(|i| f.density[i] + share * (f.rest[i] - f.density[i]))
         .collect();

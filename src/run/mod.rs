@@ -138,6 +138,7 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
                     courant: crate::pipeline::timestep::CFL,
                     free_level: scene.solid_blocks.is_empty(),
                     correction: f.density_correction,
+                    correction_flow_steps: f.density_correction_flow_steps,
                 },
             )
         }),

@@ -184,6 +184,14 @@ impl Scene {
                 100_000,
             )?,
             density_correction: f.density_correction.unwrap_or_default(),
+            density_correction_flow_steps: c.range(
+                "fluid.density_correction_flow_steps",
+                f.density_correction_flow_steps.unwrap_or(1.0),
+                1.0,
+                false,
+                1000.0,
+                false,
+            )?,
         })
     }
 

@@ -261,6 +261,9 @@ pub struct Fluid {
     /// IISPH: over what time a solve takes the density error back to rest (per step when the
     /// file gives none), `physics::iisph::DensityCorrection`.
     pub density_correction: crate::physics::iisph::DensityCorrection,
+    /// IISPH, corrected per flow step: the flow's steps the correction is spread over (1 when the
+    /// file gives none).
+    pub density_correction_flow_steps: f64,
 }
 
 /// Eq. 11: the simulated (high-participation) box and the ambient standing in for the rest.

@@ -88,6 +88,7 @@ pub(super) struct FluidFile {
     pub(super) density_tolerance: Option<f64>,
     pub(super) max_pressure_iterations: Option<i64>,
     pub(super) density_correction: Option<crate::physics::iisph::DensityCorrection>,
+    pub(super) density_correction_flow_steps: Option<f64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]

@@ -205,6 +205,16 @@ impl Scene {
                 condensation_rate: h.condensation_rate.unwrap_or(super::CondensationRate::Excess),
             }),
         };
+        if let Some(f) = fluid.as_ref().filter(|f| {
+            f.density_correction != crate::physics::iisph::DensityCorrection::PerFlowStep
+                && f.density_correction_flow_steps != 1.0
+        }) {
+            return Err(c.invalid(
+                "fluid.density_correction_flow_steps",
+                f.density_correction_flow_steps,
+                "1 or none unless fluid.density_correction = \"per_flow_step\" (only that correction is spread over the flow's steps)",
+            ));
+        }
         if let Some(f) = fluid
             .as_ref()
             .filter(|f| f.pressure_solver == super::PressureSolverKind::Iisph)

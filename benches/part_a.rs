@@ -32,12 +32,15 @@ fn at_flow_step(text: &str) -> String {
 }
 
 /// The implicit scene's text with the density error corrected per flow step
-/// (`fluid.density_correction`), which changes only steps shorter than the flow's.
-fn per_flow_step(text: &str) -> String {
+/// (`fluid.density_correction`), spread over `k` of them: at `k` = 1 it changes only steps
+/// shorter than the flow's.
+fn per_flow_step(text: &str, k: u32) -> String {
     assert!(text.contains("pressure_solver = \"iisph\"\n"));
     text.replace(
         "pressure_solver = \"iisph\"\n",
-        "pressure_solver = \"iisph\"\ndensity_correction = \"per_flow_step\"\n",
+        &format!(
+            "pressure_solver = \"iisph\"\ndensity_correction = \"per_flow_step\"\ndensity_correction_flow_steps = {k}\n"
+        ),
     )
 }
 
@@ -160,20 +163,27 @@ fn bench(c: &mut Criterion) {
                 &format!("part A {label} under IISPH at the flow's step"),
                 &sim,
             );
-            // At the cap again, with the density error corrected per flow step.
-            let sc = Scene::from_str(&per_flow_step(&implicit(SCENE, 1e-3)), "part_a").unwrap();
-            let mut sim =
-                Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
-            for _ in 0..3 {
-                sim.advance().unwrap();
+            // At the cap again with the density error corrected per flow step, and at the flow's
+            // step with it spread over three flow steps.
+            for (name, text) in [
+                (
+                    "step_iisph_per_flow_step",
+                    per_flow_step(&implicit(SCENE, 1e-3), 1),
+                ),
+                (
+                    "step_iisph_flow_step_over_3",
+                    per_flow_step(&at_flow_step(&implicit(SCENE, 1e-3)), 3),
+                ),
+            ] {
+                let sc = Scene::from_str(&text, "part_a").unwrap();
+                let mut sim =
+                    Simulation::new(&sc, CpuBackend::new(cpu_config::<3>(&sc), sc.build::<3>()));
+                for _ in 0..3 {
+                    sim.advance().unwrap();
+                }
+                g.bench_function(name, |b| b.iter(|| sim.advance().unwrap()));
+                report_solves(&format!("part A {label} {name}"), &sim);
             }
-            g.bench_function("step_iisph_per_flow_step", |b| {
-                b.iter(|| sim.advance().unwrap())
-            });
-            report_solves(
-                &format!("part A {label} under IISPH corrected per flow step"),
-                &sim,
-            );
         }
         g.finish();
     }
@@ -198,8 +208,9 @@ const SPAN_S: f64 = 0.05;
 /// air and 2400 wall particles) advanced by [`SPAN_S`] of simulated time, weakly compressible at
 /// the scene's sound speed (6.6 m/s, its CFL step 0.49 ms) and implicit at the tolerances 3e-3
 /// and 1e-3 (at the scene's 5 ms cap; at 1e-2 the guard stopped the flow at step 138, a particle
-/// 6.2 % compressed), and at 1e-3 with the cap lifted (the flow's own step) and at the cap with the
-/// density error corrected per flow step (`fluid.density_correction`). Each case prints the
+/// 6.2 % compressed), and at 1e-3 with the cap lifted (the flow's own step), at the cap with the
+/// density error corrected per flow step (`fluid.density_correction`), and at the flow's step
+/// with it spread over three flow steps. Each case prints the
 /// worst density variation `|ρ/ρ_rest − 1|` over its measured steps, its steps and the simulated
 /// time they advanced; the median over that time is its wall time per simulated second. The flow
 /// first runs 0.05 s from rest.
@@ -220,7 +231,11 @@ fn work_precision(c: &mut Criterion) {
         ),
         (
             "iisph_1e-3_per_flow_step",
-            per_flow_step(&implicit(&small, 1e-3)),
+            per_flow_step(&implicit(&small, 1e-3), 1),
+        ),
+        (
+            "iisph_1e-3_flow_step_over_3",
+            per_flow_step(&at_flow_step(&implicit(&small, 1e-3)), 3),
         ),
     ] {
         let sc = Scene::from_str(&text, "part_a_small").unwrap_or_else(|e| panic!("{e}"));

@@ -52,6 +52,10 @@ pub enum RunError {
         /// Whether the pressure is the implicit solve's (`fluid.pressure_solver = "iisph"`), which
         /// the sound speed does not bound, so the remedy the message names differs.
         implicit: bool,
+        /// Whether the implicit solve's density correction is spread over the flow's steps
+        /// (`fluid.density_correction = "per_flow_step"`): its spread is then the first remedy,
+        /// and the step's cap no longer sets how fast the error is taken away.
+        spread: bool,
     },
     /// An output file could not be written.
     Io {
@@ -99,11 +103,17 @@ impl fmt::Display for RunError {
                 limit,
                 key,
                 implicit,
+                spread,
             } => {
-                let (what, remedy) = if *implicit {
+                let (what, remedy) = if *implicit && *spread {
                     (
                         "the implicit solve no longer holds the air near its rest density",
-                        "lower fluid.density_tolerance or time.max_time_step_s, raise fluid.max_pressure_iterations, or lower fluid.density_correction_flow_steps where the correction is spread",
+                        "lower fluid.density_correction_flow_steps or fluid.density_tolerance, or raise fluid.max_pressure_iterations",
+                    )
+                } else if *implicit {
+                    (
+                        "the implicit solve no longer holds the air near its rest density",
+                        "lower fluid.density_tolerance or time.max_time_step_s, or raise fluid.max_pressure_iterations",
                     )
                 } else {
                     (

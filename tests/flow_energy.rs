@@ -274,9 +274,10 @@ fn the_guard_stops_a_run_past_its_mach_number_or_density_variation() {
             limit,
             key,
             implicit,
+            spread,
         }) => {
             assert_eq!((step, key, limit), (1, "fluid.max_mach_number", 0.3));
-            assert!(!implicit);
+            assert!(!implicit && !spread);
             assert!(
                 message.contains("weakly compressible")
                     && message.contains("raise fluid.sound_speed_m_per_s"),

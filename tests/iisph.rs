@@ -360,7 +360,7 @@ fn a_solve_returns_pressures_that_hold_the_predicted_density() {
 /// quarter of the error, so the density after the step, `ρ + Δt D(v + Δt a^p)` from the returned
 /// acceleration, is `ρ + (ρ_rest − ρ)/4` (the jittered block's errors are of order 1 %), and the
 /// report's errors are those densities' own against the rest density. With the step at the flow's
-/// (a share of 1) the pressures are the same bits as the correction per step.
+/// (a share of 1) the solve is the correction per step's, to the bit.
 #[test]
 fn a_solve_per_flow_step_holds_the_density_part_way_to_rest() {
     let b = block(11, 0.05);
@@ -415,7 +415,7 @@ fn a_solve_per_flow_step_holds_the_density_part_way_to_rest() {
         (left / start - 0.75).abs() < 0.01,
         "three quarters of the error left: {left} of {start}"
     );
-    // A share of 1: the rest density itself is the target, bit for bit.
+    // A share of 1: the solve per step's.
     let (whole, p_whole, _) = run(DensityCorrection::PerFlowStep, dt);
     let (per_step, p_step, _) = run(DensityCorrection::PerStep, 4.0 * dt);
     assert!(
@@ -431,7 +431,10 @@ fn a_solve_per_flow_step_holds_the_density_part_way_to_rest() {
 /// leaves them as they were (to 1e-6 of their size), the target's shape alone setting them.
 /// Without it, the same uniform part drives a pressure level tens of times the shape's pressures
 /// (the conjugate gradients follow the near-null uniform mode), which pulled the particles of the
-/// Taylor–Green vortex together within three steps (`verify::taylor_green`).
+/// Taylor–Green vortex together within three steps (`verify::taylor_green`). Corrected per flow
+/// step (a quarter of the error a step), the uniform part still leaves the pressures as they
+/// were, and the error the solve reports leaves out the uniform part it carries into the next
+/// step (the reports with and without it within 1 % of each other).
 #[test]
 fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
     let n_side = 12;
@@ -467,22 +470,25 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
             .map(|i| density[i] * (1.0 - shape(i)) - uniform * RHO)
             .collect()
     };
-    let solve_for = |rest: &[f64], free_level: bool| {
+    // A flow step of 8 ms under the correction per flow step: a 2 ms step takes away a quarter.
+    let solve_with = |rest: &[f64], free_level: bool, correction| {
         let params = IisphParams {
             tolerance: 1e-9,
             max_iterations: 5000,
             courant: 0.25,
             free_level,
-            correction: DensityCorrection::PerStep,
+            correction,
             correction_flow_steps: 1.0,
         };
         with_fields(&b, rest, |nb, f| {
             let mut p = vec![0.0; n];
             let mut ap = vec![Vector::zeros(); n];
-            let report = solve(nb, f, 2e-3, f64::INFINITY, &params, &mut p, &mut ap);
+            let report = solve(nb, f, 2e-3, 8e-3, &params, &mut p, &mut ap);
             (report, p)
         })
     };
+    let solve_for =
+        |rest: &[f64], free_level: bool| solve_with(rest, free_level, DensityCorrection::PerStep);
     let size = |p: &[f64]| p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let (shaped, p_shape) = solve_for(&target(0.0), true);
     let (uniform, p_both) = solve_for(&target(1e-3), true);
@@ -509,4 +515,25 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
         size(&p_fixed)
     );
     assert!(size(&p_fixed) > 10.0 * size(&p_shape));
+    // Corrected per flow step, the uniform part still leaves the pressures alone, and the error
+    // the solve reports leaves out the uniform part it carries on: it is the shape's alone.
+    let per_flow = DensityCorrection::PerFlowStep;
+    let (shaped, p_shape) = solve_with(&target(0.0), true, per_flow);
+    let (uniform, p_both) = solve_with(&target(1e-3), true, per_flow);
+    assert!(
+        shaped.converged && uniform.converged,
+        "{shaped:?} {uniform:?}"
+    );
+    let moved = (0..n).fold(0.0f64, |m, i| m.max((p_both[i] - p_shape[i]).abs()));
+    assert!(
+        moved < 1e-6 * size(&p_shape),
+        "per flow step the uniform part moved the pressures by {moved}"
+    );
+    assert!(
+        (uniform.mean_density_error - shaped.mean_density_error).abs()
+            < 0.01 * shaped.mean_density_error,
+        "reported errors {} with the uniform part, {} without",
+        uniform.mean_density_error,
+        shaped.mean_density_error
+    );
 }

@@ -127,10 +127,7 @@ fn the_correction_per_flow_step_holds_the_heated_box_in_fewer_iterations() {
 fn the_force_pass_under_the_implicit_solver_leaves_the_pressure_out() {
     use dewsph::backend::cpu::CpuBackend;
     use dewsph::run::cpu_config;
-    let text = std::fs::read_to_string("tests/scenes/bad/iisph_tolerance_out_of_range.toml")
-        .unwrap()
-        .replace("density_tolerance = 0.2\n", "");
-    let sc = scene(&text);
+    let sc = scene(&heated_box());
     let mut sim = simulation::<2>(&sc, sc.build::<2>());
     for _ in 0..20 {
         sim.advance().unwrap();
@@ -200,7 +197,9 @@ fn the_totals_count_apart_the_solves_that_end_above_the_scenes_tolerance() {
 }
 
 /// Past the guard's density threshold an implicit run stops naming the implicit solve's remedies
-/// (its tolerance, its step, its iteration limit), not the sound speed, which does not bound it.
+/// (its tolerance, its step, its iteration limit), not the sound speed, which does not bound it;
+/// with the correction spread over the flow's steps, the spread comes first and the step, which
+/// no longer sets how fast the error is taken away, is not named.
 #[test]
 fn an_implicit_run_past_the_density_threshold_names_the_solves_remedies() {
     let text = heated_box().replace("[fluid]\n", "[fluid]\nmax_density_variation = 1e-9\n");
@@ -224,7 +223,36 @@ fn an_implicit_run_past_the_density_threshold_names_the_solves_remedies() {
     assert!(
         message.contains("implicit solve")
             && message.contains("fluid.max_pressure_iterations")
+            && message.contains("time.max_time_step_s")
+            && !message.contains("density_correction_flow_steps")
             && !message.contains("sound_speed"),
+        "{message}"
+    );
+    let spread = text.replace(
+        "pressure_solver = \"iisph\"\n",
+        "pressure_solver = \"iisph\"\ndensity_correction = \"per_flow_step\"\n",
+    );
+    let sc = scene(&spread);
+    let mut sim = simulation::<2>(&sc, sc.build::<2>());
+    let e = (0..10)
+        .find_map(|_| sim.advance().err())
+        .expect("the guard stops the run");
+    let message = e.to_string();
+    assert!(
+        matches!(
+            e,
+            RunError::Compressibility {
+                implicit: true,
+                spread: true,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(
+        message.contains("lower fluid.density_correction_flow_steps")
+            && message.contains("fluid.max_pressure_iterations")
+            && !message.contains("time.max_time_step_s"),
         "{message}"
     );
 }

@@ -57,8 +57,11 @@ pub trait Backend<const D: usize> {
     /// The implicit incompressible pressure solve for a step of `dt` ([`crate::physics::iisph`]):
     /// the pressures, and their acceleration added to the force pass's. `flow_step` is the step
     /// the flow alone would allow ([`crate::pipeline::timestep::flow_step`]): the particle shift of
-    /// the integration that follows is scaled by `dt` over it. Only scenes with `fluid.pressure_solver = "iisph"` run it; a back end without it refuses
-    /// them when it is made.
+    /// the integration that follows is scaled by `dt` over it, and a correction per flow step
+    /// takes away a share of the density error set by it
+    /// ([`crate::physics::iisph::correction_share`]). Only scenes with
+    /// `fluid.pressure_solver = "iisph"` run it; a back end without it refuses them when it is
+    /// made.
     fn pressure(&mut self, dt: f64, flow_step: f64) -> crate::physics::iisph::SolveReport;
     /// Advances velocities, positions, temperatures and vapour by `dt` (symplectic Euler for
     /// motion, forward Euler for temperature and vapour).

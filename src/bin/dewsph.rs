@@ -259,8 +259,8 @@ fn run(args: RunArgs) -> Result<(), String> {
     let solves = summary.solves;
     if solves.solves > 0 {
         eprintln!(
-            "pressure solves: {}, {:.1} iterations each, {} at the iteration limit ({} of them \
-             above the scene's density tolerance); worst mean density error {:.2e}, worst \
+            "pressure solves: {}, {:.1} iterations each, {} at the iteration limit, {} ending \
+             above the scene's density tolerance; worst mean density error {:.2e}, worst \
              particle {:.2e}",
             solves.solves,
             solves.iterations as f64 / solves.solves as f64,

@@ -54,7 +54,9 @@ use crate::particles::{Kind, Vector};
 /// The settings of a solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IisphParams {
-    /// Largest mean density error `|ρ/ρ_rest − 1|` the solve stops at (a fraction).
+    /// Largest mean density error the solve stops at (a fraction): `|ρ/ρ_rest − 1|`, or the
+    /// distance from the density it holds the air to under [`DensityCorrection::PerFlowStep`]
+    /// (`|ρ − ρ_target|/ρ_rest`).
     pub tolerance: f64,
     /// Iteration limit; a solve that reaches it reports `converged = false`.
     pub max_iterations: usize,
@@ -62,8 +64,9 @@ pub struct IisphParams {
     /// ([`step_tolerance`]).
     pub courant: f64,
     /// Whether no wall holds the pressure's level (a scene without solids): the solve then works
-    /// on `y = p/ρ²` of zero mean over the air and holds each density to the rest density less
-    /// the air's mean error, which no pressure can change ([`solve`]).
+    /// on `y = p/ρ²` of zero mean over the air and holds each density to its target (the rest
+    /// density, or part way to it) less the air's mean error, which no pressure can change
+    /// ([`solve`]).
     pub free_level: bool,
     /// Over what time a solve takes the air's density error back to the rest density.
     pub correction: DensityCorrection,
@@ -209,14 +212,26 @@ pub fn solve<const D: usize>(
         .filter(|&i| air(i))
         .fold(0.0f64, |m, i| m.max(v_star[i].norm()));
     let tolerance = step_tolerance(params, dt, max_speed, nb.kernel.smoothing_length());
-    // The density each air particle is held to after the step, `ρ + s (ρ_rest − ρ)`. At a share
-    // of 1 it is the rest density itself, bit for bit, wherever `ρ` is within a factor 2 of it
-    // (`ρ_rest − ρ` is then exact, by Sterbenz's lemma, and so is the sum): far beyond the 5 % a
-    // run accepts by default (`fluid.max_density_variation`).
+    // The density each air particle is held to after the step, `ρ + s (ρ_rest − ρ)`: the rest
+    // density itself at a share of 1, taken as it is so that the correction per step is what it
+    // was, bit for bit, at any density.
     let share = correction_share(params, dt, flow_step);
-    let target: Vec<f64> = (0..n)
-        .map(|i| f.density[i] + share * (f.rest[i] - f.density[i]))
-        .collect();
+    let target: std::borrow::Cow<[f64]> = if share == 1.0 {
+        std::borrow::Cow::Borrowed(f.rest)
+    } else {
+        (0..n)
+            .map(|i| f.density[i] + share * (f.rest[i] - f.density[i]))
+            .collect()
+    };
+    // Without walls the air's mean density error is no pressure's to change (`free_level`): the
+    // reported error leaves out the uniform part of what the target carries on, as the solve
+    // leaves out the uniform part of the right-hand side (0 at a share of 1).
+    let carried = if params.free_level && share < 1.0 {
+        let air: Vec<usize> = (0..n).filter(|&i| air(i)).collect();
+        air.iter().map(|&i| target[i] - f.rest[i]).sum::<f64>() / air.len().max(1) as f64
+    } else {
+        0.0
+    };
     // b = −(ρ_target − ρ*)/Δt², the right-hand side of K y = b.
     let mut rhs = vec![0.0; n];
     divergence(&pairs, f, &v_star, &mut rhs);
@@ -249,7 +264,7 @@ pub fn solve<const D: usize>(
     apply(&pairs, f, &y, &mut g, &mut ky);
     let mut r: Vec<f64> = (0..n).map(|i| rhs[i] - ky[i]).collect();
     project(&mut r);
-    let mut report = measure(f, dt2, &r, &target, tolerance, params.tolerance);
+    let mut report = measure(f, dt2, &r, &target, carried, tolerance, params.tolerance);
     if report.converged || params.max_iterations == 0 {
         // The warm start holds: its acceleration is the `G(y)` just computed.
         for (a, gi) in pressure_acceleration.iter_mut().zip(&g) {
@@ -284,7 +299,7 @@ pub fn solve<const D: usize>(
                 d[i] = z[i] + beta * d[i];
             }
             let iterations = report.iterations + 1;
-            report = measure(f, dt2, &r, &target, tolerance, params.tolerance);
+            report = measure(f, dt2, &r, &target, carried, tolerance, params.tolerance);
             report.iterations = iterations;
             if report.converged || report.iterations >= params.max_iterations {
                 break;
@@ -306,20 +321,23 @@ pub fn solve<const D: usize>(
 /// The report of residual `r` (no iterations counted). Air particle `i`'s predicted density
 /// after the step is `ρ_target,i + Δt² r_i`: the solve has converged when the mean of
 /// `|Δt² r_i|/ρ_rest,i` (its distance from the density it is held to) is within `tolerance`, and
-/// the density error it reports is the predicted density's own, `|ρ_target,i − ρ_rest,i +
-/// Δt² r_i|/ρ_rest,i` (the two are the same where the whole error is corrected).
+/// the density error it reports is the predicted density's own, `|ρ_target,i − ρ_rest,i −
+/// carried + Δt² r_i|/ρ_rest,i` (the two are the same where the whole error is corrected);
+/// `carried` is the uniform part of `ρ_target − ρ_rest` no pressure can change, 0 but without
+/// walls.
 fn measure<const D: usize>(
     f: &IisphFields<D>,
     dt2: f64,
     r: &[f64],
     target: &[f64],
+    carried: f64,
     tolerance: f64,
     scene_tolerance: f64,
 ) -> SolveReport {
     let (mut residual, mut sum, mut max, mut count) = (0.0, 0.0, 0.0f64, 0usize);
     for i in (0..r.len()).filter(|&i| f.kind[i] == Kind::Air) {
         residual += (dt2 * r[i] / f.rest[i]).abs();
-        let e = ((target[i] - f.rest[i] + dt2 * r[i]) / f.rest[i]).abs();
+        let e = ((target[i] - f.rest[i] - carried + dt2 * r[i]) / f.rest[i]).abs();
         sum += e;
         max = max.max(e);
         count += 1;

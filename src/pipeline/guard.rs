@@ -19,6 +19,8 @@ pub struct Guard {
     sound_speed: f64,
     /// Whether the pressure is the implicit solve's (the stop then names other remedies).
     implicit: bool,
+    /// Whether that solve's density correction is spread over the flow's steps.
+    spread: bool,
     max_mach: f64,
     max_density_variation: f64,
     warn: bool,
@@ -36,6 +38,8 @@ impl Guard {
         Some(Guard {
             sound_speed: f.sound_speed,
             implicit,
+            spread: implicit
+                && f.density_correction == crate::physics::iisph::DensityCorrection::PerFlowStep,
             // An incompressible solve has no acoustic Mach number to keep small.
             max_mach: if implicit {
                 f64::INFINITY
@@ -113,6 +117,7 @@ impl Guard {
             limit,
             key,
             implicit: self.implicit,
+            spread: self.spread,
         };
         if self.warn {
             self.warned[which] = true;

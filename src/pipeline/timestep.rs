@@ -116,7 +116,8 @@ pub fn candidates(l: &Limits, r: &Rates) -> Vec<(DtLimit, f64)> {
 
 /// The step the flow and its diffusion allow: the smallest of the limits but the scene's
 /// `max_time_step_s` (infinite where none binds). Under the implicit solver the particle shift is
-/// set per this step ([`crate::physics::iisph::step_fraction`]).
+/// set per this step ([`crate::physics::iisph::step_fraction`]), and so is a correction per flow
+/// step ([`crate::physics::iisph::correction_share`]).
 pub fn flow_step(l: &Limits, r: &Rates) -> f64 {
     candidates(l, r)
         .into_iter()

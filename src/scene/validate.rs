@@ -212,7 +212,7 @@ impl Scene {
             return Err(c.invalid(
                 "fluid.density_correction_flow_steps",
                 f.density_correction_flow_steps,
-                "1 or none unless fluid.density_correction = \"per_flow_step\" (only that correction is spread over the flow's steps)",
+                "1 or none unless fluid.pressure_solver = \"iisph\" and fluid.density_correction = \"per_flow_step\" (only that correction is spread over the flow's steps)",
             ));
         }
         if let Some(f) = fluid

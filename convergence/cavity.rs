@@ -293,34 +293,32 @@ fn the_coarse_cavity_under_the_implicit_solver_matches_de_vahl_davis_in_nu() {
         m.steps
     );
     let rel = |a: f64, b: f64| (a - b).abs() / b;
-    assert!(
-        rel(cut.nu_avg, m.nu_avg) < 0.015,
-        "Nu {} at the cut step, {} uncut",
-        cut.nu_avg,
-        m.nu_avg
-    );
-    for (name, a, b) in [("u_max", cut.u_max, m.u_max), ("v_max", cut.v_max, m.v_max)] {
-        assert!(rel(a, b) < 0.12, "{name} {a} at the cut step, {b} uncut");
-    }
+    // A run at the cut step against the uncut one: `Nu` within 1.5 %, each velocity maximum
+    // within 12 %.
+    let held_to_uncut = |cut: &cavity::Measured, how: &str| {
+        assert!(
+            rel(cut.nu_avg, m.nu_avg) < 0.015,
+            "Nu {} at the cut step{how}, {} uncut",
+            cut.nu_avg,
+            m.nu_avg
+        );
+        for (name, a, b) in [("u_max", cut.u_max, m.u_max), ("v_max", cut.v_max, m.v_max)] {
+            assert!(
+                rel(a, b) < 0.12,
+                "{name} {a} at the cut step{how}, {b} uncut"
+            );
+        }
+    };
+    held_to_uncut(&cut, "");
     // The cut step again, with the density error corrected per flow step.
     let spread = run(&implicit_cavity_with(Some(0.01), &per_flow_steps(1.0)));
+    held_to_uncut(&spread, " per flow step");
     assert!(
-        rel(spread.nu_avg, m.nu_avg) < 0.015
-            && (spread.nu_cold - spread.nu_avg).abs() < 0.015 * spread.nu_avg,
-        "Nu {} (cold {}) at the cut step per flow step, {} uncut",
+        (spread.nu_cold - spread.nu_avg).abs() < 0.015 * spread.nu_avg,
+        "hot {} cold {} at the cut step per flow step",
         spread.nu_avg,
-        spread.nu_cold,
-        m.nu_avg
+        spread.nu_cold
     );
-    for (name, a, b) in [
-        ("u_max", spread.u_max, m.u_max),
-        ("v_max", spread.v_max, m.v_max),
-    ] {
-        assert!(
-            rel(a, b) < 0.12,
-            "{name} {a} at the cut step per flow step, {b} uncut"
-        );
-    }
     // Spread over three flow steps, so that it acts at the flow's own step too: against de Vahl
     // Davis as the uncut run, and cut against the uncut run as the others.
     let three = run(&implicit_cavity_with(None, &per_flow_steps(3.0)));
@@ -332,21 +330,7 @@ fn the_coarse_cavity_under_the_implicit_solver_matches_de_vahl_davis_in_nu() {
         three.nu_cold
     );
     let three_cut = run(&implicit_cavity_with(Some(0.01), &per_flow_steps(3.0)));
-    assert!(
-        rel(three_cut.nu_avg, m.nu_avg) < 0.015,
-        "Nu {} at the cut step over three flow steps, {} uncut",
-        three_cut.nu_avg,
-        m.nu_avg
-    );
-    for (name, a, b) in [
-        ("u_max", three_cut.u_max, m.u_max),
-        ("v_max", three_cut.v_max, m.v_max),
-    ] {
-        assert!(
-            rel(a, b) < 0.12,
-            "{name} {a} at the cut step over three flow steps, {b} uncut"
-        );
-    }
+    held_to_uncut(&three_cut, " over three flow steps");
 }
 
 /// The kinetic energy of the air, J per metre of depth.

@@ -83,23 +83,19 @@ fn each_cells_film_goes_to_the_drop_whose_rim_is_nearest() {
 #[test]
 fn nearest_drop_uptake_is_the_same_for_any_number_of_threads() {
     let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let mut sim = scene(200, 7);
-                let mut rng = SplitMix(11);
-                let mut merges = 0;
-                for _ in 0..20 {
-                    for _ in 0..500 {
-                        sim.deposit(0.05 * rng.uniform(), 0.05 * rng.uniform(), 2e-8);
-                    }
-                    sim.step(1e-2);
-                    merges += sim.counters.merges;
+        common::with_threads(threads, || {
+            let mut sim = scene(200, 7);
+            let mut rng = SplitMix(11);
+            let mut merges = 0;
+            for _ in 0..20 {
+                for _ in 0..500 {
+                    sim.deposit(0.05 * rng.uniform(), 0.05 * rng.uniform(), 2e-8);
                 }
-                (sim.state(), merges)
-            })
+                sim.step(1e-2);
+                merges += sim.counters.merges;
+            }
+            (sim.state(), merges)
+        })
     };
     let one = run(1);
     // The events are heavy enough that film also clusters into new drops, and drops merge.

@@ -27,26 +27,22 @@ fn a_heated_box_under_the_implicit_solver_holds_its_density_with_any_thread_coun
     let text = heated_box().replace("steps = 10", "steps = 60");
     let sc = scene(&text);
     let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let mut sim = simulation::<2>(&sc, sc.build::<2>());
-                let mut worst: f64 = 0.0;
-                let mut dt_min = f64::INFINITY;
-                for _ in 0..60 {
-                    let info = sim.advance().unwrap();
-                    dt_min = dt_min.min(info.dt_s);
-                    worst = worst.max(sim.backend.max_density_variation(false));
-                }
-                (
-                    sim.backend.particles().clone(),
-                    sim.pressure_solves(),
-                    worst,
-                    dt_min,
-                )
-            })
+        with_threads(threads, || {
+            let mut sim = simulation::<2>(&sc, sc.build::<2>());
+            let mut worst: f64 = 0.0;
+            let mut dt_min = f64::INFINITY;
+            for _ in 0..60 {
+                let info = sim.advance().unwrap();
+                dt_min = dt_min.min(info.dt_s);
+                worst = worst.max(sim.backend.max_density_variation(false));
+            }
+            (
+                sim.backend.particles().clone(),
+                sim.pressure_solves(),
+                worst,
+                dt_min,
+            )
+        })
     };
     let (one, solves, worst, dt_min) = run(1);
     let (two, ..) = run(2);
@@ -62,6 +58,16 @@ fn a_heated_box_under_the_implicit_solver_holds_its_density_with_any_thread_coun
         .map(|i| 0.5 * one.mass[i] * one.velocity[i].norm_squared())
         .sum();
     assert!(kinetic > 0.0, "the heated box must move");
+}
+
+/// `text` (an implicit scene) with the density error corrected per flow step.
+fn per_flow_step(text: &str) -> String {
+    let spread = text.replace(
+        "pressure_solver = \"iisph\"\n",
+        "pressure_solver = \"iisph\"\ndensity_correction = \"per_flow_step\"\n",
+    );
+    assert_ne!(spread, text, "an implicit scene");
+    spread
 }
 
 /// The correction per flow step reaches the run: the heated box's steps are held to 5 ms, shorter
@@ -87,11 +93,7 @@ fn the_correction_per_flow_step_holds_the_heated_box_in_fewer_iterations() {
     };
     let text = heated_box().replace("steps = 10", "steps = 200");
     let (per_step, _) = totals(&text);
-    let spread = text.replace(
-        "pressure_solver = \"iisph\"\n",
-        "pressure_solver = \"iisph\"\ndensity_correction = \"per_flow_step\"\n",
-    );
-    assert_ne!(spread, text);
+    let spread = per_flow_step(&text);
     let (per_flow, worst) = totals(&spread);
     assert_eq!(per_flow.unconverged, 0, "{per_flow:?}");
     assert_eq!(per_flow.above_scene_tolerance, 0, "{per_flow:?}");
@@ -203,12 +205,16 @@ fn the_totals_count_apart_the_solves_that_end_above_the_scenes_tolerance() {
 #[test]
 fn an_implicit_run_past_the_density_threshold_names_the_solves_remedies() {
     let text = heated_box().replace("[fluid]\n", "[fluid]\nmax_density_variation = 1e-9\n");
-    let sc = scene(&text);
-    let mut sim = simulation::<2>(&sc, sc.build::<2>());
-    let e = (0..10)
-        .find_map(|_| sim.advance().err())
-        .expect("the guard stops the run");
-    let message = e.to_string();
+    let stop = |text: &str| {
+        let sc = scene(text);
+        let mut sim = simulation::<2>(&sc, sc.build::<2>());
+        let e = (0..10)
+            .find_map(|_| sim.advance().err())
+            .expect("the guard stops the run");
+        let message = e.to_string();
+        (e, message)
+    };
+    let (e, message) = stop(&text);
     assert!(
         matches!(
             e,
@@ -228,16 +234,7 @@ fn an_implicit_run_past_the_density_threshold_names_the_solves_remedies() {
             && !message.contains("sound_speed"),
         "{message}"
     );
-    let spread = text.replace(
-        "pressure_solver = \"iisph\"\n",
-        "pressure_solver = \"iisph\"\ndensity_correction = \"per_flow_step\"\n",
-    );
-    let sc = scene(&spread);
-    let mut sim = simulation::<2>(&sc, sc.build::<2>());
-    let e = (0..10)
-        .find_map(|_| sim.advance().err())
-        .expect("the guard stops the run");
-    let message = e.to_string();
+    let (e, message) = stop(&per_flow_step(&text));
     assert!(
         matches!(
             e,

@@ -227,8 +227,10 @@ pub fn solve<const D: usize>(
     // reported error leaves out the uniform part of what the target carries on, as the solve
     // leaves out the uniform part of the right-hand side (0 at a share of 1).
     let carried = if params.free_level && share < 1.0 {
-        let air: Vec<usize> = (0..n).filter(|&i| air(i)).collect();
-        air.iter().map(|&i| target[i] - f.rest[i]).sum::<f64>() / air.len().max(1) as f64
+        let (sum, count) = (0..n).filter(|&i| air(i)).fold((0.0, 0usize), |(s, c), i| {
+            (s + (target[i] - f.rest[i]), c + 1)
+        });
+        sum / count.max(1) as f64
     } else {
         0.0
     };

@@ -44,6 +44,15 @@ pub fn simulation<const D: usize>(
     Simulation::new(scene, CpuBackend::new(cpu_config::<D>(scene), particles))
 }
 
+/// `f` run on a thread pool of its own with `threads` workers.
+pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
 /// Every file under `dir`, as (path relative to `dir`, bytes), sorted by path.
 pub fn files_under(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
     let mut out = Vec::new();

@@ -148,12 +148,58 @@ impl<const D: usize> Kernel<D> {
     /// `W(r)`.
     #[inline]
     pub fn w(&self, r: f64) -> f64 {
+        self.w_as(self.kind, r)
+    }
+
+    /// `dW/dr` at `r`.
+    #[inline]
+    pub fn dw_dr(&self, r: f64) -> f64 {
+        self.dw_dr_as(self.kind, r)
+    }
+
+    /// [`Kernel::w`] of each of `r`, into `out`.
+    #[inline]
+    pub fn w_each(&self, r: &[f64], out: &mut [f64]) {
+        self.each(r, out, Self::w_as);
+    }
+
+    /// [`Kernel::dw_dr`] of each of `r`, into `out`.
+    #[inline]
+    pub fn dw_dr_each(&self, r: &[f64], out: &mut [f64]) {
+        self.each(r, out, Self::dw_dr_as);
+    }
+
+    /// `g(kind, r)` of each of `r` into `out`, the kind matched once outside the loop: each arm's
+    /// loop sees a constant kind, so the match inside `g` folds away and the loop vectorises
+    /// (the same operations element by element: the same bits as one call at a time).
+    #[inline(always)]
+    fn each(&self, r: &[f64], out: &mut [f64], g: impl Fn(&Self, KernelKind, f64) -> f64) {
+        macro_rules! fill {
+            ($kind:expr) => {
+                for (o, &r) in out.iter_mut().zip(r) {
+                    *o = g(self, $kind, r);
+                }
+            };
+        }
+        match self.kind {
+            KernelKind::CubicSpline => fill!(KernelKind::CubicSpline),
+            KernelKind::WendlandC2 => fill!(KernelKind::WendlandC2),
+            KernelKind::MullerPoly6 => fill!(KernelKind::MullerPoly6),
+            KernelKind::MullerSpiky => fill!(KernelKind::MullerSpiky),
+            KernelKind::MullerViscosity => fill!(KernelKind::MullerViscosity),
+        }
+    }
+
+    /// `W(r)` of a kernel of this support but of kind `kind` (always `self.kind`: it is an
+    /// argument so that [`Kernel::each`] can make it a constant).
+    #[inline(always)]
+    fn w_as(&self, kind: KernelKind, r: f64) -> f64 {
         let h = self.smoothing_length;
         if r >= 2.0 * h {
             return 0.0;
         }
         self.sigma
-            * match self.kind {
+            * match kind {
                 KernelKind::CubicSpline => cubic_spline::f(r / h),
                 KernelKind::WendlandC2 => wendland_c2::f(D, r / h),
                 KernelKind::MullerPoly6 => muller2003::poly6_f(r, 2.0 * h),
@@ -162,15 +208,15 @@ impl<const D: usize> Kernel<D> {
             }
     }
 
-    /// `dW/dr` at `r`.
-    #[inline]
-    pub fn dw_dr(&self, r: f64) -> f64 {
+    /// `dW/dr` as [`Kernel::w_as`] gives `W`.
+    #[inline(always)]
+    fn dw_dr_as(&self, kind: KernelKind, r: f64) -> f64 {
         let h = self.smoothing_length;
         if r >= 2.0 * h {
             return 0.0;
         }
         self.sigma
-            * match self.kind {
+            * match kind {
                 KernelKind::CubicSpline => cubic_spline::df(r / h) / h,
                 KernelKind::WendlandC2 => wendland_c2::df(D, r / h) / h,
                 KernelKind::MullerPoly6 => muller2003::poly6_df(r, 2.0 * h),

@@ -38,9 +38,9 @@
 
 use rayon::prelude::*;
 
-use super::Neighborhood;
 use super::convection::ConvectionModel;
 use super::heat::face::FacePlane;
+use super::{Neighborhood, PairKernel};
 use crate::particles::{Kind, Vector};
 
 /// How gravity enters the momentum equation.
@@ -167,7 +167,7 @@ pub fn wall_deficit<const D: usize>(
                 return 0.0;
             }
             let mut sum = nb.kernel.w(0.0);
-            nb.for_each(b, |_, _, r| sum += nb.kernel.w(r));
+            nb.for_each_w(b, |_, _, _, w| sum += w);
             (1.0 - lattice_volume * sum).max(0.0)
         })
         .collect();
@@ -220,8 +220,7 @@ pub fn wall_state<const D: usize>(
             let mut v_sum = Vector::<D>::zeros();
             let face = faces.get(id[b]);
             let mut h_sum = 0.0;
-            nb.for_each(b, |j, r_bj, r| {
-                let w = nb.kernel.w(r);
+            nb.for_each_w(b, |j, r_bj, _, w| {
                 if kind[j] == Kind::Air {
                     w_air += w;
                     rest_sum += w * params.rest_density_at(temperature[j]);
@@ -282,13 +281,13 @@ pub fn summation_density<const D: usize>(
             return;
         }
         let mut sum = mass[i] * w0;
-        nb.for_each(i, |j, _, r| {
+        nb.for_each_w(i, |j, _, _, w| {
             let m = if kind[j] == Kind::Air {
                 mass[j]
             } else {
                 wall_rest[j] * lattice_volume
             };
-            sum += m * nb.kernel.w(r);
+            sum += m * w;
         });
         *rho = sum;
     });
@@ -380,11 +379,7 @@ pub fn momentum<const D: usize>(
             *a = Vector::zeros();
             return;
         };
-        nb.for_each(i, |j, r_ij, r| {
-            // One kernel derivative serves the gradient and the Brookshaw weight.
-            let dw = nb.kernel.dw_dr(r);
-            sum.add(&mut row, j, r_ij, r, dw, super::brookshaw::weight(r, dw, h));
-        });
+        nb.for_each_kernel(i, |j, r_ij, r, k| sum.add(&mut row, j, r_ij, r, k));
         *a = sum.finish(row, i);
     });
 }
@@ -457,25 +452,13 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
         })
     }
 
-    /// Adds neighbour `j` at `r_ij = x_i − x_j`, `r = |r_ij|`, with the kernel derivative
-    /// `dw = W'(r)` and the Brookshaw weight `w = r W'/(r² + η²)`.
+    /// Adds neighbour `j` at `r_ij = x_i − x_j`, `r = |r_ij|`, with the pair's kernel `k` (its
+    /// gradient's factor and Brookshaw weight).
     #[inline]
-    pub fn add(
-        &self,
-        row: &mut MomentumRow<D>,
-        j: usize,
-        r_ij: Vector<D>,
-        r: f64,
-        dw: f64,
-        w: f64,
-    ) {
+    pub fn add(&self, row: &mut MomentumRow<D>, j: usize, r_ij: Vector<D>, r: f64, k: PairKernel) {
         let (kind, mass, density, velocity, _) = self.fields;
         let (wall, params) = (self.wall, self.params);
-        let grad = if r > 0.0 {
-            r_ij * (dw / r)
-        } else {
-            Vector::<D>::zeros()
-        };
+        let (grad, w) = (r_ij * k.grad, k.w);
         let air = kind[j] == Kind::Air;
         let (m_j, rho_j, v_j) = if air {
             (mass[j], density[j], velocity[j])

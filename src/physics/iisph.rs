@@ -402,7 +402,7 @@ impl<'a, const D: usize> PairGradients<'a, D> {
                 let o = &nb.neighbors.offsets;
                 let mut grads = Vec::with_capacity(o[rows.end] - o[rows.start]);
                 for i in rows {
-                    nb.for_each(i, |_, r_ij, r| grads.push(nb.kernel.gradient(&r_ij, r)));
+                    nb.for_each_kernel(i, |_, r_ij, _, k| grads.push(r_ij * k.grad));
                 }
                 grads
             })

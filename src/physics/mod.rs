@@ -17,12 +17,37 @@ pub mod transport;
 
 use crate::domain::Domain;
 use crate::kernel::Kernel;
-use crate::neighbor::{NeighborList, Row};
+use crate::neighbor::NeighborList;
 use crate::particles::Vector;
 
-/// Neighbours a row can have before [`Neighborhood::for_each`] widens it on the heap (a 3D
-/// particle at `h = 1.3 Δx` has about 80).
-const ROW_BUFFER: usize = 128;
+/// Pairs per batch of [`Neighborhood::for_each_with`].
+pub const BATCH: usize = 16;
+
+/// What a pair's distance alone gives the force and transport sums, computed a batch at a time
+/// ([`Neighborhood::for_each_kernel`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairKernel {
+    /// Brookshaw's weight `F_ij = r W'(r)/(r² + η²)` ([`brookshaw::weight`]).
+    pub w: f64,
+    /// `W'(r)/r`, so that `∇_i W_ij = r_ij · grad` ([`Kernel::gradient`]); 0 at `r = 0`.
+    pub grad: f64,
+}
+
+impl PairKernel {
+    /// The pairs' kernels at distances `r`.
+    #[inline]
+    pub fn fill<const D: usize>(kernel: &Kernel<D>, r: &[f64; BATCH], out: &mut [Self; BATCH]) {
+        let h = kernel.smoothing_length();
+        let mut dw = [0.0; BATCH];
+        kernel.dw_dr_each(r, &mut dw);
+        for ((k, &r), &dw) in out.iter_mut().zip(r).zip(&dw) {
+            *k = PairKernel {
+                w: brookshaw::weight(r, dw, h),
+                grad: if r > 0.0 { dw / r } else { 0.0 },
+            };
+        }
+    }
+}
 
 /// What every pair sum needs: positions, their neighbours, the kernel and the box.
 #[derive(Clone, Copy)]
@@ -41,30 +66,67 @@ impl<'a, const D: usize> Neighborhood<'a, D> {
     /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j` of `i`, in list order.
     #[inline]
     pub fn for_each(&self, i: usize, mut f: impl FnMut(usize, Vector<D>, f64)) {
+        self.for_each_with(i, |_, _| {}, |j, r_ij, r, ()| f(j, r_ij, r));
+    }
+
+    /// Calls `f(j, r_ij, |r_ij|, k_j)` for every neighbour `j` of `i`, in list order, with the
+    /// pair's [`PairKernel`].
+    #[inline]
+    pub fn for_each_kernel(&self, i: usize, f: impl FnMut(usize, Vector<D>, f64, PairKernel)) {
+        self.for_each_with(i, |r, k| PairKernel::fill(self.kernel, r, k), f);
+    }
+
+    /// Calls `f(j, r_ij, |r_ij|, W(|r_ij|))` for every neighbour `j` of `i`, in list order.
+    #[inline]
+    pub fn for_each_w(&self, i: usize, f: impl FnMut(usize, Vector<D>, f64, f64)) {
+        self.for_each_with(i, |r, w| self.kernel.w_each(r, w), f);
+    }
+
+    /// Calls `f(j, r_ij, |r_ij|, p_j)` for every neighbour `j` of `i`, in list order, where
+    /// `pre(r, p)` has set each `p` from its pair's distance (the kernel and what follows from it).
+    ///
+    /// The pairs go in batches of [`BATCH`]: first every pair's displacement, then their
+    /// distances and `pre` over the batch's arrays, then `f` on each pair. A distance's square
+    /// root and a kernel's divisions, one pair at a time, bound the force pass by the divider's
+    /// throughput; over arrays they run in vector registers, several pairs an instruction. The
+    /// same operations on the same operands, summed in the same order: the same bits as one pair
+    /// at a time. `pre` is given whole batches, its unused tail holding the distance 0.
+    #[inline]
+    pub fn for_each_with<P: Copy + Default>(
+        &self,
+        i: usize,
+        pre: impl Fn(&[f64; BATCH], &mut [P; BATCH]),
+        mut f: impl FnMut(usize, Vector<D>, f64, P),
+    ) {
         let xi = &self.position[i];
-        // A narrow row is widened into a buffer first, so that the body below is compiled once.
-        let mut buf: [u32; ROW_BUFFER];
-        let heap: Vec<u32>;
-        let row: &[u32] = match self.neighbors.of(i) {
-            Row::Wide(j) => j.as_slice(),
-            Row::Narrow(base, d) => {
-                let d = d.as_slice();
-                if d.len() <= ROW_BUFFER {
-                    buf = [0; ROW_BUFFER];
-                    for (b, &d) in buf.iter_mut().zip(d) {
-                        *b = base + u32::from(d);
-                    }
-                    &buf[..d.len()]
-                } else {
-                    heap = d.iter().map(|&d| base + u32::from(d)).collect();
-                    &heap
-                }
+        let mut row = self.neighbors.of(i);
+        let mut js = [0u32; BATCH];
+        let mut rs = [Vector::<D>::zeros(); BATCH];
+        let mut ds = [0.0f64; BATCH];
+        let mut ps = [P::default(); BATCH];
+        loop {
+            let mut n = 0;
+            for (k, j) in (&mut row).take(BATCH).enumerate() {
+                let r_ij = self.domain.displacement(xi, &self.position[j as usize]);
+                js[k] = j;
+                rs[k] = r_ij;
+                ds[k] = r_ij.norm_squared();
+                n = k + 1;
             }
-        };
-        for &j in row {
-            let j = j as usize;
-            let r_ij = self.domain.displacement(xi, &self.position[j]);
-            f(j, r_ij, r_ij.norm());
+            if n == 0 {
+                return;
+            }
+            ds[n..].fill(0.0);
+            for d in &mut ds {
+                *d = d.sqrt();
+            }
+            pre(&ds, &mut ps);
+            for k in 0..n {
+                f(js[k] as usize, rs[k], ds[k], ps[k]);
+            }
+            if n < BATCH {
+                return;
+            }
         }
     }
 }

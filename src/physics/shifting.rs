@@ -50,11 +50,11 @@ pub fn shift<const D: usize>(
             let mut grad_c = Vector::<D>::zeros();
             let (mut gt, mut gq) = (Vector::<D>::zeros(), Vector::<D>::zeros());
             let mut gv = nalgebra::SMatrix::<f64, D, D>::zeros();
-            nb.for_each(i, |j, r_ij, r| {
+            nb.for_each_kernel(i, |j, r_ij, r, k| {
                 if r <= 0.0 {
                     return;
                 }
-                let g = r_ij * (nb.kernel.dw_dr(r) / r);
+                let g = r_ij * k.grad;
                 if kind[j] == Kind::Air {
                     let v = volume[j];
                     grad_c += g * v;

@@ -18,7 +18,6 @@
 use rayon::prelude::*;
 
 use super::Neighborhood;
-use super::brookshaw;
 use super::fluid::MomentumSum;
 use super::heat::{self, HeatScheme, ThermalFields, ambient::AmbientTerm};
 use super::humidity::{self, VapourFields};
@@ -130,23 +129,20 @@ impl<const D: usize> Walk<'_, D> {
     #[inline]
     fn particle(&self, i: usize, conducts: bool) -> ((f64, f64), (f64, f64), Vector<D>) {
         let (nb, fields) = (self.nb, self.fields);
-        let h = nb.kernel.smoothing_length();
         let vapour = self.vapour.filter(|v| v.kind[i] == Kind::Air);
         let mut t = heat::Row::start(fields, i);
         let mut q = vapour.map(|v| humidity::VapourRow::start(v, i));
         let mut a = self.momentum.and_then(|m| m.start(i));
         if conducts || q.is_some() || a.is_some() {
-            nb.for_each(i, |j, r_ij, r| {
-                let dw = nb.kernel.dw_dr(r);
-                let w = brookshaw::weight(r, dw, h);
+            nb.for_each_kernel(i, |j, r_ij, r, k| {
                 if conducts {
-                    t.add(self.scheme, nb, fields, i, j, r, w);
+                    t.add(self.scheme, nb, fields, i, j, r, k.w);
                 }
                 if let (Some(v), Some(q)) = (vapour, q.as_mut()) {
-                    q.add(v, i, j, r, w);
+                    q.add(v, i, j, r, k.w);
                 }
                 if let (Some(m), Some(a)) = (self.momentum, a.as_mut()) {
-                    m.add(a, j, r_ij, r, dw, w);
+                    m.add(a, j, r_ij, r, k);
                 }
             });
         }

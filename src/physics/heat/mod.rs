@@ -157,9 +157,7 @@ pub fn conduction_rate<const D: usize>(
                 return 0.0;
             }
             let mut acc = Row::start(fields, i);
-            nb.for_each(i, |j, _, r| {
-                acc.add(scheme, nb, fields, i, j, r, pair_weight(nb.kernel, r));
-            });
+            nb.for_each_kernel(i, |j, _, r, k| acc.add(scheme, nb, fields, i, j, r, k.w));
             let (sum, row) = acc.finish(fields, i, ambient);
             *out = sum;
             row

@@ -7,7 +7,7 @@
 //!
 //! | paper | module | verified by |
 //! |---|---|---|
-//! | kernels (§5, `W`, `∇W`, `∇²W`) | [`kernel`] | `tests/kernel_properties.rs` (moments, quadrature, finite differences), `convergence/kernel_moments.rs` (observed order) |
+//! | kernels (§5, `W`, `∇W`, `∇²W`) | [`kernel`] | `tests/kernel_properties.rs` (moments, quadrature, finite differences), `tests/pair_batches.rs` (the batch forms and the pair walk, bit for bit), `convergence/kernel_moments.rs` (observed order) |
 //! | neighbour search | [`neighbor`] | `tests/neighbor_search.rs` (brute-force oracle, proptest) |
 //! | WCSPH flow, solid boundaries | [`physics::fluid`] | `tests/fluid.rs` (hydrostatic column, momentum in a periodic box), `convergence/dam_break.rs` (a water column's collapse against Martin & Moyce 1952 and Koshizuka & Oka 1996) |
 //! | implicit pressure (IISPH), particle shifting | [`physics::iisph`], [`physics::shifting`] | `tests/iisph.rs` (divergence, adjoint, solve, correction per flow step, no walls), `tests/iisph_runs.rs` (heated box, threads, totals, guard), `tests/shifting.rs` (evens out a jittered lattice, carry), `convergence/taylor_green.rs` (Taylor–Green vortex: viscous decay order, both solvers against the exact field), `convergence/cavity.rs` |

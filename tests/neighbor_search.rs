@@ -313,10 +313,10 @@ fn a_list_refilled_in_place_is_the_fresh_list() {
     assert!(forms[4].0 < forms[4].1, "unordered again: {:?}", forms[4]);
 }
 
-/// The pair sums' gather ([`dewsph::physics::Neighborhood::for_each`]) visits each particle's
+/// The pair sums' walk ([`dewsph::physics::Neighborhood::for_each`]) visits each particle's
 /// row as the list holds it, in order, where the rows are narrow and their blocks' smallest index
 /// is not 0: a cloud of three blocks in cell order, every row against the oracle's, at a support
-/// that gives about 14 neighbours and at one that gives more than the gather's 128-entry buffer
+/// that gives about 14 neighbours and at one that gives more than the walk's 128-entry buffer
 /// holds (its rows widened on the heap).
 #[test]
 fn the_gather_visits_each_narrow_row_in_order() {

@@ -174,6 +174,7 @@ impl<const D: usize> Kernel<D> {
     /// (the same operations element by element: the same bits as one call at a time).
     #[inline(always)]
     fn each(&self, r: &[f64], out: &mut [f64], g: impl Fn(&Self, KernelKind, f64) -> f64) {
+        debug_assert_eq!(r.len(), out.len(), "one value for each distance");
         macro_rules! fill {
             ($kind:expr) => {
                 for (o, &r) in out.iter_mut().zip(r) {

@@ -390,8 +390,8 @@ pub type MomentumFields<'a, const D: usize> =
 
 /// The sum of [`momentum`], pair by pair: what it reads and its constants. [`momentum`] walks the
 /// pairs with it, and so does the walk that fuses the flow with the heat and vapour transport
-/// ([`super::transport::forces_and_transport_rates`]), which hands it the same kernel derivative
-/// and Brookshaw weight the transport rows take.
+/// ([`super::transport::forces_and_transport_rates`]), which hands it the same pair kernel
+/// ([`PairKernel`]: the gradient's factor and the Brookshaw weight the transport rows take).
 pub struct MomentumSum<'a, const D: usize> {
     fields: MomentumFields<'a, D>,
     pressure: Option<&'a [f64]>,
@@ -458,7 +458,7 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
     pub fn add(&self, row: &mut MomentumRow<D>, j: usize, r_ij: Vector<D>, r: f64, k: PairKernel) {
         let (kind, mass, density, velocity, _) = self.fields;
         let (wall, params) = (self.wall, self.params);
-        let (grad, w) = (r_ij * k.grad, k.w);
+        let (grad, w) = (r_ij * k.grad, k.weight);
         let air = kind[j] == Kind::Air;
         let (m_j, rho_j, v_j) = if air {
             (mass[j], density[j], velocity[j])

@@ -151,7 +151,7 @@ pub fn vapour_rate<const D: usize>(
                 return 0.0;
             }
             let mut acc = VapourRow::start(&f, i);
-            nb.for_each_kernel(i, |j, _, r, k| acc.add(&f, i, j, r, k.w));
+            nb.for_each_kernel(i, |j, _, r, k| acc.add(&f, i, j, r, k.weight));
             let (sum, row) = acc.finish();
             *out = sum;
             row + extra_row.get(i).copied().unwrap_or(0.0)

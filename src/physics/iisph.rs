@@ -382,8 +382,9 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// [`BLOCK`] particles as the list keeps its rows. A solve computes them once, and each
 /// conjugate-gradient iteration then reads them twice (`G`, then `D`) instead of finding every
 /// pair's minimum image, distance and kernel derivative again, which was most of a sweep's cost.
-/// Each is [`crate::kernel::Kernel::gradient`] of the pair, the expression the sweeps computed,
-/// of the same operands, so the pressures are the same bits. They take `8 D` bytes a pair while
+/// Each is `r_ij` times the pair's [`crate::physics::PairKernel::grad`], the expression
+/// [`crate::kernel::Kernel::gradient`] and the sweeps computed, of the same operands, so the
+/// pressures are the same bits. They take `8 D` bytes a pair while
 /// the solve runs; keeping only `(dW/dr)/r` (8 bytes) and the displacement recomputed was
 /// measured slower (`docs/flow.md`).
 pub struct PairGradients<'a, const D: usize> {

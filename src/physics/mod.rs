@@ -17,19 +17,23 @@ pub mod transport;
 
 use crate::domain::Domain;
 use crate::kernel::Kernel;
-use crate::neighbor::NeighborList;
+use crate::neighbor::{NeighborList, Row};
 use crate::particles::Vector;
 
 /// Pairs per batch of [`Neighborhood::for_each_with`].
 pub const BATCH: usize = 16;
+
+/// Neighbours a row can have before [`Neighborhood::for_each`] widens it on the heap (a 3D
+/// particle at `h = 1.3 Δx` has about 80).
+const ROW_BUFFER: usize = 128;
 
 /// What a pair's distance alone gives the force and transport sums, computed a batch at a time
 /// ([`Neighborhood::for_each_kernel`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PairKernel {
     /// Brookshaw's weight `F_ij = r W'(r)/(r² + η²)` ([`brookshaw::weight`]).
-    pub w: f64,
-    /// `W'(r)/r`, so that `∇_i W_ij = r_ij · grad` ([`Kernel::gradient`]); 0 at `r = 0`.
+    pub weight: f64,
+    /// `W'(r)/r`, so that `∇_i W_ij` is `r_ij` times it ([`Kernel::gradient`]); 0 at `r = 0`.
     pub grad: f64,
 }
 
@@ -42,8 +46,8 @@ impl PairKernel {
         kernel.dw_dr_each(r, &mut dw);
         for ((k, &r), &dw) in out.iter_mut().zip(r).zip(&dw) {
             *k = PairKernel {
-                w: brookshaw::weight(r, dw, h),
-                grad: if r > 0.0 { dw / r } else { 0.0 },
+                weight: brookshaw::weight(r, dw, h),
+                grad: if r <= 0.0 { 0.0 } else { dw / r },
             };
         }
     }
@@ -63,10 +67,37 @@ pub struct Neighborhood<'a, const D: usize> {
 }
 
 impl<'a, const D: usize> Neighborhood<'a, D> {
-    /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j` of `i`, in list order.
+    /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j` of `i`, in list order, one pair at a
+    /// time: for the sums that need no kernel of the distance, or not all of it (a pass that
+    /// reads only `j` then computes nothing else; through [`Neighborhood::for_each_with`] the
+    /// phase pass took 17–19 ms a step of Part A's 100k scene against 5–6 ms this way).
     #[inline]
     pub fn for_each(&self, i: usize, mut f: impl FnMut(usize, Vector<D>, f64)) {
-        self.for_each_with(i, |_, _| {}, |j, r_ij, r, ()| f(j, r_ij, r));
+        let xi = &self.position[i];
+        // A narrow row is widened into a buffer first, so that the body below is compiled once.
+        let mut buf: [u32; ROW_BUFFER];
+        let heap: Vec<u32>;
+        let row: &[u32] = match self.neighbors.of(i) {
+            Row::Wide(j) => j.as_slice(),
+            Row::Narrow(base, d) => {
+                let d = d.as_slice();
+                if d.len() <= ROW_BUFFER {
+                    buf = [0; ROW_BUFFER];
+                    for (b, &d) in buf.iter_mut().zip(d) {
+                        *b = base + u32::from(d);
+                    }
+                    &buf[..d.len()]
+                } else {
+                    heap = d.iter().map(|&d| base + u32::from(d)).collect();
+                    &heap
+                }
+            }
+        };
+        for &j in row {
+            let j = j as usize;
+            let r_ij = self.domain.displacement(xi, &self.position[j]);
+            f(j, r_ij, r_ij.norm());
+        }
     }
 
     /// Calls `f(j, r_ij, |r_ij|, k_j)` for every neighbour `j` of `i`, in list order, with the
@@ -91,6 +122,17 @@ impl<'a, const D: usize> Neighborhood<'a, D> {
     /// throughput; over arrays they run in vector registers, several pairs an instruction. The
     /// same operations on the same operands, summed in the same order: the same bits as one pair
     /// at a time. `pre` is given whole batches, its unused tail holding the distance 0.
+    ///
+    /// Measured on Part A's 100k scene (`dewsph run`, 20 steps, two cores, two runs of each
+    /// build interleaved): the density pass 31–33 ms → 22–24 ms, the force pass with the heat and
+    /// vapour beside it 88–91 → 68–71 ms. The gain is the vector units': the same per-pair work
+    /// in a loop of its own but one pair at a time (the square root and kernel per pair, not over
+    /// arrays) left the force pass where it was (93 and 95 ms against 93 and 99 ms before, one
+    /// session). Tried on top of this and not kept, each against this build in the same minutes:
+    /// each pair's conduction coefficient computed in the batch as well (the neighbours' fields
+    /// gathered into arrays first), the force pass 76 ms against 72; each neighbour's volume
+    /// `m/ρ` and specific humidity divided out in the batch, 73 ms against 65: the gathers cost
+    /// more than the divisions they put in vector registers.
     #[inline]
     pub fn for_each_with<P: Copy + Default>(
         &self,

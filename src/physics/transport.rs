@@ -1,8 +1,8 @@
 //! Heat and vapour transport in one pass over the pairs, and with them the flow's momentum sum:
 //! each particle's conduction row ([`heat::Row`]), vapour row ([`humidity::VapourRow`]) and,
 //! where the walk carries the flow, momentum row ([`MomentumSum`]) accumulated in the same
-//! walk of its neighbours, the pair's distance, kernel derivative and Brookshaw weight `F_ij`
-//! computed once for all. Each row is the one [`heat::conduction_rate`],
+//! walk of its neighbours, the pair's distance, kernel gradient and Brookshaw weight `F_ij`
+//! computed once for all ([`super::PairKernel`]). Each row is the one [`heat::conduction_rate`],
 //! [`humidity::vapour_rate`] or [`super::fluid::momentum`] accumulates, pair by pair in the same order,
 //! so the rates, the accelerations and the bounds are the same bits as the passes run apart
 //! (`tests/transport.rs`). On Part A's 100k scene the walk costs about 13 ms and the weight 20 ms
@@ -13,7 +13,8 @@
 //! passes, three runs of each build, interleaved). Finding the geometry of 16 pairs first and
 //! then adding their terms, so that the divisions of several pairs could overlap, was no faster
 //! there: 72.5 and 79.7 ms for the three passes against 71.1 and 71.0 ms (two runs of each,
-//! interleaved).
+//! interleaved). What did pay is computing a batch's square roots and kernels over arrays, in
+//! vector registers ([`super::Neighborhood::for_each_with`]).
 
 use rayon::prelude::*;
 
@@ -136,10 +137,10 @@ impl<const D: usize> Walk<'_, D> {
         if conducts || q.is_some() || a.is_some() {
             nb.for_each_kernel(i, |j, r_ij, r, k| {
                 if conducts {
-                    t.add(self.scheme, nb, fields, i, j, r, k.w);
+                    t.add(self.scheme, nb, fields, i, j, r, k.weight);
                 }
                 if let (Some(v), Some(q)) = (vapour, q.as_mut()) {
-                    q.add(v, i, j, r, k.w);
+                    q.add(v, i, j, r, k.weight);
                 }
                 if let (Some(m), Some(a)) = (self.momentum, a.as_mut()) {
                     m.add(a, j, r_ij, r, k);

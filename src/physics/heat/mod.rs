@@ -157,7 +157,9 @@ pub fn conduction_rate<const D: usize>(
                 return 0.0;
             }
             let mut acc = Row::start(fields, i);
-            nb.for_each_kernel(i, |j, _, r, k| acc.add(scheme, nb, fields, i, j, r, k.w));
+            nb.for_each_kernel(i, |j, _, r, k| {
+                acc.add(scheme, nb, fields, i, j, r, k.weight)
+            });
             let (sum, row) = acc.finish(fields, i, ambient);
             *out = sum;
             row

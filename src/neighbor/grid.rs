@@ -18,6 +18,9 @@
 //! two runs each interleaved with this one, on a later two-core machine where this pass took
 //! 32–34 ms: every candidate written and the row's length advanced by the test (no branch), 35 ms;
 //! the kept candidates gathered in a stack buffer of 64 and appended to the row at once, no faster.
+//! Nor did the vector units help here as they do in the pair sums: the candidates' distances
+//! computed 16 at a time over an array, then the kept ones appended without a branch, took
+//! 47–49 ms against 41 ms (two runs each, interleaved).
 
 use rayon::prelude::*;
 

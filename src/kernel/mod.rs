@@ -256,6 +256,13 @@ impl<const D: usize> Kernel<D> {
         if r <= 0.0 {
             return SVector::zeros();
         }
-        r_ij * (self.dw_dr(r) / r)
+        r_ij * Self::gradient_factor(r, self.dw_dr(r))
+    }
+
+    /// `W'(r)/r` from the derivative `dw = W'(r)`: the gradient is `r_ij` times it
+    /// ([`Kernel::gradient`]; a batch of pairs takes it alone). 0 at `r = 0`.
+    #[inline]
+    pub fn gradient_factor(r: f64, dw: f64) -> f64 {
+        if r <= 0.0 { 0.0 } else { dw / r }
     }
 }

@@ -47,7 +47,7 @@ impl PairKernel {
         for ((k, &r), &dw) in out.iter_mut().zip(r).zip(&dw) {
             *k = PairKernel {
                 weight: brookshaw::weight(r, dw, h),
-                grad: if r <= 0.0 { 0.0 } else { dw / r },
+                grad: Kernel::<D>::gradient_factor(r, dw),
             };
         }
     }

@@ -379,7 +379,9 @@ pub fn momentum<const D: usize>(
             *a = Vector::zeros();
             return;
         };
-        nb.for_each_kernel(i, |j, r_ij, r, k| sum.add(&mut row, j, r_ij, r, k));
+        nb.for_each_kernel(i, |j, r_ij, r, k| {
+            sum.add(&mut row, j, sum.pressure_term(j), r_ij, r, k)
+        });
         *a = sum.finish(row, i);
     });
 }
@@ -443,19 +445,42 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
     pub fn start(&self, i: usize) -> Option<MomentumRow<D>> {
         let (kind, _, density, velocity, _) = self.fields;
         (kind[i] == Kind::Air).then(|| MomentumRow {
-            pi: self
-                .pressure
-                .map_or(0.0, |p| p[i] / (density[i] * density[i])),
+            pi: self.pressure_term(i),
             rho_i: density[i],
             v_i: velocity[i],
             acc: Vector::zeros(),
         })
     }
 
-    /// Adds neighbour `j` at `r_ij = x_i − x_j`, `r = |r_ij|`, with the pair's kernel `k` (its
-    /// gradient's factor and Brookshaw weight).
+    /// `p_j/ρ_j²` of particle `j`, air or wall, in the pressure term (0 without the pressure
+    /// terms). A walk that has it from several rows divides it out once per particle.
     #[inline]
-    pub fn add(&self, row: &mut MomentumRow<D>, j: usize, r_ij: Vector<D>, r: f64, k: PairKernel) {
+    pub fn pressure_term(&self, j: usize) -> f64 {
+        let Some(p) = self.pressure else {
+            return 0.0;
+        };
+        let (kind, _, density, _, _) = self.fields;
+        let (p_j, rho_j) = if kind[j] == Kind::Air {
+            (p[j], density[j])
+        } else {
+            (self.wall.pressure[j], self.wall.density[j])
+        };
+        p_j / (rho_j * rho_j)
+    }
+
+    /// Adds neighbour `j` at `r_ij = x_i − x_j`, `r = |r_ij|`, with its pressure term `p_term`
+    /// ([`MomentumSum::pressure_term`]) and the pair's kernel `k` (its gradient's factor and
+    /// Brookshaw weight).
+    #[inline]
+    pub fn add(
+        &self,
+        row: &mut MomentumRow<D>,
+        j: usize,
+        p_term: f64,
+        r_ij: Vector<D>,
+        r: f64,
+        k: PairKernel,
+    ) {
         let (kind, mass, density, velocity, _) = self.fields;
         let (wall, params) = (self.wall, self.params);
         let (grad, w) = (r_ij * k.grad, k.weight);
@@ -469,9 +494,8 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
                 wall.velocity[j],
             )
         };
-        if let Some(p) = self.pressure {
-            let p_j = if air { p[j] } else { wall.pressure[j] };
-            row.acc -= grad * (m_j * (row.pi + p_j / (rho_j * rho_j)));
+        if self.pressure.is_some() {
+            row.acc -= grad * (m_j * (row.pi + p_term));
         }
         let v_ij = row.v_i - v_j;
         if params.viscosity > 0.0 && (air || params.no_slip) {

@@ -151,7 +151,9 @@ pub fn vapour_rate<const D: usize>(
                 return 0.0;
             }
             let mut acc = VapourRow::start(&f, i);
-            nb.for_each_kernel(i, |j, _, r, k| acc.add(&f, i, j, r, k.weight));
+            nb.for_each_kernel(i, |j, _, r, k| {
+                acc.add(&f, i, j, f.volume(j), f.specific_humidity(j), r, k.weight)
+            });
             let (sum, row) = acc.finish();
             *out = sum;
             row + extra_row.get(i).copied().unwrap_or(0.0)
@@ -177,6 +179,20 @@ pub struct VapourFields<'a, const D: usize> {
     pub vapour: &'a [f64],
 }
 
+impl<const D: usize> VapourFields<'_, D> {
+    /// `V_j = m_j/ρ_j`.
+    #[inline]
+    pub fn volume(&self, j: usize) -> f64 {
+        self.mass[j] / self.density[j]
+    }
+
+    /// `q_j = m_v,j/m_j`, the vapour's share of the particle's mass.
+    #[inline]
+    pub fn specific_humidity(&self, j: usize) -> f64 {
+        self.vapour[j] / self.mass[j]
+    }
+}
+
 /// One air particle's row of the vapour sum, pair by pair in the list's order: the mass rate
 /// `Σ_j m_i c_ij (q_j − q_i)` and the row's bound `Σ_j |c_ij|` of `dq_i/dt` (what
 /// [`vapour_rate`] and the fused transport pass, `physics::transport`, both accumulate).
@@ -192,31 +208,38 @@ impl VapourRow {
     #[inline]
     pub fn start<const D: usize>(f: &VapourFields<D>, i: usize) -> Self {
         VapourRow {
-            q_i: f.vapour[i] / f.mass[i],
+            q_i: f.specific_humidity(i),
             sum: 0.0,
             row: 0.0,
         }
     }
 
-    /// Adds pair `(i, j)` at distance `r` with Brookshaw weight `w` (nothing where `j` is solid).
+    /// Adds pair `(i, j)` at distance `r` with Brookshaw weight `w` (nothing where `j` is solid),
+    /// with the neighbour's volume `v_j` and specific humidity `q_j` given
+    /// ([`VapourFields::volume`], [`VapourFields::specific_humidity`]: a walk that shares them
+    /// with other rows divides each out once per particle).
     #[inline]
-    pub fn add<const D: usize>(&mut self, f: &VapourFields<D>, i: usize, j: usize, r: f64, w: f64) {
+    #[allow(clippy::too_many_arguments)]
+    pub fn add<const D: usize>(
+        &mut self,
+        f: &VapourFields<D>,
+        i: usize,
+        j: usize,
+        v_j: f64,
+        q_j: f64,
+        r: f64,
+        w: f64,
+    ) {
         if f.kind[j] != Kind::Air {
             return;
         }
-        let (density, mass) = (f.density, f.mass);
+        let density = f.density;
         let rho_bar = 2.0 * density[i] * density[j] / (density[i] + density[j]);
         // c_ij of dq_i/dt; the mass rate is m_i c_ij (q_j - q_i) = ρ̄ V_i V_j L (q_j - q_i) D.
-        let c = pair_coefficient_weighted(
-            f.scheme,
-            f.laplacian,
-            f.diffusivity,
-            mass[j] / density[j],
-            r,
-            w,
-        ) * rho_bar
+        let c = pair_coefficient_weighted(f.scheme, f.laplacian, f.diffusivity, v_j, r, w)
+            * rho_bar
             / density[i];
-        self.sum += mass[i] * c * (f.vapour[j] / mass[j] - self.q_i);
+        self.sum += f.mass[i] * c * (q_j - self.q_i);
         self.row += c.abs();
     }
 

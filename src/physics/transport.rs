@@ -14,7 +14,11 @@
 //! then adding their terms, so that the divisions of several pairs could overlap, was no faster
 //! there: 72.5 and 79.7 ms for the three passes against 71.1 and 71.0 ms (two runs of each,
 //! interleaved). What did pay is computing a batch's square roots and kernels over arrays, in
-//! vector registers ([`super::Neighborhood::for_each_with`]).
+//! vector registers ([`super::Neighborhood::for_each_with`]), and then dividing out once what
+//! depends on one particle alone ([`heat::Own`] per row, the neighbour terms per particle):
+//! the three passes 77–110 ms → 66–82 ms on the same scene (`dewsph run`, 20 steps, four runs of
+//! each build interleaved on a two-core machine whose speed varied; against the density pass of
+//! the same runs, whose code did not change, 3.1–3.4 times it → 2.3–2.4 times).
 
 use rayon::prelude::*;
 
@@ -28,6 +32,10 @@ use crate::particles::{Kind, Vector};
 /// every air particle into `vapour_rate` (0 for solids); returns the two Gershgorin bounds,
 /// conduction's and the vapour's (1/s), as [`heat::conduction_rate`] and
 /// [`humidity::vapour_rate`] (without another term's rows) return them.
+///
+/// # Panics
+/// If `vapour` reads another mass or density than `fields` (the walk divides each neighbour's
+/// volume out once for both rows).
 #[allow(clippy::too_many_arguments)]
 pub fn conduction_and_vapour_rates<const D: usize>(
     scheme: HeatScheme,
@@ -39,14 +47,7 @@ pub fn conduction_and_vapour_rates<const D: usize>(
     heat_rate: &mut [f64],
     vapour_rate: &mut [f64],
 ) -> (f64, f64) {
-    let walk = Walk {
-        scheme,
-        nb,
-        fields,
-        ambient,
-        vapour: Some(vapour),
-        momentum: None,
-    };
+    let walk = Walk::new(scheme, nb, fields, ambient, Some(vapour), None);
     heat_rate
         .par_iter_mut()
         .zip(vapour_rate.par_iter_mut())
@@ -62,6 +63,9 @@ pub fn conduction_and_vapour_rates<const D: usize>(
 /// [`conduction_and_vapour_rates`] and the accelerations of [`super::fluid::momentum`] (the sum
 /// `momentum` gives) into `acceleration`, in one walk of the pairs; the vapour only where
 /// `vapour` is given (else `vapour_rate` is left as it is and its bound is 0).
+///
+/// # Panics
+/// As [`conduction_and_vapour_rates`].
 #[allow(clippy::too_many_arguments)]
 pub fn forces_and_transport_rates<const D: usize>(
     scheme: HeatScheme,
@@ -80,14 +84,7 @@ pub fn forces_and_transport_rates<const D: usize>(
         momentum.smoothing_length(),
         "the flow's h is the kernel's"
     );
-    let walk = Walk {
-        scheme,
-        nb,
-        fields,
-        ambient,
-        vapour,
-        momentum: Some(momentum),
-    };
+    let walk = Walk::new(scheme, nb, fields, ambient, vapour, Some(momentum));
     let fill = |i: usize, a: &mut Vector<D>, h: &mut f64| {
         let (rates, bounds, acc) = walk.particle(i, active(i));
         (*a, *h) = (acc, rates.0);
@@ -122,9 +119,59 @@ struct Walk<'a, const D: usize> {
     ambient: Option<&'a AmbientTerm<'a>>,
     vapour: Option<&'a VapourFields<'a, D>>,
     momentum: Option<&'a MomentumSum<'a, D>>,
+    /// Each particle's terms as a neighbour, divided out once.
+    divided: Vec<Divided>,
 }
 
-impl<const D: usize> Walk<'_, D> {
+/// What the rows' pair terms read of a neighbour `j` that depends on `j` alone and costs a
+/// division: found once per particle, not once per pair. On Part A's 100k scene the walk was
+/// bound by the divider (about nine divisions a pair, four of them these); each is the
+/// expression its row would evaluate, so the sums are the same bits.
+#[derive(Clone, Copy, Debug, Default)]
+struct Divided {
+    /// [`heat::volume`].
+    volume: f64,
+    /// [`VapourFields::specific_humidity`] (0 without the vapour).
+    specific_humidity: f64,
+    /// [`MomentumSum::pressure_term`] (0 without the flow).
+    pressure_term: f64,
+}
+
+impl<'a, const D: usize> Walk<'a, D> {
+    fn new(
+        scheme: HeatScheme,
+        nb: &'a Neighborhood<'a, D>,
+        fields: &'a ThermalFields<'a>,
+        ambient: Option<&'a AmbientTerm<'a>>,
+        vapour: Option<&'a VapourFields<'a, D>>,
+        momentum: Option<&'a MomentumSum<'a, D>>,
+    ) -> Self {
+        let divided = (0..fields.kind.len())
+            .into_par_iter()
+            .map(|j| Divided {
+                volume: heat::volume(fields, j),
+                specific_humidity: vapour.map_or(0.0, |v| v.specific_humidity(j)),
+                pressure_term: momentum.map_or(0.0, |m| m.pressure_term(j)),
+            })
+            .collect();
+        // The vapour rows weigh by the conduction's volumes: both read the particles' own.
+        assert!(
+            vapour.is_none_or(|v| {
+                std::ptr::eq(v.mass, fields.mass) && std::ptr::eq(v.density, fields.density)
+            }),
+            "the vapour's mass and density are the conduction's"
+        );
+        Walk {
+            scheme,
+            nb,
+            fields,
+            ambient,
+            vapour,
+            momentum,
+            divided,
+        }
+    }
+
     /// Particle `i`'s `(dT/dt, dm_v/dt)`, its two rows' bounds and its acceleration (zero where
     /// the walk carries no flow, or `i` is a solid).
     #[inline]
@@ -136,14 +183,15 @@ impl<const D: usize> Walk<'_, D> {
         let mut a = self.momentum.and_then(|m| m.start(i));
         if conducts || q.is_some() || a.is_some() {
             nb.for_each_kernel(i, |j, r_ij, r, k| {
+                let d = self.divided[j];
                 if conducts {
-                    t.add(self.scheme, nb, fields, i, j, r, k.weight);
+                    t.add(self.scheme, nb, fields, j, d.volume, r, k.weight);
                 }
                 if let (Some(v), Some(q)) = (vapour, q.as_mut()) {
-                    q.add(v, i, j, r, k.weight);
+                    q.add(v, i, j, d.volume, d.specific_humidity, r, k.weight);
                 }
                 if let (Some(m), Some(a)) = (self.momentum, a.as_mut()) {
-                    m.add(a, j, r_ij, r, k);
+                    m.add(a, j, d.pressure_term, r_ij, r, k);
                 }
             });
         }

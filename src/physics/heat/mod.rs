@@ -89,50 +89,102 @@ pub fn pair_coefficient<const D: usize>(
     j: usize,
     r: f64,
 ) -> f64 {
-    pair_coefficient_weighted(scheme, nb, f, i, j, r, pair_weight(nb.kernel, r))
+    Own::of(f, i).coefficient(scheme, nb, f, j, volume(f, j), r, pair_weight(nb.kernel, r))
 }
 
-/// [`pair_coefficient`] with the pair's Brookshaw weight `w = F_ij` given (a pass that shares it
-/// with another operator computes it once; the second-order form does not use it).
+/// `V_j = m_j/ρ_j`, the volume a neighbour's term weighs by. A walk that reads it from several
+/// rows divides it out once per particle ([`crate::physics::transport`]).
 #[inline]
-pub fn pair_coefficient_weighted<const D: usize>(
-    scheme: HeatScheme,
-    nb: &Neighborhood<D>,
-    f: &ThermalFields,
-    i: usize,
-    j: usize,
-    r: f64,
-    w: f64,
-) -> f64 {
-    let (rho_i, rho_j) = (f.density[i], f.density[j]);
-    let v_j = f.mass[j] / rho_j;
-    let air_pair = f.kind[i] == Kind::Air && f.kind[j] == Kind::Air;
-    let scheme = if air_pair {
-        scheme
+pub fn volume(f: &ThermalFields, j: usize) -> f64 {
+    f.mass[j] / f.density[j]
+}
+
+/// The harmonic mean `4 k_i k_j/(k_i + k_j)` of Cleary & Monaghan's exchange (0 where both
+/// conductivities vanish).
+#[inline]
+fn harmonic_conductivity(k_i: f64, k_j: f64) -> f64 {
+    if k_i + k_j > 0.0 {
+        4.0 * k_i * k_j / (k_i + k_j)
     } else {
-        HeatScheme::ClearyMonaghan
-    };
-    match scheme {
-        HeatScheme::Eq10 => {
-            let alpha_i = f.conductivity[i] / (rho_i * f.heat_capacity[i]);
+        0.0
+    }
+}
+
+/// What the coefficients of a row read of its own particle `i`, found once per row: the
+/// divisions that depend on `i` alone, and the harmonic mean with a neighbour of the same
+/// conductivity (air's, in most pairs). A pair then divides only by what depends on `j`: on Part
+/// A's scene the force pass, whose walk carries the conduction, was bound by the divider.
+/// The same operations on the same operands as dividing pair by pair: the same bits.
+#[derive(Clone, Copy, Debug)]
+pub struct Own {
+    air: bool,
+    /// `ρ_i`.
+    rho: f64,
+    /// `ρ_i c_i`.
+    rho_c: f64,
+    /// `α_i = k_i/(ρ_i c_i)`.
+    alpha: f64,
+    /// `k_i`.
+    k: f64,
+    /// [`harmonic_conductivity`]`(k_i, k_i)`.
+    k_same: f64,
+}
+
+impl Own {
+    /// The row constants of particle `i`.
+    #[inline]
+    pub fn of(f: &ThermalFields, i: usize) -> Self {
+        let (rho, k) = (f.density[i], f.conductivity[i]);
+        let rho_c = rho * f.heat_capacity[i];
+        Own {
+            air: f.kind[i] == Kind::Air,
+            rho,
+            rho_c,
+            alpha: k / rho_c,
+            k,
+            k_same: harmonic_conductivity(k, k),
+        }
+    }
+
+    /// [`pair_coefficient`] of `i` and `j` at distance `r`, with the neighbour's volume `v_j`
+    /// ([`volume`]) and the pair's Brookshaw weight `w = F_ij` given (a walk that shares them
+    /// with other rows computes each once; the second-order form does not use `w`).
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn coefficient<const D: usize>(
+        &self,
+        scheme: HeatScheme,
+        nb: &Neighborhood<D>,
+        f: &ThermalFields,
+        j: usize,
+        v_j: f64,
+        r: f64,
+        w: f64,
+    ) -> f64 {
+        let scheme = if self.air && f.kind[j] == Kind::Air {
+            scheme
+        } else {
+            HeatScheme::ClearyMonaghan
+        };
+        match scheme {
             // (T_i - T_j) F_ij = c_ij (T_j - T_i) with c_ij = -F_ij (...).
-            -alpha_i * v_j * 4.0 * rho_i / (rho_i + rho_j) * w
-        }
-        HeatScheme::ClearyMonaghan => {
-            let (k_i, k_j) = (f.conductivity[i], f.conductivity[j]);
-            let k_mean = if k_i + k_j > 0.0 {
-                4.0 * k_i * k_j / (k_i + k_j)
-            } else {
-                0.0
-            };
-            -v_j * k_mean * w / (rho_i * f.heat_capacity[i])
-        }
-        HeatScheme::SecondOrder => {
-            let alpha_i = f.conductivity[i] / (rho_i * f.heat_capacity[i]);
-            if r > 0.0 {
-                alpha_i * v_j * nb.kernel.laplacian(r)
-            } else {
-                0.0
+            HeatScheme::Eq10 => -self.alpha * v_j * 4.0 * self.rho / (self.rho + f.density[j]) * w,
+            HeatScheme::ClearyMonaghan => {
+                let k_j = f.conductivity[j];
+                // A function of (k_i, k_j) alone: equal conductivities give the same bits.
+                let k_mean = if k_j == self.k {
+                    self.k_same
+                } else {
+                    harmonic_conductivity(self.k, k_j)
+                };
+                -v_j * k_mean * w / self.rho_c
+            }
+            HeatScheme::SecondOrder => {
+                if r > 0.0 {
+                    self.alpha * v_j * nb.kernel.laplacian(r)
+                } else {
+                    0.0
+                }
             }
         }
     }
@@ -158,7 +210,7 @@ pub fn conduction_rate<const D: usize>(
             }
             let mut acc = Row::start(fields, i);
             nb.for_each_kernel(i, |j, _, r, k| {
-                acc.add(scheme, nb, fields, i, j, r, k.weight)
+                acc.add(scheme, nb, fields, j, volume(fields, j), r, k.weight)
             });
             let (sum, row) = acc.finish(fields, i, ambient);
             *out = sum;
@@ -172,6 +224,7 @@ pub fn conduction_rate<const D: usize>(
 /// fused transport pass, `physics::transport`, both accumulate, so that both give the same bits).
 #[derive(Clone, Copy, Debug)]
 pub struct Row {
+    own: Own,
     t_i: f64,
     sum: f64,
     row: f64,
@@ -182,13 +235,15 @@ impl Row {
     #[inline]
     pub fn start(f: &ThermalFields, i: usize) -> Self {
         Row {
+            own: Own::of(f, i),
             t_i: f.temperature[i],
             sum: 0.0,
             row: 0.0,
         }
     }
 
-    /// Adds pair `(i, j)` at distance `r` with Brookshaw weight `w`.
+    /// Adds neighbour `j` at distance `r`, with its volume `v_j` ([`volume`]) and the pair's
+    /// Brookshaw weight `w`.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn add<const D: usize>(
@@ -196,12 +251,12 @@ impl Row {
         scheme: HeatScheme,
         nb: &Neighborhood<D>,
         f: &ThermalFields,
-        i: usize,
         j: usize,
+        v_j: f64,
         r: f64,
         w: f64,
     ) {
-        let c = pair_coefficient_weighted(scheme, nb, f, i, j, r, w);
+        let c = self.own.coefficient(scheme, nb, f, j, v_j, r, w);
         self.sum += c * (f.temperature[j] - self.t_i);
         self.row += c.abs();
     }

@@ -275,20 +275,25 @@ pub fn summation_density<const D: usize>(
     out: &mut [f64],
 ) {
     let w0 = nb.kernel.w(0.0);
+    // Each particle's mass as a neighbour, once per particle: the walk then reads one array, not
+    // the kind and one of two others at each pair.
+    let neighbour_mass: Vec<f64> = (0..kind.len())
+        .into_par_iter()
+        .map(|j| {
+            if kind[j] == Kind::Air {
+                mass[j]
+            } else {
+                wall_rest[j] * lattice_volume
+            }
+        })
+        .collect();
     out.par_iter_mut().enumerate().for_each(|(i, rho)| {
         if kind[i] != Kind::Air {
             *rho = density[i];
             return;
         }
         let mut sum = mass[i] * w0;
-        nb.for_each_w(i, |j, _, _, w| {
-            let m = if kind[j] == Kind::Air {
-                mass[j]
-            } else {
-                wall_rest[j] * lattice_volume
-            };
-            sum += m * w;
-        });
+        nb.for_each_w(i, |j, _, _, w| sum += neighbour_mass[j] * w);
         *rho = sum;
     });
 }

@@ -18,9 +18,14 @@
 //! two runs each interleaved with this one, on a later two-core machine where this pass took
 //! 32–34 ms: every candidate written and the row's length advanced by the test (no branch), 35 ms;
 //! the kept candidates gathered in a stack buffer of 64 and appended to the row at once, no faster.
-//! Nor did the vector units help here as they do in the pair sums: the candidates' distances
-//! computed 16 at a time over an array, then the kept ones appended without a branch, took
-//! 47–49 ms against 41 ms (two runs each, interleaved).
+//! The candidates' distances computed 16 at a time over an array gathered from the positions,
+//! then the kept ones appended without a branch, took 47–49 ms against 41 ms (two runs each,
+//! interleaved). What the vector units need is the positions laid out by axis: read from one
+//! plane of coordinates per axis in cell order, 16 candidates' distances at a time, and the kept
+//! ones appended from a bit mask ([`UniformGrid::bin`] lays the planes out), the pass took
+//! 49–66 ms against 64–74 ms (`dewsph run`, 20 steps, three runs of each build interleaved on a
+//! two-core machine whose speed varied; against the density pass of the same runs, 1.35–1.47
+//! times it against 1.61–1.72). Eight at a time was slower (1.74–1.76 times the density pass).
 
 use rayon::prelude::*;
 
@@ -53,10 +58,15 @@ pub struct UniformGrid<const D: usize> {
     /// `sorted[cell_start[c]..cell_start[c+1]]` are the particles in cell `c`.
     cell_start: Vec<usize>,
     cell_of: Vec<u32>,
-    /// Positions in cell order, wrapped into the box on periodic axes: the candidates of a cell are
-    /// one contiguous run of memory.
-    sorted_pos: Vec<Vector<D>>,
+    /// Positions in cell order, wrapped into the box on periodic axes, one plane per axis
+    /// ([`UniformGrid::plane`]), each [`LANES`] entries longer than the particles: the candidates
+    /// of a cell are one contiguous run of memory along each axis, which the search reads
+    /// [`LANES`] at a time.
+    planes: Vec<f64>,
 }
+
+/// Candidates whose distances the search computes at once, in vector registers.
+const LANES: usize = 16;
 
 impl<const D: usize> UniformGrid<D> {
     /// A grid for neighbours closer than `support`, [`SPLIT`] cells per support.
@@ -111,7 +121,7 @@ impl<const D: usize> UniformGrid<D> {
             sorted: Vec::new(),
             cell_start: Vec::new(),
             cell_of: Vec::new(),
-            sorted_pos: Vec::new(),
+            planes: Vec::new(),
         }
     }
 
@@ -189,14 +199,79 @@ impl<const D: usize> UniformGrid<D> {
             fill[c as usize] += 1;
         }
         let domain = self.domain;
-        self.sorted_pos.resize(positions.len(), Vector::zeros());
-        self.sorted_pos
-            .par_iter_mut()
-            .zip(self.sorted.par_iter())
-            .for_each(|(x, &i)| {
-                *x = positions[i as usize];
-                domain.wrap(x);
+        let stride = positions.len() + LANES;
+        self.planes.clear();
+        self.planes.resize(D * stride, f64::INFINITY);
+        let sorted = &self.sorted;
+        self.planes
+            .par_chunks_mut(stride)
+            .enumerate()
+            .for_each(|(axis, plane)| {
+                for (c, &i) in plane.iter_mut().zip(sorted) {
+                    let mut x = positions[i as usize];
+                    domain.wrap(&mut x);
+                    *c = x[axis];
+                }
             });
+    }
+
+    /// The coordinates along `axis` in cell order, [`LANES`] entries past the particles.
+    #[inline]
+    fn plane(&self, axis: usize) -> &[f64] {
+        let stride = self.sorted.len() + LANES;
+        &self.planes[axis * stride..(axis + 1) * stride]
+    }
+
+    /// Appends to `out`, in cell order, the particles of `span` (of the cell order) closer to `x`
+    /// than the support (`d² < s2`), `i` left out. The squared distances of [`LANES`] candidates
+    /// are computed over the planes first, in vector registers, and the kept ones appended from a
+    /// bit mask: the same list, in the same order, as testing the candidates one at a time, and
+    /// the same `d²`, `(dx² + dy²) + dz²` as `norm_squared` sums it (no multiply fused with an
+    /// add).
+    #[inline]
+    fn candidates(
+        &self,
+        span: std::ops::Range<usize>,
+        x: &Vector<D>,
+        s2: f64,
+        i: usize,
+        out: &mut Vec<u32>,
+    ) {
+        let mut k = span.start;
+        while k < span.end {
+            let mut d2 = [0.0f64; LANES];
+            for axis in 0..D {
+                let plane = &self.plane(axis)[k..k + LANES];
+                let xa = x[axis];
+                if axis == 0 {
+                    for (d, &p) in d2.iter_mut().zip(plane) {
+                        let e = xa - p;
+                        *d = e * e;
+                    }
+                } else {
+                    for (d, &p) in d2.iter_mut().zip(plane) {
+                        let e = xa - p;
+                        *d += e * e;
+                    }
+                }
+            }
+            let mut mask = 0u32;
+            for (t, &d) in d2.iter().enumerate() {
+                if d < s2 {
+                    mask |= 1 << t;
+                }
+            }
+            let take = (span.end - k).min(LANES);
+            mask &= (1u32 << take) - 1;
+            while mask != 0 {
+                let j = self.sorted[k + mask.trailing_zeros() as usize];
+                if j as usize != i {
+                    out.push(j);
+                }
+                mask &= mask - 1;
+            }
+            k += LANES;
+        }
     }
 
     /// Where each cell's run starts in [`UniformGrid::cell_order`] (`cells + 1` entries).
@@ -374,14 +449,7 @@ impl<const D: usize> UniformGrid<D> {
                         let before = scratch.len();
                         self.runs(&self.coords(&xi), &xi, |first, last, shift| {
                             let span = self.cell_start[first]..self.cell_start[last + 1];
-                            let xi_shifted = xi - shift;
-                            for (xj, &j) in
-                                self.sorted_pos[span.clone()].iter().zip(&self.sorted[span])
-                            {
-                                if (xi_shifted - xj).norm_squared() < s2 && j as usize != i {
-                                    scratch.push(j);
-                                }
-                            }
+                            self.candidates(span, &(xi - shift), s2, i, &mut scratch);
                         });
                         *count = scratch.len() - before;
                     }

@@ -1,14 +1,15 @@
 //! The divisions the pair sums take out of their loops against dividing pair by pair, bit for bit:
-//! a conduction row's own constants (`physics::heat::Own`: `ρ_i c_i`, `α_i` and the harmonic mean
+//! a conduction row's own constants (`physics::heat::RowConstants`: `ρ_i c_i`, `α_i` and the harmonic mean
 //! with an equal conductivity, found once per row) and the fused walk's neighbour terms
 //! (`physics::transport`: `V_j = m_j/ρ_j`, `q_j = m_v,j/m_j` and `p_j/ρ_j²`, found once per
 //! particle). The references below are the pair-by-pair expressions written out here, in the
 //! order the passes evaluated them before; any difference would move every committed result.
 //!
 //! The particles: a jittered periodic 3D lattice whose lower layers are a solid (another density,
-//! heat capacity and conductivity), air of scattered densities, temperatures and vapour, and a few
-//! air particles of another conductivity, so that a row meets equal and unequal conductivities,
-//! air–air and air–solid pairs.
+//! heat capacity and conductivity, a few solid particles not conducting at all), air of scattered
+//! densities, temperatures, velocities and vapour, and a few air particles of another
+//! conductivity, so that a row meets equal and unequal conductivities, two that vanish, air–air and
+//! air–solid pairs, approaching and receding pairs.
 
 use dewsph::domain::Domain;
 use dewsph::kernel::{Kernel, KernelKind};
@@ -87,9 +88,10 @@ fn case(kernel: &Kernel<3>) -> Case {
     let heat_capacity = (0..n)
         .map(|k| if solid(k) { 840.0 } else { 1005.0 })
         .collect();
-    // Every seventh air particle conducts differently.
+    // Every seventh air particle conducts differently; every fifth solid not at all.
     let conductivity = (0..n)
         .map(|k| match (solid(k), k % 7) {
+            (true, _) if k % 5 == 0 => 0.0,
             (true, _) => 1.05,
             (false, 0) => 0.031,
             (false, _) => 0.0262,
@@ -154,9 +156,13 @@ impl Case {
         }
     }
 
-    fn vapour_fields<'a>(&'a self, lap: &'a Kernel<3>) -> VapourFields<'a, 3> {
+    fn vapour_fields<'a>(
+        &'a self,
+        scheme: HumidityScheme,
+        lap: &'a Kernel<3>,
+    ) -> VapourFields<'a, 3> {
         VapourFields {
-            scheme: HumidityScheme::Brookshaw,
+            scheme,
             laplacian: lap,
             diffusivity: DIFFUSIVITY,
             kind: &self.kind,
@@ -203,8 +209,8 @@ impl Case {
         (sum, row)
     }
 
-    /// Brookshaw's vapour mass rate and row bound of air particle `i`, pair by pair.
-    fn vapour(&self, nb: &Neighborhood<3>, i: usize) -> (f64, f64) {
+    /// The vapour mass rate and row bound of air particle `i` under `scheme`, pair by pair.
+    fn vapour(&self, scheme: HumidityScheme, nb: &Neighborhood<3>, i: usize) -> (f64, f64) {
         let (rho, m, mv) = (&self.density, &self.mass, &self.vapour);
         let (mut sum, mut row) = (0.0, 0.0);
         nb.for_each(i, |j, _, r| {
@@ -212,38 +218,61 @@ impl Case {
                 return;
             }
             let rho_bar = 2.0 * rho[i] * rho[j] / (rho[i] + rho[j]);
-            let c =
-                -2.0 * DIFFUSIVITY * (m[j] / rho[j]) * pair_weight(nb.kernel, r) * rho_bar / rho[i];
+            let v_j = m[j] / rho[j];
+            let weight = match scheme {
+                HumidityScheme::Brookshaw => -2.0 * DIFFUSIVITY * v_j * pair_weight(nb.kernel, r),
+                HumidityScheme::Eq12(kind) if r > 0.0 => {
+                    DIFFUSIVITY * v_j * Kernel::<3>::new(kind, H).laplacian(r)
+                }
+                HumidityScheme::Eq12(_) => 0.0,
+            };
+            let c = weight * rho_bar / rho[i];
             sum += m[i] * c * (mv[j] / m[j] - mv[i] / m[i]);
             row += c.abs();
         });
         (sum, row)
     }
 
-    /// The pressure part of the acceleration of air particle `i`, pair by pair.
-    fn pressure_acceleration(
+    /// The acceleration of air particle `i`, pair by pair: the pressure, viscous and artificial
+    /// viscosity terms in that order, then the body force (`pressure: false` leaves the pressure
+    /// out).
+    fn acceleration(
         &self,
         nb: &Neighborhood<3>,
         p: &MomentumParams<3>,
+        pressure: bool,
         i: usize,
     ) -> Vector<3> {
-        let (rho, pr) = (&self.density, &self.pressure);
+        let (rho, pr, v) = (&self.density, &self.pressure, &self.velocity);
         let pi = pr[i] / (rho[i] * rho[i]);
+        let av = p.artificial_viscosity * p.sound_speed * H;
         let mut acc = Vector::<3>::zeros();
         nb.for_each(i, |j, r_ij, r| {
             let grad = nb.kernel.gradient(&r_ij, r);
-            let (m_j, rho_j, p_j) = if self.kind[j] == Kind::Air {
-                (self.mass[j], rho[j], pr[j])
+            let air = self.kind[j] == Kind::Air;
+            let (m_j, rho_j, p_j, v_j) = if air {
+                (self.mass[j], rho[j], pr[j], v[j])
             } else {
                 (
                     self.wall.rest_density[j] * p.lattice_volume,
                     self.wall.density[j],
                     self.wall.pressure[j],
+                    self.wall.velocity[j],
                 )
             };
-            acc -= grad * (m_j * (pi + p_j / (rho_j * rho_j)));
+            if pressure {
+                acc -= grad * (m_j * (pi + p_j / (rho_j * rho_j)));
+            }
+            let v_ij = v[i] - v_j;
+            let coef = m_j * p.viscosity * (rho[i] + rho_j) / (rho[i] * rho_j);
+            acc += v_ij * (coef * pair_weight(nb.kernel, r));
+            let vr = v_ij.dot(&r_ij);
+            if av > 0.0 && air && vr < 0.0 {
+                let pi_ij = -av * vr / (0.5 * (rho[i] + rho_j) * (r * r + 0.01 * H * H));
+                acc -= grad * (m_j * pi_ij);
+            }
         });
-        acc
+        acc + p.body_acceleration(self.temperature[i])
     }
 }
 
@@ -275,70 +304,72 @@ fn the_fused_walk_is_the_pair_by_pair_expressions_bit_for_bit() {
     let c = case(&kernel);
     let nb = c.neighborhood(&kernel);
     let n = c.position.len();
-    let lap = laplacian_kernel(HumidityScheme::Brookshaw, &kernel);
-    let vapour = c.vapour_fields(&lap);
+    let air = |i: usize| c.kind[i] == Kind::Air;
+    let vapour_reference = |scheme: HumidityScheme| -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                if air(i) {
+                    c.vapour(scheme, &nb, i).0
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    };
+    // Without the flow: every heat operator beside each vapour operator, and the vapour pass
+    // alone.
+    for vapour_scheme in [
+        HumidityScheme::Brookshaw,
+        HumidityScheme::Eq12(KernelKind::WendlandC2),
+    ] {
+        let lap = laplacian_kernel(vapour_scheme, &kernel);
+        let vapour = c.vapour_fields(vapour_scheme, &lap);
+        let reference_vapour = vapour_reference(vapour_scheme);
+        for scheme in HeatScheme::ALL {
+            let reference_heat: Vec<f64> = (0..n).map(|i| c.conduction(scheme, &nb, i).0).collect();
+            let (mut heat, mut vap) = (vec![0.0; n], vec![0.0; n]);
+            conduction_and_vapour_rates(
+                scheme,
+                &nb,
+                &c.thermal(),
+                |_| true,
+                None,
+                &vapour,
+                &mut heat,
+                &mut vap,
+            );
+            let what = format!("{scheme:?} beside {vapour_scheme:?}");
+            assert_eq!(bits(&heat), bits(&reference_heat), "{what}: the conduction");
+            assert_eq!(bits(&vap), bits(&reference_vapour), "{what}: the vapour");
+        }
+        let mut apart = vec![0.0; n];
+        vapour_rate(
+            vapour_scheme,
+            &nb,
+            &c.kind,
+            &c.mass,
+            &c.density,
+            &c.vapour,
+            DIFFUSIVITY,
+            &[],
+            &mut apart,
+        );
+        assert_eq!(
+            bits(&apart),
+            bits(&reference_vapour),
+            "{vapour_scheme:?} alone"
+        );
+        assert!(apart.iter().any(|&q| q != 0.0));
+    }
+
+    // With the flow: the accelerations against the pair-by-pair sums, with and without the
+    // pressure terms and the artificial viscosity, and against the momentum pass alone; the
+    // conduction and the vapour beside them.
     let scheme = HeatScheme::ClearyMonaghan;
     let reference_heat: Vec<f64> = (0..n).map(|i| c.conduction(scheme, &nb, i).0).collect();
-    let reference_vapour: Vec<f64> = (0..n)
-        .map(|i| {
-            if c.kind[i] == Kind::Air {
-                c.vapour(&nb, i).0
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    // Without the flow.
-    let (mut heat, mut vap) = (vec![0.0; n], vec![0.0; n]);
-    conduction_and_vapour_rates(
-        scheme,
-        &nb,
-        &c.thermal(),
-        |_| true,
-        None,
-        &vapour,
-        &mut heat,
-        &mut vap,
-    );
-    assert_eq!(bits(&heat), bits(&reference_heat), "the conduction");
-    assert_eq!(bits(&vap), bits(&reference_vapour), "the vapour");
-    let mut apart = vec![0.0; n];
-    vapour_rate(
-        HumidityScheme::Brookshaw,
-        &nb,
-        &c.kind,
-        &c.mass,
-        &c.density,
-        &c.vapour,
-        DIFFUSIVITY,
-        &[],
-        &mut apart,
-    );
-    assert_eq!(
-        bits(&apart),
-        bits(&reference_vapour),
-        "the vapour pass alone"
-    );
-
-    // With the flow: its pressure part against the pair-by-pair sum, the whole against the
-    // momentum pass alone.
-    let params = MomentumParams {
-        gravity: Vector::zeros(),
-        up: Vector::<3>::new(0.0, 0.0, 1.0),
-        viscosity: 1.5e-5,
-        artificial_viscosity: 0.0,
-        sound_speed: 10.0,
-        smoothing_length: H,
-        convection: ConvectionModel {
-            rest_density: 1.2,
-            density_coefficient: 0.0,
-            buoyancy_coefficient: 0.0,
-            max_temperature: 100.0,
-        },
-        body_force: BodyForce::FullGravity,
-        lattice_volume: DX * DX * DX,
-        no_slip: true,
-    };
+    let lap = laplacian_kernel(HumidityScheme::Brookshaw, &kernel);
+    let vapour = c.vapour_fields(HumidityScheme::Brookshaw, &lap);
+    let reference_vapour = vapour_reference(HumidityScheme::Brookshaw);
     let flow = (
         &c.kind[..],
         &c.mass[..],
@@ -346,12 +377,26 @@ fn the_fused_walk_is_the_pair_by_pair_expressions_bit_for_bit() {
         &c.velocity[..],
         &c.temperature[..],
     );
-    let fused = |pressure: Option<&[f64]>, viscosity: f64| {
+    for (pressure, artificial) in [(true, 0.0), (true, 0.1), (false, 0.1)] {
         let params = MomentumParams {
-            viscosity,
-            ..params
+            gravity: Vector::<3>::new(0.0, 0.0, -9.81),
+            up: Vector::<3>::new(0.0, 0.0, 1.0),
+            viscosity: 1.5e-5,
+            artificial_viscosity: artificial,
+            sound_speed: 10.0,
+            smoothing_length: H,
+            convection: ConvectionModel {
+                rest_density: 1.2,
+                density_coefficient: 0.0,
+                buoyancy_coefficient: 0.0,
+                max_temperature: 100.0,
+            },
+            body_force: BodyForce::FullGravity,
+            lattice_volume: DX * DX * DX,
+            no_slip: true,
         };
-        let sum = MomentumSum::new(flow, pressure, &c.wall, &params);
+        let p = pressure.then_some(&c.pressure[..]);
+        let sum = MomentumSum::new(flow, p, &c.wall, &params);
         let mut acc = vec![Vector::<3>::zeros(); n];
         let (mut heat, mut vap) = (vec![0.0; n], vec![0.0; n]);
         forces_and_transport_rates(
@@ -366,16 +411,21 @@ fn the_fused_walk_is_the_pair_by_pair_expressions_bit_for_bit() {
             &mut heat,
             &mut vap,
         );
-        assert_eq!(
-            bits(&heat),
-            bits(&reference_heat),
-            "the conduction beside the flow"
-        );
-        assert_eq!(
-            bits(&vap),
-            bits(&reference_vapour),
-            "the vapour beside the flow"
-        );
+        let what = format!("pressure {pressure}, artificial viscosity {artificial}");
+        assert_eq!(bits(&heat), bits(&reference_heat), "{what}: the conduction");
+        assert_eq!(bits(&vap), bits(&reference_vapour), "{what}: the vapour");
+        for i in 0..n {
+            let expected = if air(i) {
+                c.acceleration(&nb, &params, pressure, i)
+            } else {
+                Vector::zeros()
+            };
+            assert_eq!(
+                acc[i].map(f64::to_bits),
+                expected.map(f64::to_bits),
+                "{what}: particle {i}'s acceleration"
+            );
+        }
         let mut alone = vec![Vector::<3>::zeros(); n];
         let (kind, mass, density, velocity, temperature) = flow;
         momentum(
@@ -383,32 +433,13 @@ fn the_fused_walk_is_the_pair_by_pair_expressions_bit_for_bit() {
             kind,
             mass,
             density,
-            pressure,
+            p,
             velocity,
             temperature,
             &c.wall,
             &params,
             &mut alone,
         );
-        assert!(
-            acc == alone,
-            "the fused flow against the momentum pass alone"
-        );
-        acc
-    };
-    let pressure_only = fused(Some(&c.pressure), 0.0);
-    for i in 0..n {
-        let expected = if c.kind[i] == Kind::Air {
-            c.pressure_acceleration(&nb, &params, i) + params.body_acceleration(c.temperature[i])
-        } else {
-            Vector::zeros()
-        };
-        assert_eq!(
-            pressure_only[i].map(f64::to_bits),
-            expected.map(f64::to_bits),
-            "particle {i}: the pressure acceleration"
-        );
+        assert!(acc == alone, "{what}: the momentum pass alone");
     }
-    fused(Some(&c.pressure), params.viscosity);
-    fused(None, params.viscosity);
 }

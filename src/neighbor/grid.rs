@@ -14,9 +14,10 @@
 //! sweep takes an hour), so it waits for those to be recomputed (measured on Part A's 100k scene,
 //! two cores: the pass took about 48 ms at `split = 1`, 49 ms before the skipping, 46 at 2).
 //!
-//! The candidate test is a branch. Two forms that keep the list were measured on the same scene,
-//! two runs each interleaved with this one, on a later two-core machine where this pass took
-//! 32–34 ms: every candidate written and the row's length advanced by the test (no branch), 35 ms;
+//! The candidate test, one candidate at a time, was a branch. Two forms that kept the list were
+//! measured on the same scene, two runs each interleaved with it, on a later two-core machine
+//! where this pass took 32–34 ms: every candidate written and the row's length advanced by the
+//! test (no branch), 35 ms;
 //! the kept candidates gathered in a stack buffer of 64 and appended to the row at once, no faster.
 //! The candidates' distances computed 16 at a time over an array gathered from the positions,
 //! then the kept ones appended without a branch, took 47–49 ms against 41 ms (two runs each,
@@ -65,8 +66,10 @@ pub struct UniformGrid<const D: usize> {
     planes: Vec<f64>,
 }
 
-/// Candidates whose distances the search computes at once, in vector registers.
+/// Candidates whose distances the search computes at once, in vector registers (at most 32: one
+/// bit of a `u32` mask each).
 const LANES: usize = 16;
+const _: () = assert!(LANES <= 32);
 
 impl<const D: usize> UniformGrid<D> {
     /// A grid for neighbours closer than `support`, [`SPLIT`] cells per support.
@@ -202,17 +205,19 @@ impl<const D: usize> UniformGrid<D> {
         let stride = positions.len() + LANES;
         self.planes.clear();
         self.planes.resize(D * stride, f64::INFINITY);
-        let sorted = &self.sorted;
-        self.planes
-            .par_chunks_mut(stride)
-            .enumerate()
-            .for_each(|(axis, plane)| {
-                for (c, &i) in plane.iter_mut().zip(sorted) {
-                    let mut x = positions[i as usize];
-                    domain.wrap(&mut x);
-                    *c = x[axis];
-                }
-            });
+        let (sorted, n) = (&self.sorted, positions.len());
+        for (axis, plane) in self.planes.chunks_mut(stride).enumerate() {
+            plane[..n]
+                .par_chunks_mut(CHUNK)
+                .zip(sorted.par_chunks(CHUNK))
+                .for_each(|(plane, sorted)| {
+                    for (c, &i) in plane.iter_mut().zip(sorted) {
+                        let mut x = positions[i as usize];
+                        domain.wrap(&mut x);
+                        *c = x[axis];
+                    }
+                });
+        }
     }
 
     /// The coordinates along `axis` in cell order, [`LANES`] entries past the particles.
@@ -227,7 +232,7 @@ impl<const D: usize> UniformGrid<D> {
     /// are computed over the planes first, in vector registers, and the kept ones appended from a
     /// bit mask: the same list, in the same order, as testing the candidates one at a time, and
     /// the same `d²`, `(dx² + dy²) + dz²` as `norm_squared` sums it (no multiply fused with an
-    /// add).
+    /// add; nalgebra sums four or more components in another order, hence `D ≤ 3`).
     #[inline]
     fn candidates(
         &self,
@@ -237,6 +242,7 @@ impl<const D: usize> UniformGrid<D> {
         i: usize,
         out: &mut Vec<u32>,
     ) {
+        const { assert!(D <= 3) };
         let mut k = span.start;
         while k < span.end {
             let mut d2 = [0.0f64; LANES];
@@ -262,7 +268,7 @@ impl<const D: usize> UniformGrid<D> {
                 }
             }
             let take = (span.end - k).min(LANES);
-            mask &= (1u32 << take) - 1;
+            mask &= u32::MAX >> (32 - take);
             while mask != 0 {
                 let j = self.sorted[k + mask.trailing_zeros() as usize];
                 if j as usize != i {

@@ -132,7 +132,8 @@ impl<'a, const D: usize> Neighborhood<'a, D> {
     /// each pair's conduction coefficient computed in the batch as well (the neighbours' fields
     /// gathered into arrays first), the force pass 76 ms against 72; each neighbour's volume
     /// `m/ρ` and specific humidity divided out in the batch, 73 ms against 65: the gathers cost
-    /// more than the divisions they put in vector registers.
+    /// more than the divisions they put in vector registers. Divided out once per particle
+    /// instead, before the walk, they do pay ([`transport`]).
     #[inline]
     pub fn for_each_with<P: Copy + Default>(
         &self,

@@ -15,10 +15,13 @@
 //! there: 72.5 and 79.7 ms for the three passes against 71.1 and 71.0 ms (two runs of each,
 //! interleaved). What did pay is computing a batch's square roots and kernels over arrays, in
 //! vector registers ([`super::Neighborhood::for_each_with`]), and then dividing out once what
-//! depends on one particle alone ([`heat::Own`] per row, the neighbour terms per particle):
+//! depends on one particle alone ([`heat::RowConstants`] per row, the neighbour terms per particle):
 //! the three passes 77–110 ms → 66–82 ms on the same scene (`dewsph run`, 20 steps, four runs of
 //! each build interleaved on a two-core machine whose speed varied; against the density pass of
-//! the same runs, whose code did not change, 3.1–3.4 times it → 2.3–2.4 times).
+//! the same runs, which that change left alone, 3.1–3.4 times it → 2.3–2.4 times). Dividing out
+//! the rest too (the three divisions a pair left, each by what depends on both particles) would
+//! not pay: a build that multiplied instead, wrong but with the same memory traffic, ran the
+//! three passes no faster (2.48–2.72 times the density pass against 2.48–2.65).
 
 use rayon::prelude::*;
 
@@ -120,7 +123,7 @@ struct Walk<'a, const D: usize> {
     vapour: Option<&'a VapourFields<'a, D>>,
     momentum: Option<&'a MomentumSum<'a, D>>,
     /// Each particle's terms as a neighbour, divided out once.
-    divided: Vec<Divided>,
+    divided: Vec<NeighbourTerms>,
 }
 
 /// What the rows' pair terms read of a neighbour `j` that depends on `j` alone and costs a
@@ -128,7 +131,7 @@ struct Walk<'a, const D: usize> {
 /// bound by the divider (about nine divisions a pair, four of them these); each is the
 /// expression its row would evaluate, so the sums are the same bits.
 #[derive(Clone, Copy, Debug, Default)]
-struct Divided {
+struct NeighbourTerms {
     /// [`heat::volume`].
     volume: f64,
     /// [`VapourFields::specific_humidity`] (0 without the vapour).
@@ -146,14 +149,6 @@ impl<'a, const D: usize> Walk<'a, D> {
         vapour: Option<&'a VapourFields<'a, D>>,
         momentum: Option<&'a MomentumSum<'a, D>>,
     ) -> Self {
-        let divided = (0..fields.kind.len())
-            .into_par_iter()
-            .map(|j| Divided {
-                volume: heat::volume(fields, j),
-                specific_humidity: vapour.map_or(0.0, |v| v.specific_humidity(j)),
-                pressure_term: momentum.map_or(0.0, |m| m.pressure_term(j)),
-            })
-            .collect();
         // The vapour rows weigh by the conduction's volumes: both read the particles' own.
         assert!(
             vapour.is_none_or(|v| {
@@ -161,6 +156,14 @@ impl<'a, const D: usize> Walk<'a, D> {
             }),
             "the vapour's mass and density are the conduction's"
         );
+        let divided = (0..fields.kind.len())
+            .into_par_iter()
+            .map(|j| NeighbourTerms {
+                volume: heat::volume(fields, j),
+                specific_humidity: vapour.map_or(0.0, |v| v.specific_humidity(j)),
+                pressure_term: momentum.map_or(0.0, |m| m.pressure_term(j)),
+            })
+            .collect();
         Walk {
             scheme,
             nb,

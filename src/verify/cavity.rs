@@ -420,9 +420,10 @@ fn wall_nusselt(sim: &Simulation<2, CpuBackend<2>>) -> [f64; 2] {
                 continue;
             }
             let mut w = 0.0;
+            let own = heat::RowConstants::of(&fields, j);
             nb.for_each(j, |i, _, r| {
                 if p.kind[i] == Kind::Air {
-                    let c = heat::pair_coefficient(b.cfg.heat, &nb, &fields, j, i, r);
+                    let c = own.pair(b.cfg.heat, &nb, &fields, i, r);
                     w += c * (t[i] - t[j]);
                 }
             });

@@ -171,8 +171,9 @@ impl<const D: usize> CpuBackend<D> {
             .filter(|&j| fixed[id[j] as usize])
             .map(|j| {
                 let mut w = 0.0;
+                let own = heat::RowConstants::of(&fields, j);
                 nb.for_each(j, |i, _, r| {
-                    let c = heat::pair_coefficient(scheme, &nb, &fields, j, i, r);
+                    let c = own.pair(scheme, &nb, &fields, i, r);
                     w += c * (fields.temperature[i] - fields.temperature[j]);
                 });
                 fields.mass[j] * fields.heat_capacity[j] * w

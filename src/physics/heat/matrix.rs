@@ -8,7 +8,7 @@
 
 use faer::sparse::{SparseColMat, Triplet};
 
-use super::{HeatScheme, ThermalFields, pair_coefficient};
+use super::{HeatScheme, RowConstants, ThermalFields};
 use crate::physics::Neighborhood;
 
 /// Assembles `A` (n × n, CSC, f64).
@@ -25,8 +25,9 @@ pub fn assemble<const D: usize>(
             continue;
         }
         let mut diag = 0.0;
+        let own = RowConstants::of(fields, i);
         nb.for_each(i, |j, _, r| {
-            let c = pair_coefficient(scheme, nb, fields, i, j, r);
+            let c = own.pair(scheme, nb, fields, j, r);
             if c != 0.0 {
                 t.push(Triplet::new(i, j, c));
                 diag -= c;

@@ -89,7 +89,7 @@ pub fn pair_coefficient<const D: usize>(
     j: usize,
     r: f64,
 ) -> f64 {
-    Own::of(f, i).coefficient(scheme, nb, f, j, volume(f, j), r, pair_weight(nb.kernel, r))
+    RowConstants::of(f, i).pair(scheme, nb, f, j, r)
 }
 
 /// `V_j = m_j/ρ_j`, the volume a neighbour's term weighs by. A walk that reads it from several
@@ -116,7 +116,7 @@ fn harmonic_conductivity(k_i: f64, k_j: f64) -> f64 {
 /// A's scene the force pass, whose walk carries the conduction, was bound by the divider.
 /// The same operations on the same operands as dividing pair by pair: the same bits.
 #[derive(Clone, Copy, Debug)]
-pub struct Own {
+pub struct RowConstants {
     air: bool,
     /// `ρ_i`.
     rho: f64,
@@ -130,13 +130,13 @@ pub struct Own {
     k_same: f64,
 }
 
-impl Own {
+impl RowConstants {
     /// The row constants of particle `i`.
     #[inline]
     pub fn of(f: &ThermalFields, i: usize) -> Self {
         let (rho, k) = (f.density[i], f.conductivity[i]);
         let rho_c = rho * f.heat_capacity[i];
-        Own {
+        RowConstants {
             air: f.kind[i] == Kind::Air,
             rho,
             rho_c,
@@ -144,6 +144,20 @@ impl Own {
             k,
             k_same: harmonic_conductivity(k, k),
         }
+    }
+
+    /// [`pair_coefficient`] of `i` and `j` at distance `r`: for a caller that walks one row's
+    /// pairs (the row's constants found once).
+    #[inline]
+    pub fn pair<const D: usize>(
+        &self,
+        scheme: HeatScheme,
+        nb: &Neighborhood<D>,
+        f: &ThermalFields,
+        j: usize,
+        r: f64,
+    ) -> f64 {
+        self.coefficient(scheme, nb, f, j, volume(f, j), r, pair_weight(nb.kernel, r))
     }
 
     /// [`pair_coefficient`] of `i` and `j` at distance `r`, with the neighbour's volume `v_j`
@@ -224,7 +238,7 @@ pub fn conduction_rate<const D: usize>(
 /// fused transport pass, `physics::transport`, both accumulate, so that both give the same bits).
 #[derive(Clone, Copy, Debug)]
 pub struct Row {
-    own: Own,
+    own: RowConstants,
     t_i: f64,
     sum: f64,
     row: f64,
@@ -235,7 +249,7 @@ impl Row {
     #[inline]
     pub fn start(f: &ThermalFields, i: usize) -> Self {
         Row {
-            own: Own::of(f, i),
+            own: RowConstants::of(f, i),
             t_i: f.temperature[i],
             sum: 0.0,
             row: 0.0,
@@ -275,7 +289,7 @@ impl Row {
         {
             let g = amb.coupling[i];
             if g > 0.0 {
-                let c_bar = amb.model.conductivity / (f.density[i] * f.heat_capacity[i]);
+                let c_bar = amb.model.conductivity / self.own.rho_c;
                 self.sum += c_bar * g * (amb.model.temperature_at(amb.time_s) - self.t_i);
                 self.row += c_bar * g;
             }

@@ -379,13 +379,24 @@ pub fn momentum<const D: usize>(
     );
     let h = nb.kernel.smoothing_length();
     assert_eq!(h, params.smoothing_length, "the flow's h is the kernel's");
+    // Each particle's pressure term once, not at each of its pairs, as the fused walk does: on
+    // Part A's 100k scene this pass alone took 41-50 ms against 52-58 ms (criterion, three runs
+    // of each build interleaved on two cores; 1.19-1.39 times the density pass against 1.64-2.02).
+    let p_terms: Vec<f64> = match pressure {
+        Some(_) => (0..kind.len())
+            .into_par_iter()
+            .map(|j| sum.pressure_term(j))
+            .collect(),
+        None => Vec::new(),
+    };
+    let p_term = |j: usize| p_terms.get(j).copied().unwrap_or(0.0);
     acceleration.par_iter_mut().enumerate().for_each(|(i, a)| {
         let Some(mut row) = sum.start(i) else {
             *a = Vector::zeros();
             return;
         };
         nb.for_each_kernel(i, |j, r_ij, r, k| {
-            sum.add(&mut row, j, sum.pressure_term(j), r_ij, r, k)
+            sum.add(&mut row, j, p_term(j), r_ij, r, k)
         });
         *a = sum.finish(row, i);
     });

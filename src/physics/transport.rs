@@ -18,10 +18,11 @@
 //! depends on one particle alone ([`heat::RowConstants`] per row, the neighbour terms per particle):
 //! the three passes 77–110 ms → 66–82 ms on the same scene (`dewsph run`, 20 steps, four runs of
 //! each build interleaved on a two-core machine whose speed varied; against the density pass of
-//! the same runs, which that change left alone, 3.1–3.4 times it → 2.3–2.4 times). Dividing out
-//! the rest too (the three divisions a pair left, each by what depends on both particles) would
-//! not pay: a build that multiplied instead, wrong but with the same memory traffic, ran the
-//! three passes no faster (2.48–2.72 times the density pass against 2.48–2.65).
+//! the same runs, which that change left alone, 3.1–3.4 times it → 2.3–2.4 times). Taking out
+//! the four divisions a pair has left (the vapour's harmonic-mean density and its `/ρ_i`, the
+//! viscous `ρ_i ρ_j`, the conduction's `/ρ_i c_i`) would not pay: a build that multiplied
+//! instead, wrong but with the same memory traffic, ran the three passes no faster (2.48–2.72
+//! times the density pass against 2.48–2.65).
 
 use rayon::prelude::*;
 

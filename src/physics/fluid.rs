@@ -379,25 +379,12 @@ pub fn momentum<const D: usize>(
     );
     let h = nb.kernel.smoothing_length();
     assert_eq!(h, params.smoothing_length, "the flow's h is the kernel's");
-    // Each particle's pressure term once, not at each of its pairs, as the fused walk does: on
-    // Part A's 100k scene this pass alone took 41-50 ms against 52-58 ms (criterion, three runs
-    // of each build interleaved on two cores; 1.19-1.39 times the density pass against 1.64-2.02).
-    let p_terms: Vec<f64> = match pressure {
-        Some(_) => (0..kind.len())
-            .into_par_iter()
-            .map(|j| sum.pressure_term(j))
-            .collect(),
-        None => Vec::new(),
-    };
-    let p_term = |j: usize| p_terms.get(j).copied().unwrap_or(0.0);
     acceleration.par_iter_mut().enumerate().for_each(|(i, a)| {
         let Some(mut row) = sum.start(i) else {
             *a = Vector::zeros();
             return;
         };
-        nb.for_each_kernel(i, |j, r_ij, r, k| {
-            sum.add(&mut row, j, p_term(j), r_ij, r, k)
-        });
+        nb.for_each_kernel(i, |j, r_ij, r, k| sum.add(&mut row, j, r_ij, r, k));
         *a = sum.finish(row, i);
     });
 }
@@ -419,6 +406,11 @@ pub struct MomentumSum<'a, const D: usize> {
     av: f64,
     /// `η² = 0.01 h²`.
     eta2: f64,
+    /// Each particle's [`MomentumSum::pressure_term`], found once for all its pairs (empty
+    /// without the pressure terms): on Part A's 100k scene the force pass alone took 41–50 ms
+    /// against 52–58 ms dividing at each pair (criterion, three runs of each build interleaved on
+    /// two cores; 1.19–1.39 times the density pass against 1.64–2.02).
+    pressure_terms: Vec<f64>,
 }
 
 /// One air particle's momentum sum so far.
@@ -440,9 +432,17 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
         params: &'a MomentumParams<D>,
     ) -> Self {
         let h = params.smoothing_length;
+        let pressure_terms = match pressure {
+            Some(p) => (0..fields.0.len())
+                .into_par_iter()
+                .map(|j| Self::pressure_term(fields, p, wall, j))
+                .collect(),
+            None => Vec::new(),
+        };
         MomentumSum {
             fields,
             pressure,
+            pressure_terms,
             wall,
             params,
             av: params.artificial_viscosity * params.sound_speed * h,
@@ -461,42 +461,28 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
     pub fn start(&self, i: usize) -> Option<MomentumRow<D>> {
         let (kind, _, density, velocity, _) = self.fields;
         (kind[i] == Kind::Air).then(|| MomentumRow {
-            pi: self.pressure_term(i),
+            pi: self.pressure_terms.get(i).copied().unwrap_or(0.0),
             rho_i: density[i],
             v_i: velocity[i],
             acc: Vector::zeros(),
         })
     }
 
-    /// `p_j/ρ_j²` of particle `j`, air or wall, in the pressure term (0 without the pressure
-    /// terms). A walk that has it from several rows divides it out once per particle.
-    #[inline]
-    pub fn pressure_term(&self, j: usize) -> f64 {
-        let Some(p) = self.pressure else {
-            return 0.0;
-        };
-        let (kind, _, density, _, _) = self.fields;
+    /// `p_j/ρ_j²` of particle `j`, air (its pressure `p`) or wall, in the pressure term.
+    fn pressure_term(fields: MomentumFields<D>, p: &[f64], wall: &WallState<D>, j: usize) -> f64 {
+        let (kind, _, density, _, _) = fields;
         let (p_j, rho_j) = if kind[j] == Kind::Air {
             (p[j], density[j])
         } else {
-            (self.wall.pressure[j], self.wall.density[j])
+            (wall.pressure[j], wall.density[j])
         };
         p_j / (rho_j * rho_j)
     }
 
-    /// Adds neighbour `j` at `r_ij = x_i − x_j`, `r = |r_ij|`, with its pressure term `p_term`
-    /// ([`MomentumSum::pressure_term`]) and the pair's kernel `k` (its gradient's factor and
-    /// Brookshaw weight).
+    /// Adds neighbour `j` at `r_ij = x_i − x_j`, `r = |r_ij|`, with the pair's kernel `k` (its
+    /// gradient's factor and Brookshaw weight).
     #[inline]
-    pub fn add(
-        &self,
-        row: &mut MomentumRow<D>,
-        j: usize,
-        p_term: f64,
-        r_ij: Vector<D>,
-        r: f64,
-        k: PairKernel,
-    ) {
+    pub fn add(&self, row: &mut MomentumRow<D>, j: usize, r_ij: Vector<D>, r: f64, k: PairKernel) {
         let (kind, mass, density, velocity, _) = self.fields;
         let (wall, params) = (self.wall, self.params);
         let (grad, w) = (r_ij * k.grad, k.weight);
@@ -511,7 +497,7 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
             )
         };
         if self.pressure.is_some() {
-            row.acc -= grad * (m_j * (row.pi + p_term));
+            row.acc -= grad * (m_j * (row.pi + self.pressure_terms[j]));
         }
         let v_ij = row.v_i - v_j;
         if params.viscosity > 0.0 && (air || params.no_slip) {

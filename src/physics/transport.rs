@@ -129,16 +129,15 @@ struct Walk<'a, const D: usize> {
 
 /// What the rows' pair terms read of a neighbour `j` that depends on `j` alone and costs a
 /// division: found once per particle, not once per pair. On Part A's 100k scene the walk was
-/// bound by the divider (about nine divisions a pair, four of them these); each is the
-/// expression its row would evaluate, so the sums are the same bits.
+/// bound by the divider (about nine divisions a pair, three of them these and a fourth the
+/// pressure term, which [`MomentumSum`] keeps per particle itself); each is the expression its
+/// row would evaluate, so the sums are the same bits.
 #[derive(Clone, Copy, Debug, Default)]
 struct NeighbourTerms {
     /// [`heat::volume`].
     volume: f64,
     /// [`VapourFields::specific_humidity`] (0 without the vapour).
     specific_humidity: f64,
-    /// [`MomentumSum::pressure_term`] (0 without the flow).
-    pressure_term: f64,
 }
 
 impl<'a, const D: usize> Walk<'a, D> {
@@ -162,7 +161,6 @@ impl<'a, const D: usize> Walk<'a, D> {
             .map(|j| NeighbourTerms {
                 volume: heat::volume(fields, j),
                 specific_humidity: vapour.map_or(0.0, |v| v.specific_humidity(j)),
-                pressure_term: momentum.map_or(0.0, |m| m.pressure_term(j)),
             })
             .collect();
         Walk {
@@ -195,7 +193,7 @@ impl<'a, const D: usize> Walk<'a, D> {
                     q.add(v, i, j, d.volume, d.specific_humidity, r, k.weight);
                 }
                 if let (Some(m), Some(a)) = (self.momentum, a.as_mut()) {
-                    m.add(a, j, d.pressure_term, r_ij, r, k);
+                    m.add(a, j, r_ij, r, k);
                 }
             });
         }

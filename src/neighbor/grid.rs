@@ -27,6 +27,10 @@
 //! 49–66 ms against 64–74 ms (`dewsph run`, 20 steps, three runs of each build interleaved on a
 //! two-core machine whose speed varied; against the density pass of the same runs, 1.35–1.47
 //! times it against 1.61–1.72). Eight at a time was slower (1.74–1.76 times the density pass).
+//! Appending the kept candidates with one compress store of their 16 indices (AVX-512) instead of
+//! the mask's loop was no faster (37.0–37.7 ms against 34.0–47.5, three runs each interleaved). A
+//! Verlet list with a skin, kept to this very list and order, saved about 8 % of the pass for
+//! 20 bytes a particle more and was not kept (`docs/performance.md`).
 
 use rayon::prelude::*;
 

@@ -68,9 +68,11 @@ pub struct Neighborhood<'a, const D: usize> {
 
 impl<'a, const D: usize> Neighborhood<'a, D> {
     /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j` of `i`, in list order, one pair at a
-    /// time: for the sums that need no kernel of the distance, or not all of it (a pass that
-    /// reads only `j` then computes nothing else; through [`Neighborhood::for_each_with`] the
-    /// phase pass took 17–19 ms a step of Part A's 100k scene against 5–6 ms this way).
+    /// time: for the sums that need no kernel of the distance, or not all of it. A pass that
+    /// reads only `j` iterates the row itself (`neighbors.of(i)`): the phase pass took 17–19 ms a
+    /// step of Part A's 100k scene through [`Neighborhood::for_each_with`], 5–6 ms through this,
+    /// and over the row alone 0.18–0.19 times the density pass against 0.21–0.23 through this
+    /// (three runs of each build interleaved), the distances it never read no longer found.
     #[inline]
     pub fn for_each(&self, i: usize, mut f: impl FnMut(usize, Vector<D>, f64)) {
         let xi = &self.position[i];

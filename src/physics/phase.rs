@@ -256,13 +256,15 @@ pub fn phase_pass<const D: usize>(
             if !condense || vapour[i] <= 0.0 {
                 return events;
             }
+            // The neighbours' indices alone: their distances are not needed.
             let mut coldest: Option<usize> = None;
-            nb.for_each(i, |j, _, _| {
+            for j in nb.neighbors.of(i) {
+                let j = j as usize;
                 if kind[j] == Kind::Solid && coldest.is_none_or(|c| temperature[j] < temperature[c])
                 {
                     coldest = Some(j);
                 }
-            });
+            }
             if let Some(j) = coldest.filter(|&j| temperature[j] < *dp) {
                 let excess = vapour[i] - mass[i] * saturation_specific_humidity(temperature[j]);
                 if excess > 0.0 {

@@ -399,18 +399,17 @@ pub type MomentumFields<'a, const D: usize> =
 /// ([`PairKernel`]: the gradient's factor and the Brookshaw weight the transport rows take).
 pub struct MomentumSum<'a, const D: usize> {
     fields: MomentumFields<'a, D>,
-    pressure: Option<&'a [f64]>,
     wall: &'a WallState<D>,
     params: &'a MomentumParams<D>,
     /// `α c h` of the artificial viscosity.
     av: f64,
     /// `η² = 0.01 h²`.
     eta2: f64,
-    /// Each particle's [`MomentumSum::pressure_term`], found once for all its pairs (empty
+    /// Each particle's [`MomentumSum::pressure_term`], found once for all its pairs (`None`
     /// without the pressure terms): on Part A's 100k scene the force pass alone took 41–50 ms
     /// against 52–58 ms dividing at each pair (criterion, three runs of each build interleaved on
     /// two cores; 1.19–1.39 times the density pass against 1.64–2.02).
-    pressure_terms: Vec<f64>,
+    pressure_terms: Option<Vec<f64>>,
 }
 
 /// One air particle's momentum sum so far.
@@ -432,16 +431,14 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
         params: &'a MomentumParams<D>,
     ) -> Self {
         let h = params.smoothing_length;
-        let pressure_terms = match pressure {
-            Some(p) => (0..fields.0.len())
+        let pressure_terms = pressure.map(|p| {
+            (0..fields.0.len())
                 .into_par_iter()
                 .map(|j| Self::pressure_term(fields, p, wall, j))
-                .collect(),
-            None => Vec::new(),
-        };
+                .collect()
+        });
         MomentumSum {
             fields,
-            pressure,
             pressure_terms,
             wall,
             params,
@@ -461,7 +458,7 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
     pub fn start(&self, i: usize) -> Option<MomentumRow<D>> {
         let (kind, _, density, velocity, _) = self.fields;
         (kind[i] == Kind::Air).then(|| MomentumRow {
-            pi: self.pressure_terms.get(i).copied().unwrap_or(0.0),
+            pi: self.pressure_terms.as_ref().map_or(0.0, |t| t[i]),
             rho_i: density[i],
             v_i: velocity[i],
             acc: Vector::zeros(),
@@ -496,8 +493,8 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
                 wall.velocity[j],
             )
         };
-        if self.pressure.is_some() {
-            row.acc -= grad * (m_j * (row.pi + self.pressure_terms[j]));
+        if let Some(terms) = &self.pressure_terms {
+            row.acc -= grad * (m_j * (row.pi + terms[j]));
         }
         let v_ij = row.v_i - v_j;
         if params.viscosity > 0.0 && (air || params.no_slip) {

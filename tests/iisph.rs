@@ -12,6 +12,7 @@ use dewsph::physics::Neighborhood;
 use dewsph::physics::fluid::summation_density;
 use dewsph::physics::iisph::{
     DensityCorrection, IisphFields, IisphParams, PairGradients, divergence, gradient, solve,
+    solve_in,
 };
 use dewsph::rng::SplitMix;
 
@@ -536,4 +537,66 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
         uniform.mean_density_error,
         shaped.mean_density_error
     );
+}
+
+/// A solve in storage kept from an earlier solve ([`solve_in`], as the CPU back end keeps it from
+/// step to step) returns the pressures, accelerations and report of a solve in fresh storage, bit
+/// for bit, after the particles have moved: each solve's pair gradients are its own positions'.
+#[test]
+fn a_solve_in_kept_storage_is_a_fresh_solves_bit_for_bit() {
+    let mut b = block(5, 0.05);
+    let n = b.position.len();
+    let rest = vec![RHO; n];
+    let params = IisphParams {
+        tolerance: 1e-8,
+        max_iterations: 500,
+        courant: 0.25,
+        free_level: false,
+        correction: DensityCorrection::PerStep,
+        correction_flow_steps: 1.0,
+    };
+    let dt = 2e-3;
+    let mut storage = Vec::new();
+    let mut kept = |b: &Block| {
+        with_fields(b, &rest, |nb, f| {
+            let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
+            let report = solve_in(
+                nb,
+                f,
+                dt,
+                f64::INFINITY,
+                &params,
+                &mut storage,
+                &mut p,
+                &mut ap,
+            );
+            (report, p, ap)
+        })
+    };
+    let fresh = |b: &Block| {
+        with_fields(b, &rest, |nb, f| {
+            let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
+            let report = solve(nb, f, dt, f64::INFINITY, &params, &mut p, &mut ap);
+            (report, p, ap)
+        })
+    };
+    let bits = |(r, p, a): &(
+        dewsph::physics::iisph::SolveReport,
+        Vec<f64>,
+        Vec<Vector<2>>,
+    )| {
+        let mut v: Vec<u64> = p.iter().map(|x| x.to_bits()).collect();
+        v.extend(a.iter().flat_map(|x| x.iter().map(|c| c.to_bits())));
+        (r.iterations, r.mean_density_error.to_bits(), v)
+    };
+    let first = kept(&b);
+    assert!(first.0.iterations > 0, "{:?}", first.0);
+    // Moved by a fifth of a spacing, so that every pair's gradient is another.
+    let v = b.velocity.clone();
+    b.position = b.moved(&v, 0.2 * DX / 0.05);
+    let again = kept(&b);
+    let new = fresh(&b);
+    assert!(again.0.iterations > 0, "{:?}", again.0);
+    assert_eq!(bits(&again), bits(&new), "kept storage against fresh");
+    assert_ne!(bits(&again), bits(&first), "the particles did not move");
 }

@@ -261,6 +261,28 @@ pub fn wall_state<const D: usize>(
         });
 }
 
+/// Each particle's mass as a neighbour in the summation density: its own for air, `Ψ_b = ρ_w,b V`
+/// (its share of the air's density) for a wall. Found once per particle, so that a walk of the
+/// pairs reads one array and not the kind and one of two others at each pair (the summation
+/// density, and the implicit solve's sweeps, `super::iisph`).
+pub fn neighbour_masses(
+    kind: &[Kind],
+    mass: &[f64],
+    wall_rest: &[f64],
+    lattice_volume: f64,
+) -> Vec<f64> {
+    (0..kind.len())
+        .into_par_iter()
+        .map(|j| {
+            if kind[j] == Kind::Air {
+                mass[j]
+            } else {
+                wall_rest[j] * lattice_volume
+            }
+        })
+        .collect()
+}
+
 /// Summation density of the air particles into `out`:
 /// `ρ_i = Σ_{air j, i included} m_j W_ij + Σ_{wall b} ρ_w,b V W_ib`, with the walls' rest densities
 /// `wall_rest` (from [`wall_state`]) and the lattice volume `lattice_volume`; solids copy their
@@ -275,18 +297,7 @@ pub fn summation_density<const D: usize>(
     out: &mut [f64],
 ) {
     let w0 = nb.kernel.w(0.0);
-    // Each particle's mass as a neighbour, once per particle: the walk then reads one array, not
-    // the kind and one of two others at each pair.
-    let neighbour_mass: Vec<f64> = (0..kind.len())
-        .into_par_iter()
-        .map(|j| {
-            if kind[j] == Kind::Air {
-                mass[j]
-            } else {
-                wall_rest[j] * lattice_volume
-            }
-        })
-        .collect();
+    let neighbour_mass = neighbour_masses(kind, mass, wall_rest, lattice_volume);
     out.par_iter_mut().enumerate().for_each(|(i, rho)| {
         if kind[i] != Kind::Air {
             *rho = density[i];

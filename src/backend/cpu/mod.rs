@@ -57,6 +57,9 @@ pub struct CpuBackend<const D: usize> {
     pub(crate) scratch: Vec<f64>,
     /// Reused buffer of the face-held thermostats' exchange temperatures.
     pub(crate) face_scratch: Vec<f64>,
+    /// The implicit solve's pair gradients, their storage kept from one solve to the next
+    /// ([`crate::physics::iisph::solve_in`]).
+    pub(crate) pair_gradients: Vec<Vec<Vector<D>>>,
     /// Eq. 11: each particle's coupling to the layer and its share of the kernel sum, from the
     /// last neighbour pass.
     pub(crate) layer_sums: heat::ambient::LayerSums<D>,
@@ -208,15 +211,18 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
             lattice_volume: m.lattice_volume,
         };
         let mut pressure_acc = vec![Vector::zeros(); pressure.len()];
-        let report = crate::physics::iisph::solve(
+        let mut storage = std::mem::take(&mut self.pair_gradients);
+        let report = crate::physics::iisph::solve_in(
             &self.neighborhood(),
             &fields,
             dt,
             flow_step,
             &params,
+            &mut storage,
             &mut pressure,
             &mut pressure_acc,
         );
+        self.pair_gradients = storage;
         self.p.pressure = pressure;
         log::debug!("pressure solve: {report:?}");
         for (a, ap) in self.acceleration.iter_mut().zip(&pressure_acc) {

@@ -43,13 +43,17 @@
 //! CFL step itself the tolerance is Ihmsen et al.'s, per step (`docs/flow.md`).
 //!
 //! Every sum is a gather over the neighbour list in its order and every dot product is summed in
-//! particle order, so the pressures are the same bits with any number of threads.
+//! particle order, so the pressures are the same bits with any number of threads. The operator
+//! `K` and its pieces are in `operator.rs`.
+
+mod operator;
 
 use rayon::prelude::*;
 
 use super::Neighborhood;
-use crate::neighbor::{BLOCK, NeighborList};
 use crate::particles::{Kind, Vector};
+pub use operator::{PairGradients, divergence, gradient};
+use operator::{apply, diagonal, divergence_with, gradient_with, weights};
 
 /// The settings of a solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -195,9 +199,38 @@ pub fn solve<const D: usize>(
     pressure: &mut [f64],
     pressure_acceleration: &mut [Vector<D>],
 ) -> SolveReport {
+    let mut storage = Vec::new();
+    solve_in(
+        nb,
+        f,
+        dt,
+        flow_step,
+        params,
+        &mut storage,
+        pressure,
+        pressure_acceleration,
+    )
+}
+
+/// [`solve`] with the pair gradients' storage kept in `storage` between solves
+/// ([`PairGradients::new_in`]): the same pressures, for the memory the gradients take (24 bytes
+/// a pair in 3D) held between steps. On Part A's 100k scene under the implicit solver at the
+/// flow's step, a solve then took about 66 ms before its first iteration (26 of them finding the
+/// gradients) and 12–13 ms an iteration, 12 of them applying `K` (`operator.rs`).
+#[allow(clippy::too_many_arguments)]
+pub fn solve_in<const D: usize>(
+    nb: &Neighborhood<D>,
+    f: &IisphFields<D>,
+    dt: f64,
+    flow_step: f64,
+    params: &IisphParams,
+    storage: &mut Vec<Vec<Vector<D>>>,
+    pressure: &mut [f64],
+    pressure_acceleration: &mut [Vector<D>],
+) -> SolveReport {
     let n = f.kind.len();
     let air = |j: usize| f.kind[j] == Kind::Air;
-    let pairs = PairGradients::new(nb);
+    let pairs = PairGradients::new_in(nb, std::mem::take(storage));
     let v_star: Vec<Vector<D>> = (0..n)
         .into_par_iter()
         .map(|i| {
@@ -236,7 +269,8 @@ pub fn solve<const D: usize>(
     };
     // b = −(ρ_target − ρ*)/Δt², the right-hand side of K y = b.
     let mut rhs = vec![0.0; n];
-    divergence(&pairs, f, &v_star, &mut rhs);
+    let w = weights(f);
+    divergence_with(&pairs, f, &w, &v_star, &mut rhs);
     let dt2 = dt * dt;
     rhs.par_iter_mut().enumerate().for_each(|(i, b)| {
         *b = if air(i) {
@@ -263,7 +297,7 @@ pub fn solve<const D: usize>(
     project(&mut y);
     let mut ky = vec![0.0; n];
     let mut g = vec![Vector::<D>::zeros(); n];
-    apply(&pairs, f, &y, &mut g, &mut ky);
+    apply(&pairs, f, &w, &y, &mut g, &mut ky);
     let mut r: Vec<f64> = (0..n).map(|i| rhs[i] - ky[i]).collect();
     project(&mut r);
     let mut report = measure(f, dt2, &r, &target, carried, tolerance, params.tolerance);
@@ -273,13 +307,13 @@ pub fn solve<const D: usize>(
             *a = -*gi;
         }
     } else {
-        let precondition = diagonal(&pairs, f);
+        let precondition = diagonal(&pairs, f, &w);
         let mut z: Vec<f64> = (0..n).map(|i| r[i] * precondition[i]).collect();
         project(&mut z);
         let mut d = z.clone();
         let mut rz = dot(&r, &z);
         while rz > 0.0 {
-            apply(&pairs, f, &d, &mut g, &mut ky);
+            apply(&pairs, f, &w, &d, &mut g, &mut ky);
             let dkd = dot(&d, &ky);
             if dkd <= 0.0 {
                 break;
@@ -307,7 +341,7 @@ pub fn solve<const D: usize>(
                 break;
             }
         }
-        gradient(&pairs, f, &y, pressure_acceleration);
+        gradient_with(&pairs, f, &w, &y, pressure_acceleration);
         pressure_acceleration.par_iter_mut().for_each(|a| *a = -*a);
     }
     for i in 0..n {
@@ -317,6 +351,7 @@ pub fn solve<const D: usize>(
             0.0
         };
     }
+    *storage = pairs.into_storage();
     report
 }
 
@@ -376,151 +411,4 @@ fn remove_air_mean(kind: &[Kind], x: &mut [f64]) {
 /// `Σ a_i b_i` in particle order (the same bits with any thread count).
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// The kernel gradient `∇W_ij` of every listed pair, in the neighbour list's order, in blocks of
-/// [`BLOCK`] particles as the list keeps its rows. A solve computes them once, and each
-/// conjugate-gradient iteration then reads them twice (`G`, then `D`) instead of finding every
-/// pair's minimum image, distance and kernel derivative again, which was most of a sweep's cost.
-/// Each is `r_ij` times the pair's [`crate::physics::PairKernel::grad`], the expression
-/// [`crate::kernel::Kernel::gradient`] and the sweeps computed, of the same operands, so the
-/// pressures are the same bits. They take `8 D` bytes a pair while
-/// the solve runs; keeping only `(dW/dr)/r` (8 bytes) and the displacement recomputed was
-/// measured slower (`docs/flow.md`).
-pub struct PairGradients<'a, const D: usize> {
-    neighbors: &'a NeighborList,
-    blocks: Vec<Vec<Vector<D>>>,
-}
-
-impl<'a, const D: usize> PairGradients<'a, D> {
-    /// The gradients of `nb`'s pairs at its positions.
-    pub fn new(nb: &Neighborhood<'a, D>) -> Self {
-        let n = nb.neighbors.particles();
-        let blocks = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|k| {
-                let rows = k * BLOCK..((k + 1) * BLOCK).min(n);
-                let o = &nb.neighbors.offsets;
-                let mut grads = Vec::with_capacity(o[rows.end] - o[rows.start]);
-                for i in rows {
-                    nb.for_each_kernel(i, |_, r_ij, _, k| grads.push(r_ij * k.grad));
-                }
-                grads
-            })
-            .collect();
-        PairGradients {
-            neighbors: nb.neighbors,
-            blocks,
-        }
-    }
-
-    /// Calls `f(j, ∇W_ij)` for every neighbour `j` of `i`, in list order.
-    #[inline]
-    pub fn for_each(&self, i: usize, mut f: impl FnMut(usize, &Vector<D>)) {
-        let (k, span) = self.neighbors.span(i);
-        let grads = &self.blocks[k][span];
-        // One loop, so that `f` is inlined into it once (its accumulators then stay in
-        // registers); the row's form is then a branch at each pair that always goes one way.
-        let row = self.neighbors.of(i);
-        debug_assert_eq!(row.len(), grads.len());
-        for (j, g) in row.zip(grads) {
-            f(j as usize, g);
-        }
-    }
-}
-
-/// `G(y)_i = Σ_air m_j (y_i + y_j) ∇W_ij + Σ_wall Ψ_b y_i ∇W_ib`: minus the pressure
-/// acceleration of `y = p/ρ²` (zero for solids).
-pub fn gradient<const D: usize>(
-    pairs: &PairGradients<D>,
-    f: &IisphFields<D>,
-    y: &[f64],
-    out: &mut [Vector<D>],
-) {
-    out.par_iter_mut().enumerate().for_each(|(i, a)| {
-        *a = Vector::zeros();
-        if f.kind[i] != Kind::Air {
-            return;
-        }
-        let mut sum = Vector::zeros();
-        pairs.for_each(i, |j, g| {
-            if f.kind[j] == Kind::Air {
-                sum += g * (f.mass[j] * (y[i] + y[j]));
-            } else {
-                sum += g * (f.wall_rest[j] * f.lattice_volume * y[i]);
-            }
-        });
-        *a = sum;
-    });
-}
-
-/// `D(v)_i = Σ_air m_j (v_i − v_j)·∇W_ij + Σ_wall Ψ_b v_i·∇W_ib`: the rate of the summation
-/// density of air particle `i` under velocities `v` (walls at rest; zero for solids).
-pub fn divergence<const D: usize>(
-    pairs: &PairGradients<D>,
-    f: &IisphFields<D>,
-    v: &[Vector<D>],
-    out: &mut [f64],
-) {
-    out.par_iter_mut().enumerate().for_each(|(i, d)| {
-        *d = 0.0;
-        if f.kind[i] != Kind::Air {
-            return;
-        }
-        let mut sum = 0.0;
-        pairs.for_each(i, |j, g| {
-            sum += if f.kind[j] == Kind::Air {
-                f.mass[j] * (v[i] - v[j]).dot(g)
-            } else {
-                f.wall_rest[j] * f.lattice_volume * v[i].dot(g)
-            };
-        });
-        *d = sum;
-    });
-}
-
-/// `K y = D(G(y))` (with `G(y)` left in `g`).
-fn apply<const D: usize>(
-    pairs: &PairGradients<D>,
-    f: &IisphFields<D>,
-    y: &[f64],
-    g: &mut [Vector<D>],
-    out: &mut [f64],
-) {
-    gradient(pairs, f, y, g);
-    divergence(pairs, f, g, out);
-}
-
-/// The inverse of `K`'s diagonal, the Jacobi preconditioner (0 for solids and isolated air):
-/// `K_ii = Σ_air m_j (c_i + m_i ∇W_ij)·∇W_ij + Σ_wall Ψ_b c_i·∇W_ib` with
-/// `c_i = Σ_air m_j ∇W_ij + Σ_wall Ψ_b ∇W_ib`, `y_i`'s part of `G(y)_i`.
-fn diagonal<const D: usize>(pairs: &PairGradients<D>, f: &IisphFields<D>) -> Vec<f64> {
-    (0..f.kind.len())
-        .into_par_iter()
-        .map(|i| {
-            if f.kind[i] != Kind::Air {
-                return 0.0;
-            }
-            let psi = |b: usize| f.wall_rest[b] * f.lattice_volume;
-            let mut c = Vector::<D>::zeros();
-            let mut own = 0.0;
-            pairs.for_each(i, |j, g| {
-                if f.kind[j] == Kind::Air {
-                    c += g * f.mass[j];
-                    own += f.mass[j] * f.mass[i] * g.norm_squared();
-                } else {
-                    c += g * psi(j);
-                }
-            });
-            let mut k = own;
-            pairs.for_each(i, |j, g| {
-                k += if f.kind[j] == Kind::Air {
-                    f.mass[j]
-                } else {
-                    psi(j)
-                } * c.dot(g);
-            });
-            if k > 0.0 { 1.0 / k } else { 0.0 }
-        })
-        .collect()
 }

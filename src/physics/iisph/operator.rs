@@ -1,0 +1,221 @@
+//! The operator of the implicit pressure equation, `K = D∘G` ([`super`]): the pairs' kernel
+//! gradients computed once a solve, the pressure gradient `G`, the summation density's rate `D`
+//! (its adjoint), their product and `K`'s diagonal. Each sweep is a gather over the neighbour list
+//! in its order, so the results are the same bits with any number of threads.
+
+use rayon::prelude::*;
+
+use super::IisphFields;
+use crate::neighbor::{BLOCK, NeighborList, Row};
+use crate::particles::{Kind, Vector};
+use crate::physics::Neighborhood;
+
+/// The kernel gradient `∇W_ij` of every listed pair, in the neighbour list's order, in blocks of
+/// [`BLOCK`] particles as the list keeps its rows. A solve computes them once, and each
+/// conjugate-gradient iteration then reads them twice (`G`, then `D`) instead of finding every
+/// pair's minimum image, distance and kernel derivative again, which was most of a sweep's cost.
+/// Each is `r_ij` times the pair's [`crate::physics::PairKernel::grad`], the expression
+/// [`crate::kernel::Kernel::gradient`] and the sweeps computed, of the same operands, so the
+/// pressures are the same bits. They take `8 D` bytes a pair while
+/// the solve runs; keeping only `(dW/dr)/r` (8 bytes) and the displacement recomputed was
+/// measured slower (`docs/flow.md`).
+pub struct PairGradients<'a, const D: usize> {
+    neighbors: &'a NeighborList,
+    blocks: Vec<Vec<Vector<D>>>,
+}
+
+impl<'a, const D: usize> PairGradients<'a, D> {
+    /// The gradients of `nb`'s pairs at its positions.
+    pub fn new(nb: &Neighborhood<'a, D>) -> Self {
+        Self::new_in(nb, Vec::new())
+    }
+
+    /// [`PairGradients::new`] in the storage `blocks` of earlier gradients
+    /// ([`PairGradients::into_storage`]), whose allocations it fills again where they are large
+    /// enough: the same gradients. On Part A's 100k scene (220 MB of them) finding them took
+    /// 26–38 ms a solve in kept storage against 61–78 ms in fresh, whose pages the system
+    /// faulted in anew at every step ([`super::solve_in`]).
+    pub fn new_in(nb: &Neighborhood<'a, D>, mut blocks: Vec<Vec<Vector<D>>>) -> Self {
+        let n = nb.neighbors.particles();
+        blocks.resize_with(n.div_ceil(BLOCK), Vec::new);
+        blocks.par_iter_mut().enumerate().for_each(|(k, grads)| {
+            let rows = k * BLOCK..((k + 1) * BLOCK).min(n);
+            let o = &nb.neighbors.offsets;
+            grads.clear();
+            grads.reserve_exact(o[rows.end] - o[rows.start]);
+            for i in rows {
+                nb.for_each_kernel(i, |_, r_ij, _, k| grads.push(r_ij * k.grad));
+            }
+        });
+        PairGradients {
+            neighbors: nb.neighbors,
+            blocks,
+        }
+    }
+
+    /// The gradients' storage, for the next [`PairGradients::new_in`].
+    pub fn into_storage(self) -> Vec<Vec<Vector<D>>> {
+        self.blocks
+    }
+
+    /// Calls `f(j, ∇W_ij)` for every neighbour `j` of `i`, in list order.
+    #[inline]
+    pub fn for_each(&self, i: usize, mut f: impl FnMut(usize, &Vector<D>)) {
+        let (k, span) = self.neighbors.span(i);
+        let grads = &self.blocks[k][span];
+        // The row's form matched once, each form a loop of its own: one loop over the row's
+        // iterator, which asks the form at every pair, was slower ([`apply`]).
+        let row = self.neighbors.of(i);
+        debug_assert_eq!(row.len(), grads.len());
+        match row {
+            Row::Narrow(base, d) => {
+                for (&d, g) in d.zip(grads) {
+                    f((base + u32::from(d)) as usize, g);
+                }
+            }
+            Row::Wide(j) => {
+                for (&j, g) in j.zip(grads) {
+                    f(j as usize, g);
+                }
+            }
+        }
+    }
+}
+
+/// Each particle's weight in the sweeps, its mass as a neighbour in the summation density
+/// ([`crate::physics::fluid::neighbour_masses`]): `m_j` for air, `Ψ_b = ρ_w,b V` for walls. A
+/// wall's `y` and `G(y)` are 0, so `w_b (y_i + y_b)` is the wall term's `Ψ_b y_i` and
+/// `w_b (v_i − v_b)` its `Ψ_b v_i`, to the bit (a sum that starts at +0 is never −0, so a term of
+/// −0 where the form with the wall apart gave +0 adds the same), and the sweeps need not ask
+/// each neighbour's kind ([`apply`]).
+pub(super) fn weights<const D: usize>(f: &IisphFields<D>) -> Vec<f64> {
+    crate::physics::fluid::neighbour_masses(f.kind, f.mass, f.wall_rest, f.lattice_volume)
+}
+
+/// `G(y)_i = Σ_air m_j (y_i + y_j) ∇W_ij + Σ_wall Ψ_b y_i ∇W_ib`: minus the pressure
+/// acceleration of `y = p/ρ²` (zero for solids; a solid's `y` is not read).
+pub fn gradient<const D: usize>(
+    pairs: &PairGradients<D>,
+    f: &IisphFields<D>,
+    y: &[f64],
+    out: &mut [Vector<D>],
+) {
+    let y: Vec<f64> = (0..y.len())
+        .map(|i| if f.kind[i] == Kind::Air { y[i] } else { 0.0 })
+        .collect();
+    gradient_with(pairs, f, &weights(f), &y, out);
+}
+
+/// [`gradient`] with the [`weights`] given; a solid's `y` must be 0 (the solve's are).
+pub(super) fn gradient_with<const D: usize>(
+    pairs: &PairGradients<D>,
+    f: &IisphFields<D>,
+    w: &[f64],
+    y: &[f64],
+    out: &mut [Vector<D>],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, a)| {
+        let mut sum = Vector::zeros();
+        if f.kind[i] == Kind::Air {
+            let yi = y[i];
+            pairs.for_each(i, |j, g| sum += g * (w[j] * (yi + y[j])));
+        }
+        *a = sum;
+    });
+}
+
+/// `D(v)_i = Σ_air m_j (v_i − v_j)·∇W_ij + Σ_wall Ψ_b v_i·∇W_ib`: the rate of the summation
+/// density of air particle `i` under velocities `v` (walls at rest, whatever `v` gives them; zero
+/// for solids).
+pub fn divergence<const D: usize>(
+    pairs: &PairGradients<D>,
+    f: &IisphFields<D>,
+    v: &[Vector<D>],
+    out: &mut [f64],
+) {
+    let v: Vec<Vector<D>> = (0..v.len())
+        .map(|i| {
+            if f.kind[i] == Kind::Air {
+                v[i]
+            } else {
+                Vector::zeros()
+            }
+        })
+        .collect();
+    divergence_with(pairs, f, &weights(f), &v, out);
+}
+
+/// [`divergence`] with the [`weights`] given; a solid's `v` must be 0 (the solve's `v*` and
+/// `G(y)` are).
+pub(super) fn divergence_with<const D: usize>(
+    pairs: &PairGradients<D>,
+    f: &IisphFields<D>,
+    w: &[f64],
+    v: &[Vector<D>],
+    out: &mut [f64],
+) {
+    out.par_iter_mut().enumerate().for_each(|(i, d)| {
+        let mut sum = 0.0;
+        if f.kind[i] == Kind::Air {
+            let vi = v[i];
+            pairs.for_each(i, |j, g| sum += w[j] * (vi - v[j]).dot(g));
+        }
+        *d = sum;
+    });
+}
+
+/// `K y = D(G(y))` (with `G(y)` left in `g`).
+///
+/// Each conjugate-gradient iteration is one of these: two sweeps over the cached gradients. On
+/// Part A's 100k scene (9.19 million pairs) one takes 14–16 ms on two cores, about 1.6 ns of a
+/// core a pair and sweep, bound by each pair's instructions and the chain of its row's sum rather
+/// than by memory: finding `G` chunk by chunk just ahead of `D`, so that `D` read each row's
+/// gradients from the cache, took as long (18.2, 24.4, 15.9 and 16.1 ms against 18.3, 23.1, 16.4
+/// and 15.9 ms in four solves, before the weights below). Measured
+/// in one process, ten applications of each form alternated in each of the scene's first solves
+/// under the implicit solver at the flow's step:
+/// - reading each neighbour's [`weights`] instead of asking its kind took 0.80–0.86 times as long
+///   as before, and with the row's form matched once as well ([`PairGradients::for_each`])
+///   0.73–0.83 times, the same bits;
+/// - two rows walked at once, their pairs alternated so that their sums' chains overlap, took
+///   1.6–1.9 times as long.
+pub(super) fn apply<const D: usize>(
+    pairs: &PairGradients<D>,
+    f: &IisphFields<D>,
+    w: &[f64],
+    y: &[f64],
+    g: &mut [Vector<D>],
+    out: &mut [f64],
+) {
+    gradient_with(pairs, f, w, y, g);
+    divergence_with(pairs, f, w, g, out);
+}
+
+/// The inverse of `K`'s diagonal, the Jacobi preconditioner (0 for solids and isolated air):
+/// `K_ii = Σ_air m_j (c_i + m_i ∇W_ij)·∇W_ij + Σ_wall Ψ_b c_i·∇W_ib` with
+/// `c_i = Σ_air m_j ∇W_ij + Σ_wall Ψ_b ∇W_ib`, `y_i`'s part of `G(y)_i`.
+pub(super) fn diagonal<const D: usize>(
+    pairs: &PairGradients<D>,
+    f: &IisphFields<D>,
+    w: &[f64],
+) -> Vec<f64> {
+    (0..f.kind.len())
+        .into_par_iter()
+        .map(|i| {
+            if f.kind[i] != Kind::Air {
+                return 0.0;
+            }
+            let mut c = Vector::<D>::zeros();
+            let mut own = 0.0;
+            pairs.for_each(i, |j, g| {
+                c += g * w[j];
+                if f.kind[j] == Kind::Air {
+                    own += f.mass[j] * f.mass[i] * g.norm_squared();
+                }
+            });
+            let mut k = own;
+            pairs.for_each(i, |j, g| k += w[j] * c.dot(g));
+            if k > 0.0 { 1.0 / k } else { 0.0 }
+        })
+        .collect()
+}

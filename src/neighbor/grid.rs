@@ -249,6 +249,32 @@ impl<const D: usize> UniformGrid<D> {
         const { assert!(D <= 3) };
         let mut k = span.start;
         while k < span.end {
+            let mut mask = self.within(k, x, s2);
+            let take = (span.end - k).min(LANES);
+            mask &= u32::MAX >> (32 - take);
+            while mask != 0 {
+                let j = self.sorted[k + mask.trailing_zeros() as usize];
+                if j as usize != i {
+                    out.push(j);
+                }
+                mask &= mask - 1;
+            }
+            k += LANES;
+        }
+    }
+
+    /// Bit `t` set where candidate `k + t` of the cell order (`t < LANES`) lies closer to `x` than
+    /// the support, `d² < s2`, with `d²` summed as `(dx² + dy²) + dz²`.
+    #[inline]
+    fn within(&self, k: usize, x: &Vector<D>, s2: f64) -> u32 {
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+        {
+            let planes: [&[f64]; D] = std::array::from_fn(|axis| &self.plane(axis)[k..k + LANES]);
+            // SAFETY: this build's target has AVX-512 (the `cfg` above).
+            unsafe { within_avx512(&planes, x, s2) }
+        }
+        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+        {
             let mut d2 = [0.0f64; LANES];
             for axis in 0..D {
                 let plane = &self.plane(axis)[k..k + LANES];
@@ -271,16 +297,7 @@ impl<const D: usize> UniformGrid<D> {
                     mask |= 1 << t;
                 }
             }
-            let take = (span.end - k).min(LANES);
-            mask &= u32::MAX >> (32 - take);
-            while mask != 0 {
-                let j = self.sorted[k + mask.trailing_zeros() as usize];
-                if j as usize != i {
-                    out.push(j);
-                }
-                mask &= mask - 1;
-            }
-            k += LANES;
+            mask
         }
     }
 
@@ -471,4 +488,36 @@ impl<const D: usize> UniformGrid<D> {
             list.offsets[i + 1] += list.offsets[i];
         }
     }
+}
+
+/// [`UniformGrid::within`] over the planes' [`LANES`] = 16 candidates in AVX-512 registers: the
+/// same subtractions, products and sums in the same order, so the same `d²` and the same mask.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+#[target_feature(enable = "avx512f")]
+fn within_avx512<const D: usize>(planes: &[&[f64]; D], x: &Vector<D>, s2: f64) -> u32 {
+    use std::arch::x86_64::*;
+    const { assert!(LANES == 16) };
+    let (mut lo, mut hi) = (_mm512_setzero_pd(), _mm512_setzero_pd());
+    for (axis, plane) in planes.iter().enumerate() {
+        assert!(plane.len() >= LANES);
+        let xa = _mm512_set1_pd(x[axis]);
+        // SAFETY: `plane` holds at least 16 values (asserted), which the two loads of 8 read.
+        let (p0, p1) = unsafe {
+            (
+                _mm512_loadu_pd(plane.as_ptr()),
+                _mm512_loadu_pd(plane.as_ptr().add(8)),
+            )
+        };
+        let (e0, e1) = (_mm512_sub_pd(xa, p0), _mm512_sub_pd(xa, p1));
+        let (q0, q1) = (_mm512_mul_pd(e0, e0), _mm512_mul_pd(e1, e1));
+        (lo, hi) = if axis == 0 {
+            (q0, q1)
+        } else {
+            (_mm512_add_pd(lo, q0), _mm512_add_pd(hi, q1))
+        };
+    }
+    let s = _mm512_set1_pd(s2);
+    let m0 = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(lo, s);
+    let m1 = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(hi, s);
+    u32::from(m0) | (u32::from(m1) << 8)
 }

@@ -27,8 +27,13 @@
 //! 49–66 ms against 64–74 ms (`dewsph run`, 20 steps, three runs of each build interleaved on a
 //! two-core machine whose speed varied; against the density pass of the same runs, 1.35–1.47
 //! times it against 1.61–1.72). Eight at a time was slower (1.74–1.76 times the density pass).
-//! Appending the kept candidates with one compress store of their 16 indices (AVX-512) instead of
-//! the mask's loop was no faster (37.0–37.7 ms against 34.0–47.5, three runs each interleaved). A
+//! Appending the kept candidates with one compress store of their 16 indices to memory (AVX-512)
+//! instead of the mask's loop was no faster (37.0–37.7 ms against 34.0–47.5, three runs each
+//! interleaved): the compiler still assembled the mask lane by lane from the compares, and a
+//! compress to memory is slow on this machine's cores. Written for AVX-512 with its intrinsics,
+//! the compare's mask read from its mask register and the kept indices compressed within a
+//! register and stored whole ([`UniformGrid::candidates`]), the pass took 0.80–0.86 times the
+//! density pass against 1.54–1.57 for the portable loop. A
 //! Verlet list with a skin, kept to this very list and order, saved about 8 % of the pass for
 //! 20 bytes a particle more and was not kept (`docs/performance.md`).
 
@@ -237,6 +242,13 @@ impl<const D: usize> UniformGrid<D> {
     /// bit mask: the same list, in the same order, as testing the candidates one at a time, and
     /// the same `d²`, `(dx² + dy²) + dz²` as `norm_squared` sums it (no multiply fused with an
     /// add; nalgebra sums four or more components in another order, hence `D ≤ 3`).
+    ///
+    /// Where the build's target has AVX-512 the batch is tested and packed in its registers
+    /// ([`candidates_avx512`]); elsewhere the portable loop below, whose mask the compiler
+    /// assembled lane by lane there. On Part A's 100k scene (three runs of each build interleaved,
+    /// against the density pass of the same run) the neighbour pass took 1.18–1.31 times the
+    /// density pass with the test in registers against 1.54–1.57 with the portable loop, and
+    /// 0.80–0.86 times with the packing too, against 1.27–1.35 (a busier stretch).
     #[inline]
     fn candidates(
         &self,
@@ -247,34 +259,28 @@ impl<const D: usize> UniformGrid<D> {
         out: &mut Vec<u32>,
     ) {
         const { assert!(D <= 3) };
-        let mut k = span.start;
-        while k < span.end {
-            let mut mask = self.within(k, x, s2);
-            let take = (span.end - k).min(LANES);
-            mask &= u32::MAX >> (32 - take);
-            while mask != 0 {
-                let j = self.sorted[k + mask.trailing_zeros() as usize];
-                if j as usize != i {
-                    out.push(j);
-                }
-                mask &= mask - 1;
-            }
-            k += LANES;
-        }
-    }
-
-    /// Bit `t` set where candidate `k + t` of the cell order (`t < LANES`) lies closer to `x` than
-    /// the support, `d² < s2`, with `d²` summed as `(dx² + dy²) + dz²`.
-    #[inline]
-    fn within(&self, k: usize, x: &Vector<D>, s2: f64) -> u32 {
         #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-        {
-            let planes: [&[f64]; D] = std::array::from_fn(|axis| &self.plane(axis)[k..k + LANES]);
-            // SAFETY: this build's target has AVX-512 (the `cfg` above).
-            unsafe { within_avx512(&planes, x, s2) }
+        // SAFETY: this build's target has AVX-512 (the `cfg` above).
+        unsafe {
+            candidates_avx512(self, span, x, s2, i, out)
         }
         #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
-        {
+        self.candidates_portable(span, x, s2, i, out)
+    }
+
+    /// [`UniformGrid::candidates`] without AVX-512.
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+    #[inline]
+    fn candidates_portable(
+        &self,
+        span: std::ops::Range<usize>,
+        x: &Vector<D>,
+        s2: f64,
+        i: usize,
+        out: &mut Vec<u32>,
+    ) {
+        let mut k = span.start;
+        while k < span.end {
             let mut d2 = [0.0f64; LANES];
             for axis in 0..D {
                 let plane = &self.plane(axis)[k..k + LANES];
@@ -297,7 +303,16 @@ impl<const D: usize> UniformGrid<D> {
                     mask |= 1 << t;
                 }
             }
-            mask
+            let take = (span.end - k).min(LANES);
+            mask &= u32::MAX >> (32 - take);
+            while mask != 0 {
+                let j = self.sorted[k + mask.trailing_zeros() as usize];
+                if j as usize != i {
+                    out.push(j);
+                }
+                mask &= mask - 1;
+            }
+            k += LANES;
         }
     }
 
@@ -490,8 +505,9 @@ impl<const D: usize> UniformGrid<D> {
     }
 }
 
-/// [`UniformGrid::within`] over the planes' [`LANES`] = 16 candidates in AVX-512 registers: the
-/// same subtractions, products and sums in the same order, so the same `d²` and the same mask.
+/// The mask of the planes' [`LANES`] = 16 candidates closer to `x` than the support, in AVX-512
+/// registers: the portable loop's subtractions, products and sums in the same order, so the same
+/// `d²` and the same mask, read from the compare's mask register.
 #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
 #[target_feature(enable = "avx512f")]
 fn within_avx512<const D: usize>(planes: &[&[f64]; D], x: &Vector<D>, s2: f64) -> u32 {
@@ -520,4 +536,47 @@ fn within_avx512<const D: usize>(planes: &[&[f64]; D], x: &Vector<D>, s2: f64) -
     let m0 = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(lo, s);
     let m1 = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(hi, s);
     u32::from(m0) | (u32::from(m1) << 8)
+}
+
+/// [`UniformGrid::candidates`] with each batch's kept indices packed in a register (the compare's
+/// mask, less `i`, compresses the batch's 16 indices to the front) and stored at once, 16 lanes
+/// written past the row's end of which the kept ones are then counted in: the same indices in the
+/// same order as appending them one at a time.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+#[target_feature(enable = "avx512f")]
+fn candidates_avx512<const D: usize>(
+    grid: &UniformGrid<D>,
+    span: std::ops::Range<usize>,
+    x: &Vector<D>,
+    s2: f64,
+    i: usize,
+    out: &mut Vec<u32>,
+) {
+    use std::arch::x86_64::*;
+    const { assert!(LANES == 16) };
+    let me = _mm512_set1_epi32(i as i32);
+    let mut k = span.start;
+    while k < span.end {
+        let take = (span.end - k).min(LANES);
+        let valid = (u32::MAX >> (32 - take)) as u16;
+        let planes: [&[f64]; D] = std::array::from_fn(|axis| &grid.plane(axis)[k..k + LANES]);
+        let near = within_avx512(&planes, x, s2) as u16 & valid;
+        if near != 0 {
+            // SAFETY: lanes `..take` are `sorted[k..k + take]`, in bounds; the masked-off lanes
+            // are not read.
+            let idx =
+                unsafe { _mm512_maskz_loadu_epi32(valid, grid.sorted.as_ptr().add(k).cast()) };
+            let keep = _mm512_mask_cmpneq_epi32_mask(near, idx, me);
+            let packed = _mm512_maskz_compress_epi32(keep, idx);
+            out.reserve(LANES);
+            let len = out.len();
+            // SAFETY: `reserve` made room for 16 more entries past `len`; the first
+            // `keep.count_ones()` of them are the kept indices, the rest are not counted in.
+            unsafe {
+                _mm512_storeu_si512(out.as_mut_ptr().add(len).cast(), packed);
+                out.set_len(len + keep.count_ones() as usize);
+            }
+        }
+        k += LANES;
+    }
 }

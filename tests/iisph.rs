@@ -12,7 +12,7 @@ use dewsph::physics::Neighborhood;
 use dewsph::physics::fluid::summation_density;
 use dewsph::physics::iisph::{
     DensityCorrection, IisphFields, IisphParams, PairGradients, divergence, gradient, solve,
-    solve_in,
+    solve_reusing,
 };
 use dewsph::rng::SplitMix;
 
@@ -31,7 +31,11 @@ struct Block {
 }
 
 fn block(seed: u64, speed: f64) -> Block {
-    let n = 12;
+    block_of(12, seed, speed)
+}
+
+/// [`block`] of `n × n` air particles.
+fn block_of(n: usize, seed: u64, speed: f64) -> Block {
     let kernel = Kernel::<2>::new(KernelKind::CubicSpline, 1.3 * DX);
     let mut rng = SplitMix(seed);
     let (mut position, mut kind, mut velocity) = (Vec::new(), Vec::new(), Vec::new());
@@ -539,14 +543,13 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
     );
 }
 
-/// A solve in storage kept from an earlier solve ([`solve_in`], as the CPU back end keeps it from
-/// step to step) returns the pressures, accelerations and report of a solve in fresh storage, bit
-/// for bit, after the particles have moved: each solve's pair gradients are its own positions'.
+/// A solve in storage kept from earlier solves ([`solve_reusing`], as the CPU back end keeps it
+/// from step to step) returns the pressures, accelerations and report of a solve in fresh
+/// storage, bit for bit: after the particles have moved, so that every pair's gradient is
+/// another, and when the storage passes through a larger system of two blocks of the neighbour
+/// list (2,650 particles) and back.
 #[test]
 fn a_solve_in_kept_storage_is_a_fresh_solves_bit_for_bit() {
-    let mut b = block(5, 0.05);
-    let n = b.position.len();
-    let rest = vec![RHO; n];
     let params = IisphParams {
         tolerance: 1e-8,
         max_iterations: 500,
@@ -556,47 +559,49 @@ fn a_solve_in_kept_storage_is_a_fresh_solves_bit_for_bit() {
         correction_flow_steps: 1.0,
     };
     let dt = 2e-3;
-    let mut storage = Vec::new();
-    let mut kept = |b: &Block| {
-        with_fields(b, &rest, |nb, f| {
-            let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
-            let report = solve_in(
-                nb,
-                f,
-                dt,
-                f64::INFINITY,
-                &params,
-                &mut storage,
-                &mut p,
-                &mut ap,
-            );
-            (report, p, ap)
-        })
-    };
-    let fresh = |b: &Block| {
-        with_fields(b, &rest, |nb, f| {
-            let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
-            let report = solve(nb, f, dt, f64::INFINITY, &params, &mut p, &mut ap);
-            (report, p, ap)
-        })
-    };
-    let bits = |(r, p, a): &(
+    type Solved = (
         dewsph::physics::iisph::SolveReport,
         Vec<f64>,
         Vec<Vector<2>>,
-    )| {
+    );
+    let solve_on = |b: &Block, storage: Option<&mut dewsph::physics::iisph::GradientStorage<2>>| {
+        let n = b.position.len();
+        with_fields(b, &vec![RHO; n], |nb, f| {
+            let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
+            let report = match storage {
+                Some(s) => solve_reusing(nb, f, dt, f64::INFINITY, &params, s, &mut p, &mut ap),
+                None => solve(nb, f, dt, f64::INFINITY, &params, &mut p, &mut ap),
+            };
+            (report, p, ap)
+        })
+    };
+    let bits = |(r, p, a): &Solved| {
         let mut v: Vec<u64> = p.iter().map(|x| x.to_bits()).collect();
         v.extend(a.iter().flat_map(|x| x.iter().map(|c| c.to_bits())));
         (r.iterations, r.mean_density_error.to_bits(), v)
     };
-    let first = kept(&b);
+    let mut storage = dewsph::physics::iisph::GradientStorage::default();
+    let mut b = block(5, 0.05);
+    let first = solve_on(&b, Some(&mut storage));
     assert!(first.0.iterations > 0, "{:?}", first.0);
-    // Moved by a fifth of a spacing, so that every pair's gradient is another.
+    let large = block_of(50, 6, 0.05);
+    assert!(large.position.len() > 2048, "two blocks of the list");
+    let kept_large = solve_on(&large, Some(&mut storage));
+    assert!(kept_large.0.iterations > 0, "{:?}", kept_large.0);
+    assert_eq!(
+        bits(&kept_large),
+        bits(&solve_on(&large, None)),
+        "the larger system"
+    );
+    // Moved by up to a fifth of a spacing.
     let v = b.velocity.clone();
     b.position = b.moved(&v, 0.2 * DX / 0.05);
-    let again = kept(&b);
-    let new = fresh(&b);
+    let again = solve_on(&b, Some(&mut storage));
     assert!(again.0.iterations > 0, "{:?}", again.0);
-    assert_eq!(bits(&again), bits(&new), "kept storage against fresh");
+    assert_eq!(
+        bits(&again),
+        bits(&solve_on(&b, None)),
+        "kept storage against fresh"
+    );
     assert_ne!(bits(&again), bits(&first), "the particles did not move");
 }

@@ -32,8 +32,8 @@
 //! interleaved): the compiler still assembled the mask lane by lane from the compares, and a
 //! compress to memory is slow on this machine's cores. Written for AVX-512 with its intrinsics,
 //! the compare's mask read from its mask register and the kept indices compressed within a
-//! register and stored whole ([`UniformGrid::candidates`]), the pass took 0.80–0.86 times the
-//! density pass against 1.54–1.57 for the portable loop. A
+//! register and stored whole ([`UniformGrid::candidates`]), the pass took 0.81–0.85 times the
+//! density pass against 1.38–1.51 for the portable loop (three runs of each build interleaved). A
 //! Verlet list with a skin, kept to this very list and order, saved about 8 % of the pass for
 //! 20 bytes a particle more and was not kept (`docs/performance.md`).
 
@@ -63,10 +63,11 @@ pub struct UniformGrid<const D: usize> {
     split: usize,
     cells: [usize; D],
     cell_width: Vector<D>,
-    /// Particle indices sorted by cell, stable in particle index within a cell.
-    sorted: Vec<u32>,
+    /// Particle indices sorted by cell, stable in particle index within a cell, then [`LANES`]
+    /// zeros, so that the search's batch of 16 indices from any particle's place is in bounds.
+    pub(super) sorted: Vec<u32>,
     /// `sorted[cell_start[c]..cell_start[c+1]]` are the particles in cell `c`.
-    cell_start: Vec<usize>,
+    pub(super) cell_start: Vec<usize>,
     cell_of: Vec<u32>,
     /// Positions in cell order, wrapped into the box on periodic axes, one plane per axis
     /// ([`UniformGrid::plane`]), each [`LANES`] entries longer than the particles: the candidates
@@ -77,7 +78,7 @@ pub struct UniformGrid<const D: usize> {
 
 /// Candidates whose distances the search computes at once, in vector registers (at most 32: one
 /// bit of a `u32` mask each).
-const LANES: usize = 16;
+pub(super) const LANES: usize = 16;
 const _: () = assert!(LANES <= 32);
 
 impl<const D: usize> UniformGrid<D> {
@@ -156,7 +157,7 @@ impl<const D: usize> UniformGrid<D> {
     /// border cell, which keeps the search exact (clamping never separates two close points by more
     /// than one cell).
     #[inline]
-    fn coords(&self, x: &Vector<D>) -> [usize; D] {
+    pub(super) fn coords(&self, x: &Vector<D>) -> [usize; D] {
         let mut c = [0usize; D];
         for k in 0..D {
             let t = ((x[k] - self.domain.min[k]) / self.cell_width[k]).floor();
@@ -205,7 +206,7 @@ impl<const D: usize> UniformGrid<D> {
         }
         let mut fill = self.cell_start.clone();
         self.sorted.clear();
-        self.sorted.resize(positions.len(), 0);
+        self.sorted.resize(positions.len() + LANES, 0);
         for (i, &c) in self.cell_of.iter().enumerate() {
             self.sorted[fill[c as usize]] = i as u32;
             fill[c as usize] += 1;
@@ -214,7 +215,8 @@ impl<const D: usize> UniformGrid<D> {
         let stride = positions.len() + LANES;
         self.planes.clear();
         self.planes.resize(D * stride, f64::INFINITY);
-        let (sorted, n) = (&self.sorted, positions.len());
+        let n = positions.len();
+        let sorted = &self.sorted[..n];
         for (axis, plane) in self.planes.chunks_mut(stride).enumerate() {
             plane[..n]
                 .par_chunks_mut(CHUNK)
@@ -231,89 +233,9 @@ impl<const D: usize> UniformGrid<D> {
 
     /// The coordinates along `axis` in cell order, [`LANES`] entries past the particles.
     #[inline]
-    fn plane(&self, axis: usize) -> &[f64] {
-        let stride = self.sorted.len() + LANES;
+    pub(super) fn plane(&self, axis: usize) -> &[f64] {
+        let stride = self.cell_of.len() + LANES;
         &self.planes[axis * stride..(axis + 1) * stride]
-    }
-
-    /// Appends to `out`, in cell order, the particles of `span` (of the cell order) closer to `x`
-    /// than the support (`d² < s2`), `i` left out. The squared distances of [`LANES`] candidates
-    /// are computed over the planes first, in vector registers, and the kept ones appended from a
-    /// bit mask: the same list, in the same order, as testing the candidates one at a time, and
-    /// the same `d²`, `(dx² + dy²) + dz²` as `norm_squared` sums it (no multiply fused with an
-    /// add; nalgebra sums four or more components in another order, hence `D ≤ 3`).
-    ///
-    /// Where the build's target has AVX-512 the batch is tested and packed in its registers
-    /// ([`candidates_avx512`]); elsewhere the portable loop below, whose mask the compiler
-    /// assembled lane by lane there. On Part A's 100k scene (three runs of each build interleaved,
-    /// against the density pass of the same run) the neighbour pass took 1.18–1.31 times the
-    /// density pass with the test in registers against 1.54–1.57 with the portable loop, and
-    /// 0.80–0.86 times with the packing too, against 1.27–1.35 (a busier stretch).
-    #[inline]
-    fn candidates(
-        &self,
-        span: std::ops::Range<usize>,
-        x: &Vector<D>,
-        s2: f64,
-        i: usize,
-        out: &mut Vec<u32>,
-    ) {
-        const { assert!(D <= 3) };
-        #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-        // SAFETY: this build's target has AVX-512 (the `cfg` above).
-        unsafe {
-            candidates_avx512(self, span, x, s2, i, out)
-        }
-        #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
-        self.candidates_portable(span, x, s2, i, out)
-    }
-
-    /// [`UniformGrid::candidates`] without AVX-512.
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
-    #[inline]
-    fn candidates_portable(
-        &self,
-        span: std::ops::Range<usize>,
-        x: &Vector<D>,
-        s2: f64,
-        i: usize,
-        out: &mut Vec<u32>,
-    ) {
-        let mut k = span.start;
-        while k < span.end {
-            let mut d2 = [0.0f64; LANES];
-            for axis in 0..D {
-                let plane = &self.plane(axis)[k..k + LANES];
-                let xa = x[axis];
-                if axis == 0 {
-                    for (d, &p) in d2.iter_mut().zip(plane) {
-                        let e = xa - p;
-                        *d = e * e;
-                    }
-                } else {
-                    for (d, &p) in d2.iter_mut().zip(plane) {
-                        let e = xa - p;
-                        *d += e * e;
-                    }
-                }
-            }
-            let mut mask = 0u32;
-            for (t, &d) in d2.iter().enumerate() {
-                if d < s2 {
-                    mask |= 1 << t;
-                }
-            }
-            let take = (span.end - k).min(LANES);
-            mask &= u32::MAX >> (32 - take);
-            while mask != 0 {
-                let j = self.sorted[k + mask.trailing_zeros() as usize];
-                if j as usize != i {
-                    out.push(j);
-                }
-                mask &= mask - 1;
-            }
-            k += LANES;
-        }
     }
 
     /// Where each cell's run starts in [`UniformGrid::cell_order`] (`cells + 1` entries).
@@ -324,7 +246,10 @@ impl<const D: usize> UniformGrid<D> {
     /// Particle indices in cell order (after [`UniformGrid::bin`]): a permutation that puts
     /// particles close in space close in memory.
     pub fn cell_order(&self) -> Vec<usize> {
-        self.sorted.iter().map(|&i| i as usize).collect()
+        self.sorted[..self.cell_of.len()]
+            .iter()
+            .map(|&i| i as usize)
+            .collect()
     }
 
     /// The bounds of cell `v` along axis `k` (`v` may lie one period outside `0..cells[k]` on a
@@ -379,7 +304,12 @@ impl<const D: usize> UniformGrid<D> {
     /// image) is visited once; on a periodic axis of fewer than `2 · split + 1` cells the same cell
     /// may be visited as two images, of which at most one can lie within the support
     /// (`L ≥ 2 · support`).
-    fn runs(&self, c: &[usize; D], x: &Vector<D>, mut visit: impl FnMut(usize, usize, &Vector<D>)) {
+    pub(super) fn runs(
+        &self,
+        c: &[usize; D],
+        x: &Vector<D>,
+        mut visit: impl FnMut(usize, usize, &Vector<D>),
+    ) {
         let s2 = self.support * self.support;
         let span = 2 * self.split + 1;
         let reach = self.split as isize;
@@ -502,81 +432,5 @@ impl<const D: usize> UniformGrid<D> {
         for i in 0..n {
             list.offsets[i + 1] += list.offsets[i];
         }
-    }
-}
-
-/// The mask of the planes' [`LANES`] = 16 candidates closer to `x` than the support, in AVX-512
-/// registers: the portable loop's subtractions, products and sums in the same order, so the same
-/// `d²` and the same mask, read from the compare's mask register.
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-#[target_feature(enable = "avx512f")]
-fn within_avx512<const D: usize>(planes: &[&[f64]; D], x: &Vector<D>, s2: f64) -> u32 {
-    use std::arch::x86_64::*;
-    const { assert!(LANES == 16) };
-    let (mut lo, mut hi) = (_mm512_setzero_pd(), _mm512_setzero_pd());
-    for (axis, plane) in planes.iter().enumerate() {
-        assert!(plane.len() >= LANES);
-        let xa = _mm512_set1_pd(x[axis]);
-        // SAFETY: `plane` holds at least 16 values (asserted), which the two loads of 8 read.
-        let (p0, p1) = unsafe {
-            (
-                _mm512_loadu_pd(plane.as_ptr()),
-                _mm512_loadu_pd(plane.as_ptr().add(8)),
-            )
-        };
-        let (e0, e1) = (_mm512_sub_pd(xa, p0), _mm512_sub_pd(xa, p1));
-        let (q0, q1) = (_mm512_mul_pd(e0, e0), _mm512_mul_pd(e1, e1));
-        (lo, hi) = if axis == 0 {
-            (q0, q1)
-        } else {
-            (_mm512_add_pd(lo, q0), _mm512_add_pd(hi, q1))
-        };
-    }
-    let s = _mm512_set1_pd(s2);
-    let m0 = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(lo, s);
-    let m1 = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(hi, s);
-    u32::from(m0) | (u32::from(m1) << 8)
-}
-
-/// [`UniformGrid::candidates`] with each batch's kept indices packed in a register (the compare's
-/// mask, less `i`, compresses the batch's 16 indices to the front) and stored at once, 16 lanes
-/// written past the row's end of which the kept ones are then counted in: the same indices in the
-/// same order as appending them one at a time.
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-#[target_feature(enable = "avx512f")]
-fn candidates_avx512<const D: usize>(
-    grid: &UniformGrid<D>,
-    span: std::ops::Range<usize>,
-    x: &Vector<D>,
-    s2: f64,
-    i: usize,
-    out: &mut Vec<u32>,
-) {
-    use std::arch::x86_64::*;
-    const { assert!(LANES == 16) };
-    let me = _mm512_set1_epi32(i as i32);
-    let mut k = span.start;
-    while k < span.end {
-        let take = (span.end - k).min(LANES);
-        let valid = (u32::MAX >> (32 - take)) as u16;
-        let planes: [&[f64]; D] = std::array::from_fn(|axis| &grid.plane(axis)[k..k + LANES]);
-        let near = within_avx512(&planes, x, s2) as u16 & valid;
-        if near != 0 {
-            // SAFETY: lanes `..take` are `sorted[k..k + take]`, in bounds; the masked-off lanes
-            // are not read.
-            let idx =
-                unsafe { _mm512_maskz_loadu_epi32(valid, grid.sorted.as_ptr().add(k).cast()) };
-            let keep = _mm512_mask_cmpneq_epi32_mask(near, idx, me);
-            let packed = _mm512_maskz_compress_epi32(keep, idx);
-            out.reserve(LANES);
-            let len = out.len();
-            // SAFETY: `reserve` made room for 16 more entries past `len`; the first
-            // `keep.count_ones()` of them are the kept indices, the rest are not counted in.
-            unsafe {
-                _mm512_storeu_si512(out.as_mut_ptr().add(len).cast(), packed);
-                out.set_len(len + keep.count_ones() as usize);
-            }
-        }
-        k += LANES;
     }
 }

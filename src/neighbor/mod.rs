@@ -5,6 +5,7 @@
 //! Both decide neighbours by the same strict test `|r_ij|² < support²` and list, for each particle, its
 //! neighbours other than itself in a fixed order, so every pass that sums over them is deterministic.
 
+mod candidates;
 mod grid;
 
 pub use grid::{MAX_SPLIT, SPLIT, UniformGrid};
@@ -87,8 +88,9 @@ impl Rows {
 
 /// Room for `len` entries in the empty `rows`: exactly, the first time, and 5 % over when a block
 /// outgrows its storage (not the doubling of an amortised push, which over a run would leave a
-/// block that grew once holding twice its rows).
-fn reserve<T>(rows: &mut Vec<T>, len: usize) {
+/// block that grew once holding twice its rows). Storage kept per pair beside the list grows the
+/// same way (`physics::iisph::GradientStorage`).
+pub(crate) fn reserve<T>(rows: &mut Vec<T>, len: usize) {
     if rows.capacity() < len {
         let extra = if rows.capacity() == 0 { 0 } else { len / 20 };
         rows.reserve_exact(len + extra);

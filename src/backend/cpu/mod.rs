@@ -58,8 +58,8 @@ pub struct CpuBackend<const D: usize> {
     /// Reused buffer of the face-held thermostats' exchange temperatures.
     pub(crate) face_scratch: Vec<f64>,
     /// The implicit solve's pair gradients, their storage kept from one solve to the next
-    /// ([`crate::physics::iisph::solve_in`]).
-    pub(crate) pair_gradients: Vec<Vec<Vector<D>>>,
+    /// ([`crate::physics::iisph::solve_reusing`]).
+    pub(crate) pair_gradients: crate::physics::iisph::GradientStorage<D>,
     /// Eq. 11: each particle's coupling to the layer and its share of the kernel sum, from the
     /// last neighbour pass.
     pub(crate) layer_sums: heat::ambient::LayerSums<D>,
@@ -212,7 +212,7 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         };
         let mut pressure_acc = vec![Vector::zeros(); pressure.len()];
         let mut storage = std::mem::take(&mut self.pair_gradients);
-        let report = crate::physics::iisph::solve_in(
+        let report = crate::physics::iisph::solve_reusing(
             &self.neighborhood(),
             &fields,
             dt,

@@ -32,7 +32,7 @@ impl<const D: usize> CpuBackend<D> {
             shift_fraction: 1.0,
             scratch: Vec::new(),
             face_scratch: Vec::new(),
-            pair_gradients: Vec::new(),
+            pair_gradients: Default::default(),
             layer_sums: Default::default(),
             layer_rest: 0.0,
             ambient_vapour_rate: 0.0,

@@ -52,7 +52,7 @@ use rayon::prelude::*;
 
 use super::Neighborhood;
 use crate::particles::{Kind, Vector};
-pub use operator::{PairGradients, divergence, gradient};
+pub use operator::{GradientStorage, PairGradients, divergence, gradient};
 use operator::{apply, diagonal, divergence_with, gradient_with, weights};
 
 /// The settings of a solve.
@@ -199,8 +199,8 @@ pub fn solve<const D: usize>(
     pressure: &mut [f64],
     pressure_acceleration: &mut [Vector<D>],
 ) -> SolveReport {
-    let mut storage = Vec::new();
-    solve_in(
+    let mut storage = GradientStorage::default();
+    solve_reusing(
         nb,
         f,
         dt,
@@ -213,24 +213,24 @@ pub fn solve<const D: usize>(
 }
 
 /// [`solve`] with the pair gradients' storage kept in `storage` between solves
-/// ([`PairGradients::new_in`]): the same pressures, for the memory the gradients take (24 bytes
+/// ([`PairGradients::reusing`]): the same pressures, for the memory the gradients take (24 bytes
 /// a pair in 3D) held between steps. On Part A's 100k scene under the implicit solver at the
 /// flow's step, a solve then took about 66 ms before its first iteration (26 of them finding the
 /// gradients) and 12–13 ms an iteration, 12 of them applying `K` (`operator.rs`).
 #[allow(clippy::too_many_arguments)]
-pub fn solve_in<const D: usize>(
+pub fn solve_reusing<const D: usize>(
     nb: &Neighborhood<D>,
     f: &IisphFields<D>,
     dt: f64,
     flow_step: f64,
     params: &IisphParams,
-    storage: &mut Vec<Vec<Vector<D>>>,
+    storage: &mut GradientStorage<D>,
     pressure: &mut [f64],
     pressure_acceleration: &mut [Vector<D>],
 ) -> SolveReport {
     let n = f.kind.len();
     let air = |j: usize| f.kind[j] == Kind::Air;
-    let pairs = PairGradients::new_in(nb, std::mem::take(storage));
+    let pairs = PairGradients::reusing(nb, std::mem::take(storage));
     let v_star: Vec<Vector<D>> = (0..n)
         .into_par_iter()
         .map(|i| {

@@ -24,25 +24,32 @@ pub struct PairGradients<'a, const D: usize> {
     blocks: Vec<Vec<Vector<D>>>,
 }
 
+/// The storage of a solve's pair gradients, kept from one solve to the next
+/// ([`super::solve_reusing`]): one allocation a block of the neighbour list, refilled in place.
+#[derive(Debug, Default)]
+pub struct GradientStorage<const D: usize>(Vec<Vec<Vector<D>>>);
+
 impl<'a, const D: usize> PairGradients<'a, D> {
     /// The gradients of `nb`'s pairs at its positions.
     pub fn new(nb: &Neighborhood<'a, D>) -> Self {
-        Self::new_in(nb, Vec::new())
+        Self::reusing(nb, GradientStorage::default())
     }
 
-    /// [`PairGradients::new`] in the storage `blocks` of earlier gradients
-    /// ([`PairGradients::into_storage`]), whose allocations it fills again where they are large
-    /// enough: the same gradients. On Part A's 100k scene (220 MB of them) finding them took
-    /// 26–38 ms a solve in kept storage against 61–78 ms in fresh, whose pages the system
-    /// faulted in anew at every step ([`super::solve_in`]).
-    pub fn new_in(nb: &Neighborhood<'a, D>, mut blocks: Vec<Vec<Vector<D>>>) -> Self {
+    /// [`PairGradients::new`] in the storage of earlier gradients
+    /// ([`PairGradients::into_storage`]), each block's allocation filled again where it is large
+    /// enough and grown as the neighbour list's blocks grow (5 % over) where it is not: the same
+    /// gradients. On Part A's 100k scene (220 MB of them) finding them took 26–38 ms a solve in
+    /// kept storage against 61–78 ms in fresh, whose pages the system faulted in anew at every
+    /// step ([`super::solve_reusing`]).
+    pub fn reusing(nb: &Neighborhood<'a, D>, storage: GradientStorage<D>) -> Self {
         let n = nb.neighbors.particles();
+        let mut blocks = storage.0;
         blocks.resize_with(n.div_ceil(BLOCK), Vec::new);
         blocks.par_iter_mut().enumerate().for_each(|(k, grads)| {
             let rows = k * BLOCK..((k + 1) * BLOCK).min(n);
             let o = &nb.neighbors.offsets;
             grads.clear();
-            grads.reserve_exact(o[rows.end] - o[rows.start]);
+            crate::neighbor::reserve(grads, o[rows.end] - o[rows.start]);
             for i in rows {
                 nb.for_each_kernel(i, |_, r_ij, _, k| grads.push(r_ij * k.grad));
             }
@@ -53,9 +60,9 @@ impl<'a, const D: usize> PairGradients<'a, D> {
         }
     }
 
-    /// The gradients' storage, for the next [`PairGradients::new_in`].
-    pub fn into_storage(self) -> Vec<Vec<Vector<D>>> {
-        self.blocks
+    /// The gradients' storage, for the next [`PairGradients::reusing`].
+    pub fn into_storage(self) -> GradientStorage<D> {
+        GradientStorage(self.blocks)
     }
 
     /// Calls `f(j, ∇W_ij)` for every neighbour `j` of `i`, in list order.
@@ -167,7 +174,7 @@ pub(super) fn divergence_with<const D: usize>(
 /// `K y = D(G(y))` (with `G(y)` left in `g`).
 ///
 /// Each conjugate-gradient iteration is one of these: two sweeps over the cached gradients. On
-/// Part A's 100k scene (9.19 million pairs) one takes 14–16 ms on two cores, about 1.6 ns of a
+/// Part A's 100k scene (9.19 million pairs) one takes 12–16 ms on two cores, 1.3–1.7 ns of a
 /// core a pair and sweep, bound by each pair's instructions and the chain of its row's sum rather
 /// than by memory: finding `G` chunk by chunk just ahead of `D`, so that `D` read each row's
 /// gradients from the cache, took as long (18.2, 24.4, 15.9 and 16.1 ms against 18.3, 23.1, 16.4

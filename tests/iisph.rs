@@ -605,3 +605,43 @@ fn a_solve_in_kept_storage_is_a_fresh_solves_bit_for_bit() {
     );
     assert_ne!(bits(&again), bits(&first), "the particles did not move");
 }
+
+/// `gradient` and `divergence` read nothing of a solid's own `y` or `v`: the walls stand at rest
+/// and carry no `y` of their own (their term is the air particle's `Ψ_b y_i`), whatever the caller
+/// gives them.
+#[test]
+fn the_sweeps_ignore_what_a_caller_gives_the_solids() {
+    let b = block(9, 0.05);
+    let n = b.position.len();
+    let mut rng = SplitMix(13);
+    let y: Vec<f64> = (0..n)
+        .map(|i| {
+            if b.kind[i] == Kind::Air {
+                rng.symmetric()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let (y_junk, v_junk): (Vec<f64>, Vec<Vector<2>>) = (0..n)
+        .map(|i| {
+            if b.kind[i] == Kind::Air {
+                (y[i], b.velocity[i])
+            } else {
+                let s = rng.symmetric();
+                (s, Vector::<2>::new(s, -s))
+            }
+        })
+        .unzip();
+    with_fields(&b, &vec![RHO; n], |nb, f| {
+        let pairs = PairGradients::new(nb);
+        let (mut d0, mut d1) = (vec![0.0; n], vec![0.0; n]);
+        divergence(&pairs, f, &b.velocity, &mut d0);
+        divergence(&pairs, f, &v_junk, &mut d1);
+        assert_eq!(d0, d1, "the divergence read a solid's velocity");
+        let (mut g0, mut g1) = (vec![Vector::zeros(); n], vec![Vector::zeros(); n]);
+        gradient(&pairs, f, &y, &mut g0);
+        gradient(&pairs, f, &y_junk, &mut g1);
+        assert_eq!(g0, g1, "the gradient read a solid's y");
+    });
+}

@@ -107,9 +107,7 @@ pub fn gradient<const D: usize>(
     y: &[f64],
     out: &mut [Vector<D>],
 ) {
-    let y: Vec<f64> = (0..y.len())
-        .map(|i| if f.kind[i] == Kind::Air { y[i] } else { 0.0 })
-        .collect();
+    let y = on_air(f.kind, y, 0.0);
     gradient_with(pairs, f, &weights(f), &y, out);
 }
 
@@ -140,16 +138,17 @@ pub fn divergence<const D: usize>(
     v: &[Vector<D>],
     out: &mut [f64],
 ) {
-    let v: Vec<Vector<D>> = (0..v.len())
-        .map(|i| {
-            if f.kind[i] == Kind::Air {
-                v[i]
-            } else {
-                Vector::zeros()
-            }
-        })
-        .collect();
+    let v = on_air(f.kind, v, Vector::zeros());
     divergence_with(pairs, f, &weights(f), &v, out);
+}
+
+/// `x` with every solid's entry set to `zero`: what [`gradient_with`] and [`divergence_with`]
+/// assume of a solid's entry, for the public forms' callers.
+fn on_air<T: Copy>(kind: &[Kind], x: &[T], zero: T) -> Vec<T> {
+    x.iter()
+        .zip(kind)
+        .map(|(&v, k)| if *k == Kind::Air { v } else { zero })
+        .collect()
 }
 
 /// [`divergence`] with the [`weights`] given; a solid's `v` must be 0 (the solve's `v*` and

@@ -1,7 +1,8 @@
 //! Helpers shared by the integration tests: lattices, scenes and simulations from text, and the
-//! surface tests' set-up (`surface`).
+//! surface tests' set-up (`surface`) and the implicit solver's (`iisph`).
 #![allow(dead_code)]
 
+pub mod iisph;
 pub mod surface;
 
 use dewsph::particles::Vector;

@@ -36,6 +36,8 @@
 //! ([`TaitEos::background`]) needs it too: a deficient layer at `p_bg` less its deficit would pull
 //! air at rest.
 
+use std::borrow::Cow;
+
 use rayon::prelude::*;
 
 use super::convection::ConvectionModel;
@@ -410,7 +412,8 @@ pub type MomentumFields<'a, const D: usize> =
 /// ([`PairKernel`]: the gradient's factor and the Brookshaw weight the transport rows take).
 pub struct MomentumSum<'a, const D: usize> {
     fields: MomentumFields<'a, D>,
-    wall: &'a WallState<D>,
+    /// The walls' `ρ_w`, `ρ_b` and `v_b` ([`WallState`]).
+    wall: (&'a [f64], &'a [f64], &'a [Vector<D>]),
     params: &'a MomentumParams<D>,
     /// `α c h` of the artificial viscosity.
     av: f64,
@@ -420,7 +423,7 @@ pub struct MomentumSum<'a, const D: usize> {
     /// without the pressure terms): on Part A's 100k scene the force pass alone took 41–50 ms
     /// against 52–58 ms dividing at each pair (criterion, three runs of each build interleaved on
     /// two cores; 1.19–1.39 times the density pass against 1.64–2.02).
-    pressure_terms: Option<Vec<f64>>,
+    pressure_terms: Option<Cow<'a, [f64]>>,
 }
 
 /// One air particle's momentum sum so far.
@@ -446,15 +449,35 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
             (0..fields.0.len())
                 .into_par_iter()
                 .map(|j| Self::pressure_term(fields, p, wall, j))
-                .collect()
+                .collect::<Vec<_>>()
+                .into()
         });
         MomentumSum {
             fields,
             pressure_terms,
-            wall,
+            wall: (&wall.rest_density, &wall.density, &wall.velocity),
             params,
             av: params.artificial_viscosity * params.sound_speed * h,
             eta2: super::brookshaw::ETA2_OVER_H2 * h * h,
+        }
+    }
+
+    /// The same sum with every field cut to its first `n` particles, as
+    /// [`super::heat::ThermalFields::prefix`].
+    ///
+    /// # Panics
+    /// If a field has fewer than `n` entries.
+    #[inline]
+    pub fn prefix(&self, n: usize) -> MomentumSum<'_, D> {
+        let (kind, mass, density, velocity, temperature) = self.fields;
+        let (rest, rho_b, v_b) = self.wall;
+        MomentumSum {
+            fields: (&kind[..n], &mass[..n], &density[..n], &velocity[..n], &temperature[..n]),
+            wall: (&rest[..n], &rho_b[..n], &v_b[..n]),
+            params: self.params,
+            av: self.av,
+            eta2: self.eta2,
+            pressure_terms: self.pressure_terms.as_ref().map(|t| Cow::Borrowed(&t[..n])),
         }
     }
 
@@ -492,16 +515,16 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
     #[inline]
     pub fn add(&self, row: &mut MomentumRow<D>, j: usize, r_ij: Vector<D>, r: f64, k: PairKernel) {
         let (kind, mass, density, velocity, _) = self.fields;
-        let (wall, params) = (self.wall, self.params);
+        let ((wall_rest, wall_density, wall_velocity), params) = (self.wall, self.params);
         let (grad, w) = (r_ij * k.grad, k.weight);
         let air = kind[j] == Kind::Air;
         let (m_j, rho_j, v_j) = if air {
             (mass[j], density[j], velocity[j])
         } else {
             (
-                wall.rest_density[j] * params.lattice_volume,
-                wall.density[j],
-                wall.velocity[j],
+                wall_rest[j] * params.lattice_volume,
+                wall_density[j],
+                wall_velocity[j],
             )
         };
         if let Some(terms) = &self.pressure_terms {

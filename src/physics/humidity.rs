@@ -152,7 +152,7 @@ pub fn vapour_rate<const D: usize>(
             }
             let mut acc = VapourRow::start(&f, i);
             nb.for_each_kernel(i, |j, _, r, k| {
-                acc.add(&f, i, j, f.volume(j), f.specific_humidity(j), r, k.weight)
+                acc.add(&f, j, f.volume(j), f.specific_humidity(j), r, k.weight)
             });
             let (sum, row) = acc.finish();
             *out = sum;
@@ -180,6 +180,23 @@ pub struct VapourFields<'a, const D: usize> {
 }
 
 impl<const D: usize> VapourFields<'_, D> {
+    /// The same fields cut to their first `n` particles, as [`crate::physics::heat::ThermalFields::prefix`].
+    ///
+    /// # Panics
+    /// If a field has fewer than `n` entries.
+    #[inline]
+    pub fn prefix(&self, n: usize) -> VapourFields<'_, D> {
+        VapourFields {
+            scheme: self.scheme,
+            laplacian: self.laplacian,
+            diffusivity: self.diffusivity,
+            kind: &self.kind[..n],
+            mass: &self.mass[..n],
+            density: &self.density[..n],
+            vapour: &self.vapour[..n],
+        }
+    }
+
     /// `V_j = m_j/ρ_j`.
     #[inline]
     pub fn volume(&self, j: usize) -> f64 {
@@ -199,6 +216,9 @@ impl<const D: usize> VapourFields<'_, D> {
 #[derive(Clone, Copy, Debug)]
 pub struct VapourRow {
     q_i: f64,
+    /// `ρ_i` and `m_i`, read once a row rather than at every pair.
+    rho_i: f64,
+    m_i: f64,
     sum: f64,
     row: f64,
 }
@@ -209,6 +229,8 @@ impl VapourRow {
     pub fn start<const D: usize>(f: &VapourFields<D>, i: usize) -> Self {
         VapourRow {
             q_i: f.specific_humidity(i),
+            rho_i: f.density[i],
+            m_i: f.mass[i],
             sum: 0.0,
             row: 0.0,
         }
@@ -223,7 +245,6 @@ impl VapourRow {
     pub fn add<const D: usize>(
         &mut self,
         f: &VapourFields<D>,
-        i: usize,
         j: usize,
         v_j: f64,
         q_j: f64,
@@ -233,13 +254,13 @@ impl VapourRow {
         if f.kind[j] != Kind::Air {
             return;
         }
-        let density = f.density;
-        let rho_bar = 2.0 * density[i] * density[j] / (density[i] + density[j]);
+        let (rho_i, rho_j) = (self.rho_i, f.density[j]);
+        let rho_bar = 2.0 * rho_i * rho_j / (rho_i + rho_j);
         // c_ij of dq_i/dt; the mass rate is m_i c_ij (q_j - q_i) = ρ̄ V_i V_j L (q_j - q_i) D.
         let c = pair_coefficient_weighted(f.scheme, f.laplacian, f.diffusivity, v_j, r, w)
             * rho_bar
-            / density[i];
-        self.sum += f.mass[i] * c * (q_j - self.q_i);
+            / rho_i;
+        self.sum += self.m_i * c * (q_j - self.q_i);
         self.row += c.abs();
     }
 

@@ -178,21 +178,32 @@ impl<'a, const D: usize> Walk<'a, D> {
     /// the walk carries no flow, or `i` is a solid).
     #[inline]
     fn particle(&self, i: usize, conducts: bool) -> ((f64, f64), (f64, f64), Vector<D>) {
-        let (nb, fields) = (self.nb, self.fields);
-        let vapour = self.vapour.filter(|v| v.kind[i] == Kind::Air);
+        // Every array the pairs index, cut to the one length `n`: each neighbour's index is
+        // then checked once, not at each of the dozen fields a pair reads. Part A's 100k
+        // scene, `dewsph run`, 20 steps, seven runs of each build interleaved: the walk 2.47-2.55
+        // times the density pass of the same run against 2.52-2.88.
+        let divided: &[NeighbourTerms] = &self.divided;
+        let n = divided.len();
+        let nb = &Neighborhood {
+            position: &self.nb.position[..n],
+            ..*self.nb
+        };
+        let fields = &self.fields.prefix(n);
+        let vapour = self.vapour.filter(|v| v.kind[i] == Kind::Air).map(|v| v.prefix(n));
+        let momentum = self.momentum.map(|m| m.prefix(n));
         let mut t = heat::Row::start(fields, i);
-        let mut q = vapour.map(|v| humidity::VapourRow::start(v, i));
-        let mut a = self.momentum.and_then(|m| m.start(i));
+        let mut q = vapour.as_ref().map(|v| humidity::VapourRow::start(v, i));
+        let mut a = momentum.as_ref().and_then(|m| m.start(i));
         if conducts || q.is_some() || a.is_some() {
             nb.for_each_kernel(i, |j, r_ij, r, k| {
-                let d = self.divided[j];
+                let d = divided[j];
                 if conducts {
                     t.add(self.scheme, nb, fields, j, d.volume, r, k.weight);
                 }
-                if let (Some(v), Some(q)) = (vapour, q.as_mut()) {
-                    q.add(v, i, j, d.volume, d.specific_humidity, r, k.weight);
+                if let (Some(v), Some(q)) = (vapour.as_ref(), q.as_mut()) {
+                    q.add(v, j, d.volume, d.specific_humidity, r, k.weight);
                 }
-                if let (Some(m), Some(a)) = (self.momentum, a.as_mut()) {
+                if let (Some(m), Some(a)) = (momentum.as_ref(), a.as_mut()) {
                     m.add(a, j, r_ij, r, k);
                 }
             });
@@ -203,7 +214,7 @@ impl<'a, const D: usize> Walk<'a, D> {
             (0.0, 0.0)
         };
         let (vapour_rate, vapour_row) = q.map_or((0.0, 0.0), humidity::VapourRow::finish);
-        let acc = match (self.momentum, a) {
+        let acc = match (momentum.as_ref(), a) {
             (Some(m), Some(a)) => m.finish(a, i),
             _ => Vector::zeros(),
         };

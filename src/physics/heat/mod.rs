@@ -79,6 +79,27 @@ pub struct ThermalFields<'a> {
     pub temperature: &'a [f64],
 }
 
+impl ThermalFields<'_> {
+    /// The same fields cut to their first `n` particles (each field is `n` long where a pass
+    /// reads them). A walk that indexes only cut fields, and the positions and its own arrays
+    /// cut alike, has every neighbour index checked against the one length `n`, once a pair
+    /// rather than once a field read (`physics::transport` measures it).
+    ///
+    /// # Panics
+    /// If a field has fewer than `n` entries.
+    #[inline]
+    pub fn prefix(&self, n: usize) -> Self {
+        ThermalFields {
+            kind: &self.kind[..n],
+            mass: &self.mass[..n],
+            density: &self.density[..n],
+            heat_capacity: &self.heat_capacity[..n],
+            conductivity: &self.conductivity[..n],
+            temperature: &self.temperature[..n],
+        }
+    }
+}
+
 /// The coefficient `c_ij` of `dT_i/dt = Σ_j c_ij (T_j - T_i)` for one pair.
 #[inline]
 pub fn pair_coefficient<const D: usize>(

@@ -67,6 +67,20 @@ pub struct Neighborhood<'a, const D: usize> {
 }
 
 impl<'a, const D: usize> Neighborhood<'a, D> {
+    /// The same neighbourhood with its positions cut to the first `n` particles, as
+    /// [`heat::ThermalFields::prefix`]: a sum whose other arrays are `n` long too has each
+    /// neighbour's index checked once.
+    ///
+    /// # Panics
+    /// If there are fewer than `n` positions.
+    #[inline]
+    pub fn prefix(&self, n: usize) -> Self {
+        Neighborhood {
+            position: &self.position[..n],
+            ..*self
+        }
+    }
+
     /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j` of `i`, in list order, one pair at a
     /// time: for the sums that need no kernel of the distance, or not all of it. A pass that
     /// reads only `j` iterates the row itself (`neighbors.of(i)`): the phase pass took 17–19 ms a

@@ -184,10 +184,7 @@ impl<'a, const D: usize> Walk<'a, D> {
         // times the density pass of the same run against 2.52-2.88.
         let divided: &[NeighbourTerms] = &self.divided;
         let n = divided.len();
-        let nb = &Neighborhood {
-            position: &self.nb.position[..n],
-            ..*self.nb
-        };
+        let nb = &self.nb.prefix(n);
         let fields = &self.fields.prefix(n);
         let vapour = self.vapour.filter(|v| v.kind[i] == Kind::Air).map(|v| v.prefix(n));
         let momentum = self.momentum.map(|m| m.prefix(n));

@@ -392,6 +392,9 @@ pub fn momentum<const D: usize>(
     );
     let h = nb.kernel.smoothing_length();
     assert_eq!(h, params.smoothing_length, "the flow's h is the kernel's");
+    // Every array the pairs index cut to one length (`heat::ThermalFields::prefix`).
+    let n = acceleration.len();
+    let (nb, sum) = (&nb.prefix(n), &sum.prefix(n));
     acceleration.par_iter_mut().enumerate().for_each(|(i, a)| {
         let Some(mut row) = sum.start(i) else {
             *a = Vector::zeros();

@@ -143,6 +143,9 @@ pub fn vapour_rate<const D: usize>(
         density,
         vapour,
     };
+    // Every array the pairs index cut to one length (`heat::ThermalFields::prefix`).
+    let n = rate.len();
+    let (nb, f) = (&nb.prefix(n), &f.prefix(n));
     rate.par_iter_mut()
         .enumerate()
         .map(|(i, out)| {
@@ -150,9 +153,9 @@ pub fn vapour_rate<const D: usize>(
                 *out = 0.0;
                 return 0.0;
             }
-            let mut acc = VapourRow::start(&f, i);
+            let mut acc = VapourRow::start(f, i);
             nb.for_each_kernel(i, |j, _, r, k| {
-                acc.add(&f, j, f.volume(j), f.specific_humidity(j), r, k.weight)
+                acc.add(f, j, f.volume(j), f.specific_humidity(j), r, k.weight)
             });
             let (sum, row) = acc.finish();
             *out = sum;

@@ -469,14 +469,19 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
     /// [`super::heat::ThermalFields::prefix`].
     ///
     /// # Panics
-    /// If a field has fewer than `n` entries.
+    /// If a particle field or the pressure terms have fewer than `n` entries.
     #[inline]
     pub fn prefix(&self, n: usize) -> MomentumSum<'_, D> {
         let (kind, mass, density, velocity, temperature) = self.fields;
+        // The walls' arrays are read for solid neighbours alone, and a caller without walls may
+        // give them empty: they are cut only where they reach `n`.
+        fn cut<T>(x: &[T], n: usize) -> &[T] {
+            x.get(..n).unwrap_or(x)
+        }
         let (rest, rho_b, v_b) = self.wall;
         MomentumSum {
             fields: (&kind[..n], &mass[..n], &density[..n], &velocity[..n], &temperature[..n]),
-            wall: (&rest[..n], &rho_b[..n], &v_b[..n]),
+            wall: (cut(rest, n), cut(rho_b, n), cut(v_b, n)),
             params: self.params,
             av: self.av,
             eta2: self.eta2,

@@ -149,7 +149,13 @@ impl<'a, const D: usize> Neighborhood<'a, D> {
     /// gathered into arrays first), the force pass 76 ms against 72; each neighbour's volume
     /// `m/ρ` and specific humidity divided out in the batch, 73 ms against 65: the gathers cost
     /// more than the divisions they put in vector registers. Divided out once per particle
-    /// instead, before the walk, they do pay ([`transport`]).
+    /// instead, before the walk, they do pay ([`transport`]). Also tried and not kept, against
+    /// this loop in the same minutes (20 steps, three or four runs of each build): the row
+    /// widened to full indices once and walked in slices of the batch (the force pass 51.0–55.2
+    /// ms against 49.7–60.2); the minimum image picked by selects instead of branches (the force
+    /// pass 53.1–57.3 ms against 53.4–60.7, the phase pass 1 ms slower); the batch's plain
+    /// differences checked once for a pair past half a period, the image found only then (the
+    /// force pass 64.8–67.6 ms against 53.5–70.2).
     #[inline]
     pub fn for_each_with<P: Copy + Default>(
         &self,

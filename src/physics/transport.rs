@@ -22,7 +22,12 @@
 //! the four divisions a pair has left (the vapour's harmonic-mean density and its `/ρ_i`, the
 //! viscous `ρ_i ρ_j`, the conduction's `/ρ_i c_i`) would not pay: a build that multiplied
 //! instead, wrong but with the same memory traffic, ran the three passes no faster (2.48–2.72
-//! times the density pass against 2.48–2.65).
+//! times the density pass against 2.48–2.65); measured again once each row read its arrays cut
+//! to one length (below), such a build took 2.19–2.22 times against 2.34–2.42 (three runs of
+//! each, interleaved): about 7 % of the walk, for results that would change. Each neighbour's
+//! mass, density and velocity as the momentum reads them (a wall's or the air's) packed once per
+//! particle, so that a pair reads one record and asks no kind, was no faster either (2.37–2.51
+//! against 2.34–2.62).
 
 use rayon::prelude::*;
 
@@ -180,8 +185,9 @@ impl<'a, const D: usize> Walk<'a, D> {
     fn particle(&self, i: usize, conducts: bool) -> ((f64, f64), (f64, f64), Vector<D>) {
         // Every array the pairs index, cut to the one length `n`: each neighbour's index is
         // then checked once, not at each of the dozen fields a pair reads. Part A's 100k
-        // scene, `dewsph run`, 20 steps, seven runs of each build interleaved: the walk 2.47-2.55
-        // times the density pass of the same run against 2.52-2.88.
+        // scene, `dewsph run`, 20 steps, five runs of each build interleaved: the force pass
+        // 2.28-2.61 times the density pass of the same run against 2.51-2.85 (medians 2.35 and
+        // 2.73), the same bits. A build that read the fields unchecked was no faster than this.
         let divided: &[NeighbourTerms] = &self.divided;
         let n = divided.len();
         let nb = &self.nb.prefix(n);

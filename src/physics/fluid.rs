@@ -480,7 +480,13 @@ impl<'a, const D: usize> MomentumSum<'a, D> {
         }
         let (rest, rho_b, v_b) = self.wall;
         MomentumSum {
-            fields: (&kind[..n], &mass[..n], &density[..n], &velocity[..n], &temperature[..n]),
+            fields: (
+                &kind[..n],
+                &mass[..n],
+                &density[..n],
+                &velocity[..n],
+                &temperature[..n],
+            ),
             wall: (cut(rest, n), cut(rho_b, n), cut(v_b, n)),
             params: self.params,
             av: self.av,

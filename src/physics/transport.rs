@@ -192,7 +192,10 @@ impl<'a, const D: usize> Walk<'a, D> {
         let n = divided.len();
         let nb = &self.nb.prefix(n);
         let fields = &self.fields.prefix(n);
-        let vapour = self.vapour.filter(|v| v.kind[i] == Kind::Air).map(|v| v.prefix(n));
+        let vapour = self
+            .vapour
+            .filter(|v| v.kind[i] == Kind::Air)
+            .map(|v| v.prefix(n));
         let momentum = self.momentum.map(|m| m.prefix(n));
         let mut t = heat::Row::start(fields, i);
         let mut q = vapour.as_ref().map(|v| humidity::VapourRow::start(v, i));

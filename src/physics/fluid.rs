@@ -392,9 +392,6 @@ pub fn momentum<const D: usize>(
     );
     let h = nb.kernel.smoothing_length();
     assert_eq!(h, params.smoothing_length, "the flow's h is the kernel's");
-    // Every array the pairs index cut to one length (`heat::ThermalFields::prefix`).
-    let n = acceleration.len();
-    let (nb, sum) = (&nb.prefix(n), &sum.prefix(n));
     acceleration.par_iter_mut().enumerate().for_each(|(i, a)| {
         let Some(mut row) = sum.start(i) else {
             *a = Vector::zeros();
@@ -415,7 +412,8 @@ pub type MomentumFields<'a, const D: usize> =
 /// ([`PairKernel`]: the gradient's factor and the Brookshaw weight the transport rows take).
 pub struct MomentumSum<'a, const D: usize> {
     fields: MomentumFields<'a, D>,
-    /// The walls' `ρ_w`, `ρ_b` and `v_b` ([`WallState`]).
+    /// The walls' `ρ_w`, `ρ_b` and `v_b` ([`WallState`]), held as slices (and the pressure terms
+    /// below as a `Cow`) so that [`MomentumSum::prefix`] can cut or borrow them.
     wall: (&'a [f64], &'a [f64], &'a [Vector<D>]),
     params: &'a MomentumParams<D>,
     /// `α c h` of the artificial viscosity.

@@ -143,9 +143,6 @@ pub fn vapour_rate<const D: usize>(
         density,
         vapour,
     };
-    // Every array the pairs index cut to one length (`heat::ThermalFields::prefix`).
-    let n = rate.len();
-    let (nb, f) = (&nb.prefix(n), &f.prefix(n));
     rate.par_iter_mut()
         .enumerate()
         .map(|(i, out)| {
@@ -153,9 +150,9 @@ pub fn vapour_rate<const D: usize>(
                 *out = 0.0;
                 return 0.0;
             }
-            let mut acc = VapourRow::start(f, i);
+            let mut acc = VapourRow::start(&f, i);
             nb.for_each_kernel(i, |j, _, r, k| {
-                acc.add(f, j, f.volume(j), f.specific_humidity(j), r, k.weight)
+                acc.add(&f, j, f.volume(j), f.specific_humidity(j), r, k.weight)
             });
             let (sum, row) = acc.finish();
             *out = sum;
@@ -183,12 +180,13 @@ pub struct VapourFields<'a, const D: usize> {
 }
 
 impl<const D: usize> VapourFields<'_, D> {
-    /// The same fields cut to their first `n` particles, as [`crate::physics::heat::ThermalFields::prefix`].
+    /// The same fields cut to their first `n` particles, as
+    /// [`super::heat::ThermalFields::prefix`].
     ///
     /// # Panics
     /// If a field has fewer than `n` entries.
     #[inline]
-    pub fn prefix(&self, n: usize) -> VapourFields<'_, D> {
+    pub fn prefix(&self, n: usize) -> Self {
         VapourFields {
             scheme: self.scheme,
             laplacian: self.laplacian,
@@ -239,12 +237,12 @@ impl VapourRow {
         }
     }
 
-    /// Adds pair `(i, j)` at distance `r` with Brookshaw weight `w` (nothing where `j` is solid),
-    /// with the neighbour's volume `v_j` and specific humidity `q_j` given
+    /// Adds neighbour `j` of the row's particle at distance `r` with Brookshaw weight `w`
+    /// (nothing where `j` is solid), with the neighbour's volume `v_j` and specific humidity
+    /// `q_j` given
     /// ([`VapourFields::volume`], [`VapourFields::specific_humidity`]: a walk that shares them
     /// with other rows divides each out once per particle).
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     pub fn add<const D: usize>(
         &mut self,
         f: &VapourFields<D>,

@@ -68,8 +68,8 @@ pub struct Neighborhood<'a, const D: usize> {
 
 impl<'a, const D: usize> Neighborhood<'a, D> {
     /// The same neighbourhood with its positions cut to the first `n` particles, as
-    /// [`heat::ThermalFields::prefix`]: a sum whose other arrays are `n` long too has each
-    /// neighbour's index checked once.
+    /// [`heat::ThermalFields::prefix`], for a walk that cuts every array it indexes alike
+    /// ([`transport`]) so that its neighbours' indices are compared with one length.
     ///
     /// # Panics
     /// If there are fewer than `n` positions.

@@ -18,16 +18,16 @@
 //! depends on one particle alone ([`heat::RowConstants`] per row, the neighbour terms per particle):
 //! the three passes 77–110 ms → 66–82 ms on the same scene (`dewsph run`, 20 steps, four runs of
 //! each build interleaved on a two-core machine whose speed varied; against the density pass of
-//! the same runs, which that change left alone, 3.1–3.4 times it → 2.3–2.4 times). Taking out
-//! the four divisions a pair has left (the vapour's harmonic-mean density and its `/ρ_i`, the
-//! viscous `ρ_i ρ_j`, the conduction's `/ρ_i c_i`) would not pay: a build that multiplied
+//! the same runs, which that change left alone, 3.1–3.4 times it → 2.3–2.4 times). The four
+//! divisions a pair has left (the vapour's harmonic-mean density and its `/ρ_i`, the viscous
+//! `ρ_i ρ_j`, the conduction's `/ρ_i c_i`) are not what bounds the walk: a build that multiplied
 //! instead, wrong but with the same memory traffic, ran the three passes no faster (2.48–2.72
-//! times the density pass against 2.48–2.65); measured again once each row read its arrays cut
-//! to one length (below), such a build took 2.19–2.22 times against 2.34–2.42 (three runs of
-//! each, interleaved): about 7 % of the walk, for results that would change. Each neighbour's
-//! mass, density and velocity as the momentum reads them (a wall's or the air's) packed once per
-//! particle, so that a pair reads one record and asks no kind, was no faster either (2.37–2.51
-//! against 2.34–2.62).
+//! times the density pass against 2.48–2.65); once each row read its arrays cut to one length
+//! (`Walk::particle`), such a build took the force pass 2.19–2.22 times against 2.34–2.42 (three
+//! runs of each, interleaved), about 7 % of that pass, and it changes every result, so it was
+//! not made. Each neighbour's mass, density and velocity as the momentum reads them (a wall's or
+//! the air's) packed once per particle, so that a pair reads one record and asks no kind, was no
+//! faster either (2.37–2.51 against 2.34–2.62).
 
 use rayon::prelude::*;
 
@@ -183,11 +183,17 @@ impl<'a, const D: usize> Walk<'a, D> {
     /// the walk carries no flow, or `i` is a solid).
     #[inline]
     fn particle(&self, i: usize, conducts: bool) -> ((f64, f64), (f64, f64), Vector<D>) {
-        // Every array the pairs index, cut to the one length `n`: each neighbour's index is
-        // then checked once, not at each of the dozen fields a pair reads. Part A's 100k
-        // scene, `dewsph run`, 20 steps, five runs of each build interleaved: the force pass
-        // 2.28-2.61 times the density pass of the same run against 2.51-2.85 (medians 2.35 and
-        // 2.73), the same bits. A build that read the fields unchecked was no faster than this.
+        // Every array the pairs index, cut to the one length `n`: the compiler then checks
+        // each neighbour's index against `n` once, not at each of the dozen fields a pair reads
+        // (the walls' arrays, read for solid neighbours alone, keep their own checks). The cut
+        // is made here, per particle, because the compiler relates only lengths it sees made
+        // from the one `n`; slices cut once in `Walk::new` and read back from memory would not
+        // be. Part A's 100k scene, `dewsph run`, 20 steps, five runs of each build
+        // interleaved: the force pass 2.28–2.61 times the density pass of the same run against
+        // 2.51–2.85 (medians 2.35 and 2.73), the same bits. A build that read the fields
+        // unchecked was no faster than this (2.42–2.56 against 2.42–2.64, three runs of each).
+        // The stand-alone passes are not cut: their conduction pass on the heat-only Fig. 6
+        // scenes, 3–5 ms, showed no difference through the machine's noise.
         let divided: &[NeighbourTerms] = &self.divided;
         let n = divided.len();
         let nb = &self.nb.prefix(n);

@@ -236,9 +236,6 @@ pub fn conduction_rate<const D: usize>(
     ambient: Option<&ambient::AmbientTerm>,
     rate: &mut [f64],
 ) -> f64 {
-    // Every array the pairs index cut to one length ([`ThermalFields::prefix`]).
-    let n = rate.len();
-    let (nb, fields) = (&nb.prefix(n), &fields.prefix(n));
     rate.par_iter_mut()
         .enumerate()
         .map(|(i, out)| {

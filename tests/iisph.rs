@@ -124,16 +124,7 @@ fn the_gradient_is_the_adjoint_of_the_divergence() {
     for seed in [4, 5, 6] {
         let b = block(seed, 0.1);
         let n = b.position.len();
-        let mut rng = SplitMix(seed + 100);
-        let y: Vec<f64> = (0..n)
-            .map(|i| {
-                if b.kind[i] == Kind::Air {
-                    rng.symmetric()
-                } else {
-                    0.0
-                }
-            })
-            .collect();
+        let y = b.random_on_air(&mut SplitMix(seed + 100));
         let (dv, gy) = with_fields(&b, &vec![RHO; n], |nb, f| {
             let mut dv = vec![0.0; n];
             divergence(&PairGradients::new(nb), f, &b.velocity, &mut dv);
@@ -493,15 +484,7 @@ fn the_sweeps_ignore_what_a_caller_gives_the_solids() {
     let b = block(9, 0.05);
     let n = b.position.len();
     let mut rng = SplitMix(13);
-    let y: Vec<f64> = (0..n)
-        .map(|i| {
-            if b.kind[i] == Kind::Air {
-                rng.symmetric()
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let y = b.random_on_air(&mut rng);
     let (y_junk, v_junk): (Vec<f64>, Vec<Vector<2>>) = (0..n)
         .map(|i| {
             if b.kind[i] == Kind::Air {

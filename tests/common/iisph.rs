@@ -64,6 +64,21 @@ pub fn block_of(n: usize, seed: u64, speed: f64) -> Block {
 }
 
 impl Block {
+    /// A random `y` in [−1, 1) on each air particle, 0 on the solids (as the solve gives them),
+    /// drawn from `rng` in particle order.
+    pub fn random_on_air(&self, rng: &mut SplitMix) -> Vec<f64> {
+        self.kind
+            .iter()
+            .map(|k| {
+                if *k == Kind::Air {
+                    rng.symmetric()
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
     /// The summation density at positions `x` (walls at `ρ V`, as the density pass counts them).
     pub fn density(&self, x: &[Vector<2>]) -> Vec<f64> {
         let list = UniformGrid::list(self.domain, self.kernel.support_radius(), x);

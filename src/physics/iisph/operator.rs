@@ -173,13 +173,23 @@ pub(super) fn divergence_with<const D: usize>(
 /// `K y = D(G(y))` (with `G(y)` left in `g`).
 ///
 /// Each conjugate-gradient iteration is one of these: two sweeps over the cached gradients. On
-/// Part A's 100k scene (9.19 million pairs) one takes 12–16 ms on two cores, 1.3–1.7 ns of a
-/// core a pair and sweep, bound by each pair's instructions and the chain of its row's sum rather
-/// than by memory: finding `G` chunk by chunk just ahead of `D`, so that `D` read each row's
-/// gradients from the cache, took as long (18.2, 24.4, 15.9 and 16.1 ms against 18.3, 23.1, 16.4
-/// and 15.9 ms in four solves, before the weights below). Measured
-/// in one process, ten applications of each form alternated in each of the scene's first solves
-/// under the implicit solver at the flow's step:
+/// Part A's 100k scene (9.19 million pairs) one takes 12–16 ms on two cores, bound by reading the
+/// gradients from memory: 220 MB twice, and the two cores these figures come from read about
+/// 22 GB/s. Builds measured only, each against this one in the same minutes (`dewsph run`, 6
+/// steps of the bench scene under the implicit solver, three runs of each interleaved, the
+/// pressure pass against the density pass of the same run; `docs/flow.md`):
+/// - the gradients stored in single precision (wrong bits): 17.1–18.3 times against 20.9–21.4;
+/// - four partial sums a row, so that a row's chain of additions no longer bounds it (other bits):
+///   21.8–24.4 times, no faster;
+/// - each pair's gradient kept once, in the row of the smaller index, the other row reading it
+///   negated (the same bits, 260 MB at peak against 320): 54–70 times. The row that kept it lies a
+///   layer of cells, some 5,700 rows and 7 MB of the sweep's stream, earlier, and the read misses
+///   the cache, as `D` chunk by chunk just behind `G` found no gradient there either (18.2, 24.4,
+///   15.9 and 16.1 ms against 18.3, 23.1, 16.4 and 15.9 ms in four solves, before the weights
+///   below).
+///
+/// Measured in one process, ten applications of each form alternated in each of the scene's
+/// first solves under the implicit solver at the flow's step:
 /// - reading each neighbour's [`weights`] instead of asking its kind took 0.80–0.86 times as long
 ///   as before, and with the row's form matched once as well ([`PairGradients::for_each`])
 ///   0.73–0.83 times, the same bits;

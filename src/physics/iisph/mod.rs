@@ -52,8 +52,10 @@ use rayon::prelude::*;
 
 use super::Neighborhood;
 use crate::particles::{Kind, Vector};
-pub use operator::{GradientStorage, PairGradients, divergence, gradient};
-use operator::{apply, diagonal, divergence_with, gradient_with, weights};
+pub use operator::{GradientStorage, PairGradients, PairRow, divergence, gradient};
+use operator::{
+    apply, diagonal_at, divergence_at, divergence_with, gradient_at, gradient_with, weights,
+};
 
 /// The settings of a solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -216,7 +218,8 @@ pub fn solve<const D: usize>(
 /// ([`PairGradients::reusing`]): the same pressures, for the memory the gradients take (24 bytes
 /// a pair in 3D) held between steps. On Part A's 100k scene under the implicit solver at the
 /// flow's step, a solve then took about 66 ms before its first iteration (26 of them finding the
-/// gradients) and 12–13 ms an iteration, 12 of them applying `K` (`operator.rs`).
+/// gradients; 62–68 ms once the row sums below were made as the gradients are found) and
+/// 12–13 ms an iteration, 12 of them applying `K` (`operator.rs`).
 #[allow(clippy::too_many_arguments)]
 pub fn solve_reusing<const D: usize>(
     nb: &Neighborhood<D>,
@@ -230,7 +233,6 @@ pub fn solve_reusing<const D: usize>(
 ) -> SolveReport {
     let n = f.kind.len();
     let air = |j: usize| f.kind[j] == Kind::Air;
-    let pairs = PairGradients::reusing(nb, std::mem::take(storage));
     let v_star: Vec<Vector<D>> = (0..n)
         .into_par_iter()
         .map(|i| {
@@ -267,18 +269,6 @@ pub fn solve_reusing<const D: usize>(
     } else {
         0.0
     };
-    // b = −(ρ_target − ρ*)/Δt², the right-hand side of K y = b.
-    let mut rhs = vec![0.0; n];
-    let w = weights(f);
-    divergence_with(&pairs, f, &w, &v_star, &mut rhs);
-    let dt2 = dt * dt;
-    rhs.par_iter_mut().enumerate().for_each(|(i, b)| {
-        *b = if air(i) {
-            -(target[i] - (f.density[i] + dt * *b)) / dt2
-        } else {
-            0.0
-        };
-    });
     // y = p/ρ², from the warm start.
     let mut y: Vec<f64> = (0..n)
         .map(|i| {
@@ -295,9 +285,31 @@ pub fn solve_reusing<const D: usize>(
         }
     };
     project(&mut y);
+    // What the solve sums over each row once, summed as the row's gradients are found: `D(v*)`
+    // for the right-hand side, the warm start's `G(y)`, and `K`'s inverse diagonal (whether or
+    // not the warm start holds: the row is in the cache). The same row sums as the sweeps'.
+    let w = weights(f);
+    let (pairs, rows) = PairGradients::reusing_with(nb, std::mem::take(storage), |i, row| {
+        (
+            divergence_at(row.clone(), f, &w, &v_star, i),
+            gradient_at(row.clone(), f, &w, &y, i),
+            diagonal_at(row, f, &w, i),
+        )
+    });
+    let mut rhs: Vec<f64> = rows.iter().map(|r| r.0).collect();
+    let mut g: Vec<Vector<D>> = rows.iter().map(|r| r.1).collect();
+    let precondition: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    // b = −(ρ_target − ρ*)/Δt², the right-hand side of K y = b.
+    let dt2 = dt * dt;
+    rhs.par_iter_mut().enumerate().for_each(|(i, b)| {
+        *b = if air(i) {
+            -(target[i] - (f.density[i] + dt * *b)) / dt2
+        } else {
+            0.0
+        };
+    });
     let mut ky = vec![0.0; n];
-    let mut g = vec![Vector::<D>::zeros(); n];
-    apply(&pairs, f, &w, &y, &mut g, &mut ky);
+    divergence_with(&pairs, f, &w, &g, &mut ky);
     let mut r: Vec<f64> = (0..n).map(|i| rhs[i] - ky[i]).collect();
     project(&mut r);
     let mut report = measure(f, dt2, &r, &target, carried, tolerance, params.tolerance);
@@ -307,7 +319,6 @@ pub fn solve_reusing<const D: usize>(
             *a = -*gi;
         }
     } else {
-        let precondition = diagonal(&pairs, f, &w);
         let mut z: Vec<f64> = (0..n).map(|i| r[i] * precondition[i]).collect();
         project(&mut z);
         let mut d = z.clone();

@@ -1,7 +1,9 @@
 //! The operator of the implicit pressure equation, `K = D∘G` ([`super`]): the pairs' kernel
 //! gradients computed once a solve, the pressure gradient `G`, the summation density's rate `D`
 //! (its adjoint), their product and `K`'s diagonal. Each sweep is a gather over the neighbour list
-//! in its order, so the results are the same bits with any number of threads.
+//! in its order, so the results are the same bits with any number of threads. Each sweep's row is
+//! a function of its own ([`gradient_at`], [`divergence_at`], [`diagonal_at`]), which a solve also
+//! calls on each row as its gradients are found ([`PairGradients::reusing_with`]).
 
 use rayon::prelude::*;
 
@@ -42,22 +44,47 @@ impl<'a, const D: usize> PairGradients<'a, D> {
     /// kept storage against 61–78 ms in fresh, whose pages the system faulted in anew at every
     /// step ([`super::solve_reusing`]).
     pub fn reusing(nb: &Neighborhood<'a, D>, storage: GradientStorage<D>) -> Self {
+        Self::reusing_with(nb, storage, |_, _| ()).0
+    }
+
+    /// [`PairGradients::reusing`], and `at(i, row)` of each row as soon as its gradients are
+    /// found, in particle order: what a solve sums over each row once (its right-hand side, the
+    /// warm start's `G`, the preconditioner) is then summed while the row is in the cache, not
+    /// in a sweep of its own over the 220 MB of Part A's 100k scene.
+    pub fn reusing_with<R: Send>(
+        nb: &Neighborhood<'a, D>,
+        storage: GradientStorage<D>,
+        at: impl Fn(usize, PairRow<'_, D>) -> R + Sync,
+    ) -> (Self, Vec<R>) {
         let n = nb.neighbors.particles();
         let mut blocks = storage.0;
         blocks.resize_with(n.div_ceil(BLOCK), Vec::new);
-        blocks.par_iter_mut().enumerate().for_each(|(k, grads)| {
-            let rows = k * BLOCK..((k + 1) * BLOCK).min(n);
-            let o = &nb.neighbors.offsets;
-            grads.clear();
-            crate::neighbor::reserve(grads, o[rows.end] - o[rows.start]);
-            for i in rows {
-                nb.for_each_kernel(i, |_, r_ij, _, k| grads.push(r_ij * k.grad));
-            }
-        });
-        PairGradients {
+        let rows: Vec<Vec<R>> = blocks
+            .par_iter_mut()
+            .enumerate()
+            .map(|(k, grads)| {
+                let rows = k * BLOCK..((k + 1) * BLOCK).min(n);
+                let o = &nb.neighbors.offsets;
+                grads.clear();
+                crate::neighbor::reserve(grads, o[rows.end] - o[rows.start]);
+                let mut out = Vec::with_capacity(rows.len());
+                for i in rows {
+                    let start = grads.len();
+                    nb.for_each_kernel(i, |_, r_ij, _, k| grads.push(r_ij * k.grad));
+                    let row = PairRow {
+                        row: nb.neighbors.of(i),
+                        grads: &grads[start..],
+                    };
+                    out.push(at(i, row));
+                }
+                out
+            })
+            .collect();
+        let pairs = PairGradients {
             neighbors: nb.neighbors,
             blocks,
-        }
+        };
+        (pairs, rows.into_iter().flatten().collect())
     }
 
     /// The gradients' storage, for the next [`PairGradients::reusing`].
@@ -67,14 +94,37 @@ impl<'a, const D: usize> PairGradients<'a, D> {
 
     /// Calls `f(j, ∇W_ij)` for every neighbour `j` of `i`, in list order.
     #[inline]
-    pub fn for_each(&self, i: usize, mut f: impl FnMut(usize, &Vector<D>)) {
+    pub fn for_each(&self, i: usize, f: impl FnMut(usize, &Vector<D>)) {
+        self.row(i).for_each(f)
+    }
+
+    /// Particle `i`'s neighbours and their gradients.
+    #[inline]
+    pub fn row(&self, i: usize) -> PairRow<'_, D> {
         let (k, span) = self.neighbors.span(i);
-        let grads = &self.blocks[k][span];
+        PairRow {
+            row: self.neighbors.of(i),
+            grads: &self.blocks[k][span],
+        }
+    }
+}
+
+/// One particle's neighbours and the gradients of its pairs with them, in list order.
+#[derive(Clone)]
+pub struct PairRow<'r, const D: usize> {
+    row: Row<'r>,
+    grads: &'r [Vector<D>],
+}
+
+impl<const D: usize> PairRow<'_, D> {
+    /// Calls `f(j, ∇W_ij)` for every neighbour `j`, in list order.
+    #[inline]
+    pub fn for_each(self, mut f: impl FnMut(usize, &Vector<D>)) {
+        let grads = self.grads;
         // The row's form matched once, each form a loop of its own: one loop over the row's
         // iterator, which asks the form at every pair, was slower ([`apply`]).
-        let row = self.neighbors.of(i);
-        debug_assert_eq!(row.len(), grads.len());
-        match row {
+        debug_assert_eq!(self.row.len(), grads.len());
+        match self.row {
             Row::Narrow(base, d) => {
                 for (&d, g) in d.zip(grads) {
                     f((base + u32::from(d)) as usize, g);
@@ -120,13 +170,25 @@ pub(super) fn gradient_with<const D: usize>(
     out: &mut [Vector<D>],
 ) {
     out.par_iter_mut().enumerate().for_each(|(i, a)| {
-        let mut sum = Vector::zeros();
-        if f.kind[i] == Kind::Air {
-            let yi = y[i];
-            pairs.for_each(i, |j, g| sum += g * (w[j] * (yi + y[j])));
-        }
-        *a = sum;
+        *a = gradient_at(pairs.row(i), f, w, y, i);
     });
+}
+
+/// Row `i` of [`gradient_with`].
+#[inline]
+pub(super) fn gradient_at<const D: usize>(
+    row: PairRow<D>,
+    f: &IisphFields<D>,
+    w: &[f64],
+    y: &[f64],
+    i: usize,
+) -> Vector<D> {
+    let mut sum = Vector::zeros();
+    if f.kind[i] == Kind::Air {
+        let yi = y[i];
+        row.for_each(|j, g| sum += g * (w[j] * (yi + y[j])));
+    }
+    sum
 }
 
 /// `D(v)_i = Σ_air m_j (v_i − v_j)·∇W_ij + Σ_wall Ψ_b v_i·∇W_ib`: the rate of the summation
@@ -161,13 +223,25 @@ pub(super) fn divergence_with<const D: usize>(
     out: &mut [f64],
 ) {
     out.par_iter_mut().enumerate().for_each(|(i, d)| {
-        let mut sum = 0.0;
-        if f.kind[i] == Kind::Air {
-            let vi = v[i];
-            pairs.for_each(i, |j, g| sum += w[j] * (vi - v[j]).dot(g));
-        }
-        *d = sum;
+        *d = divergence_at(pairs.row(i), f, w, v, i);
     });
+}
+
+/// Row `i` of [`divergence_with`].
+#[inline]
+pub(super) fn divergence_at<const D: usize>(
+    row: PairRow<D>,
+    f: &IisphFields<D>,
+    w: &[f64],
+    v: &[Vector<D>],
+    i: usize,
+) -> f64 {
+    let mut sum = 0.0;
+    if f.kind[i] == Kind::Air {
+        let vi = v[i];
+        row.for_each(|j, g| sum += w[j] * (vi - v[j]).dot(g));
+    }
+    sum
 }
 
 /// `K y = D(G(y))` (with `G(y)` left in `g`).
@@ -210,28 +284,25 @@ pub(super) fn apply<const D: usize>(
 /// The inverse of `K`'s diagonal, the Jacobi preconditioner (0 for solids and isolated air):
 /// `K_ii = Σ_air m_j (c_i + m_i ∇W_ij)·∇W_ij + Σ_wall Ψ_b c_i·∇W_ib` with
 /// `c_i = Σ_air m_j ∇W_ij + Σ_wall Ψ_b ∇W_ib`, `y_i`'s part of `G(y)_i`.
-pub(super) fn diagonal<const D: usize>(
-    pairs: &PairGradients<D>,
+#[inline]
+pub(super) fn diagonal_at<const D: usize>(
+    row: PairRow<D>,
     f: &IisphFields<D>,
     w: &[f64],
-) -> Vec<f64> {
-    (0..f.kind.len())
-        .into_par_iter()
-        .map(|i| {
-            if f.kind[i] != Kind::Air {
-                return 0.0;
-            }
-            let mut c = Vector::<D>::zeros();
-            let mut own = 0.0;
-            pairs.for_each(i, |j, g| {
-                c += g * w[j];
-                if f.kind[j] == Kind::Air {
-                    own += f.mass[j] * f.mass[i] * g.norm_squared();
-                }
-            });
-            let mut k = own;
-            pairs.for_each(i, |j, g| k += w[j] * c.dot(g));
-            if k > 0.0 { 1.0 / k } else { 0.0 }
-        })
-        .collect()
+    i: usize,
+) -> f64 {
+    if f.kind[i] != Kind::Air {
+        return 0.0;
+    }
+    let mut c = Vector::<D>::zeros();
+    let mut own = 0.0;
+    row.clone().for_each(|j, g| {
+        c += g * w[j];
+        if f.kind[j] == Kind::Air {
+            own += f.mass[j] * f.mass[i] * g.norm_squared();
+        }
+    });
+    let mut k = own;
+    row.for_each(|j, g| k += w[j] * c.dot(g));
+    if k > 0.0 { 1.0 / k } else { 0.0 }
 }

@@ -346,7 +346,7 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
             .collect()
     };
     // A flow step of 8 ms under the correction per flow step: a 2 ms step takes away a quarter.
-    let solve_with = |rest: &[f64], free_level: bool, correction| {
+    let solve_from = |rest: &[f64], free_level: bool, correction, start: f64| {
         let params = IisphParams {
             tolerance: 1e-9,
             max_iterations: 5000,
@@ -356,12 +356,14 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
             correction_flow_steps: 1.0,
         };
         with_fields(&b, rest, |nb, f| {
-            let mut p = vec![0.0; n];
+            let mut p = vec![start; n];
             let mut ap = vec![Vector::zeros(); n];
             let report = solve(nb, f, 2e-3, 8e-3, &params, &mut p, &mut ap);
             (report, p)
         })
     };
+    let solve_with =
+        |rest: &[f64], free_level: bool, correction| solve_from(rest, free_level, correction, 0.0);
     let solve_for =
         |rest: &[f64], free_level: bool| solve_with(rest, free_level, DensityCorrection::PerStep);
     let size = |p: &[f64]| p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -381,6 +383,20 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
     assert!(
         moved < 1e-6 * size(&p_shape),
         "the uniform part moved the pressures by {moved}"
+    );
+    // From a warm start with a mean of its own (a uniform pressure ten times the solution's
+    // largest), which the solve takes out before it sums anything: the same pressures.
+    let (warm, p_warm) = solve_from(
+        &target(1e-3),
+        true,
+        DensityCorrection::PerStep,
+        10.0 * size(&p_both),
+    );
+    assert!(warm.converged, "{warm:?}");
+    let moved = (0..n).fold(0.0f64, |m, i| m.max((p_warm[i] - p_both[i]).abs()));
+    assert!(
+        moved < 1e-6 * size(&p_both),
+        "a uniform warm start moved the pressures by {moved}"
     );
     let (_, p_fixed) = solve_for(&target(1e-3), false);
     eprintln!(

@@ -52,7 +52,7 @@ use rayon::prelude::*;
 
 use super::Neighborhood;
 use crate::particles::{Kind, Vector};
-pub use operator::{GradientStorage, PairGradients, PairRow, divergence, gradient};
+pub use operator::{GradientStorage, PairGradients, divergence, gradient};
 use operator::{
     apply, diagonal_at, divergence_at, divergence_with, gradient_at, gradient_with, weights,
 };
@@ -218,8 +218,9 @@ pub fn solve<const D: usize>(
 /// ([`PairGradients::reusing`]): the same pressures, for the memory the gradients take (24 bytes
 /// a pair in 3D) held between steps. On Part A's 100k scene under the implicit solver at the
 /// flow's step, a solve then took about 66 ms before its first iteration (26 of them finding the
-/// gradients; 62–68 ms once the row sums below were made as the gradients are found) and
-/// 12–13 ms an iteration, 12 of them applying `K` (`operator.rs`).
+/// gradients) and 12–13 ms an iteration, 12 of them applying `K` (`operator.rs`), on a quiet
+/// stretch. On a later one, summing the row sums below as the gradients are found took the time
+/// before the first iteration from 70–75 ms to 62–68 ms.
 #[allow(clippy::too_many_arguments)]
 pub fn solve_reusing<const D: usize>(
     nb: &Neighborhood<D>,
@@ -299,6 +300,7 @@ pub fn solve_reusing<const D: usize>(
     let mut rhs: Vec<f64> = rows.iter().map(|r| r.0).collect();
     let mut g: Vec<Vector<D>> = rows.iter().map(|r| r.1).collect();
     let precondition: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    drop(rows);
     // b = −(ρ_target − ρ*)/Δt², the right-hand side of K y = b.
     let dt2 = dt * dt;
     rhs.par_iter_mut().enumerate().for_each(|(i, b)| {

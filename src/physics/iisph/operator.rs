@@ -48,10 +48,11 @@ impl<'a, const D: usize> PairGradients<'a, D> {
     }
 
     /// [`PairGradients::reusing`], and `at(i, row)` of each row as soon as its gradients are
-    /// found, in particle order: what a solve sums over each row once (its right-hand side, the
-    /// warm start's `G`, the preconditioner) is then summed while the row is in the cache, not
-    /// in a sweep of its own over the 220 MB of Part A's 100k scene.
-    pub fn reusing_with<R: Send>(
+    /// found (rows of a block in order, blocks in parallel), returned in particle order: what a
+    /// solve sums over each row once (its right-hand side, the warm start's `G`, the
+    /// preconditioner) is then summed while the row is in the cache, not in a sweep of its own
+    /// over the 220 MB of Part A's 100k scene.
+    pub(crate) fn reusing_with<R: Send>(
         nb: &Neighborhood<'a, D>,
         storage: GradientStorage<D>,
         at: impl Fn(usize, PairRow<'_, D>) -> R + Sync,
@@ -59,20 +60,20 @@ impl<'a, const D: usize> PairGradients<'a, D> {
         let n = nb.neighbors.particles();
         let mut blocks = storage.0;
         blocks.resize_with(n.div_ceil(BLOCK), Vec::new);
-        let rows: Vec<Vec<R>> = blocks
+        let sums: Vec<Vec<R>> = blocks
             .par_iter_mut()
             .enumerate()
             .map(|(k, grads)| {
-                let rows = k * BLOCK..((k + 1) * BLOCK).min(n);
+                let particles = k * BLOCK..((k + 1) * BLOCK).min(n);
                 let o = &nb.neighbors.offsets;
                 grads.clear();
-                crate::neighbor::reserve(grads, o[rows.end] - o[rows.start]);
-                let mut out = Vec::with_capacity(rows.len());
-                for i in rows {
+                crate::neighbor::reserve(grads, o[particles.end] - o[particles.start]);
+                let mut out = Vec::with_capacity(particles.len());
+                for i in particles {
                     let start = grads.len();
                     nb.for_each_kernel(i, |_, r_ij, _, k| grads.push(r_ij * k.grad));
                     let row = PairRow {
-                        row: nb.neighbors.of(i),
+                        neighbours: nb.neighbors.of(i),
                         grads: &grads[start..],
                     };
                     out.push(at(i, row));
@@ -84,7 +85,7 @@ impl<'a, const D: usize> PairGradients<'a, D> {
             neighbors: nb.neighbors,
             blocks,
         };
-        (pairs, rows.into_iter().flatten().collect())
+        (pairs, sums.into_iter().flatten().collect())
     }
 
     /// The gradients' storage, for the next [`PairGradients::reusing`].
@@ -100,10 +101,10 @@ impl<'a, const D: usize> PairGradients<'a, D> {
 
     /// Particle `i`'s neighbours and their gradients.
     #[inline]
-    pub fn row(&self, i: usize) -> PairRow<'_, D> {
+    pub(crate) fn row(&self, i: usize) -> PairRow<'_, D> {
         let (k, span) = self.neighbors.span(i);
         PairRow {
-            row: self.neighbors.of(i),
+            neighbours: self.neighbors.of(i),
             grads: &self.blocks[k][span],
         }
     }
@@ -111,20 +112,20 @@ impl<'a, const D: usize> PairGradients<'a, D> {
 
 /// One particle's neighbours and the gradients of its pairs with them, in list order.
 #[derive(Clone)]
-pub struct PairRow<'r, const D: usize> {
-    row: Row<'r>,
+pub(crate) struct PairRow<'r, const D: usize> {
+    neighbours: Row<'r>,
     grads: &'r [Vector<D>],
 }
 
 impl<const D: usize> PairRow<'_, D> {
     /// Calls `f(j, ∇W_ij)` for every neighbour `j`, in list order.
     #[inline]
-    pub fn for_each(self, mut f: impl FnMut(usize, &Vector<D>)) {
+    pub(crate) fn for_each(self, mut f: impl FnMut(usize, &Vector<D>)) {
         let grads = self.grads;
         // The row's form matched once, each form a loop of its own: one loop over the row's
         // iterator, which asks the form at every pair, was slower ([`apply`]).
-        debug_assert_eq!(self.row.len(), grads.len());
-        match self.row {
+        debug_assert_eq!(self.neighbours.len(), grads.len());
+        match self.neighbours {
             Row::Narrow(base, d) => {
                 for (&d, g) in d.zip(grads) {
                     f((base + u32::from(d)) as usize, g);
@@ -247,9 +248,10 @@ pub(super) fn divergence_at<const D: usize>(
 /// `K y = D(G(y))` (with `G(y)` left in `g`).
 ///
 /// Each conjugate-gradient iteration is one of these: two sweeps over the cached gradients. On
-/// Part A's 100k scene (9.19 million pairs) one takes 12–16 ms on two cores, bound by reading the
-/// gradients from memory: 220 MB twice, and the two cores these figures come from read about
-/// 22 GB/s. Builds measured only, each against this one in the same minutes (`dewsph run`, 6
+/// Part A's 100k scene (9.19 million pairs) one takes 12–20 ms on two cores, bound mostly by
+/// reading the gradients from memory: 220 MB twice, 20 ms at the 22 GB/s a plain sum read on the
+/// two cores the figures below come from, whose iterations took 16–20 ms (the 12–16 ms were
+/// measured on a faster stretch). Builds measured only, each against this one in the same minutes (`dewsph run`, 6
 /// steps of the bench scene under the implicit solver, three runs of each interleaved, the
 /// pressure pass against the density pass of the same run; `docs/flow.md`):
 /// - the gradients stored in single precision (wrong bits): 17.1–18.3 times against 20.9–21.4;
@@ -258,14 +260,20 @@ pub(super) fn divergence_at<const D: usize>(
 /// - each pair's gradient kept once, in the row of the smaller index, the other row reading it
 ///   negated (the same bits, 260 MB at peak against 320): 54–70 times. The row that kept it lies a
 ///   layer of cells, some 5,700 rows and 7 MB of the sweep's stream, earlier, and the read misses
-///   the cache, as `D` chunk by chunk just behind `G` found no gradient there either (18.2, 24.4,
-///   15.9 and 16.1 ms against 18.3, 23.1, 16.4 and 15.9 ms in four solves, before the weights
-///   below).
+///   the cache; reading each pair through its place costs more than the shared half saves even
+///   with no pair shared. `D` found chunk by chunk just behind `G`, so that it would read the
+///   gradients `G` had just read, took as long as the two apart (18.2, 24.4, 15.9 and 16.1 ms
+///   against 18.3, 23.1, 16.4 and 15.9 ms in four solves, before the weights below).
+///
+/// The arithmetic counts as well: summing a solve's right-hand side, warm start and
+/// preconditioner as each row's gradients are found, instead of in three sweeps of their own,
+/// saved about 7 ms ([`PairGradients::reusing_with`]), not the 30 ms their reads take at that
+/// rate.
 ///
 /// Measured in one process, ten applications of each form alternated in each of the scene's
 /// first solves under the implicit solver at the flow's step:
 /// - reading each neighbour's [`weights`] instead of asking its kind took 0.80–0.86 times as long
-///   as before, and with the row's form matched once as well ([`PairGradients::for_each`])
+///   as before, and with the row's form matched once as well ([`PairRow::for_each`])
 ///   0.73–0.83 times, the same bits;
 /// - two rows walked at once, their pairs alternated so that their sums' chains overlap, took
 ///   1.6–1.9 times as long.

@@ -297,10 +297,8 @@ pub fn solve_reusing<const D: usize>(
             diagonal_at(row, f, &w, i),
         )
     });
-    let mut rhs: Vec<f64> = rows.iter().map(|r| r.0).collect();
-    let mut g: Vec<Vector<D>> = rows.iter().map(|r| r.1).collect();
-    let precondition: Vec<f64> = rows.iter().map(|r| r.2).collect();
-    drop(rows);
+    let (mut rhs, (mut g, precondition)): (Vec<f64>, (Vec<Vector<D>>, Vec<f64>)) =
+        rows.into_iter().map(|(d, g, k)| (d, (g, k))).unzip();
     // b = −(ρ_target − ρ*)/Δt², the right-hand side of K y = b.
     let dt2 = dt * dt;
     rhs.par_iter_mut().enumerate().for_each(|(i, b)| {

@@ -247,13 +247,13 @@ pub(super) fn divergence_at<const D: usize>(
 
 /// `K y = D(G(y))` (with `G(y)` left in `g`).
 ///
-/// Each conjugate-gradient iteration is one of these: two sweeps over the cached gradients. On
-/// Part A's 100k scene (9.19 million pairs) one takes 12–20 ms on two cores, bound mostly by
-/// reading the gradients from memory: 220 MB twice, 20 ms at the 22 GB/s a plain sum read on the
-/// two cores the figures below come from, whose iterations took 16–20 ms (the 12–16 ms were
-/// measured on a faster stretch). Builds measured only, each against this one in the same minutes (`dewsph run`, 6
-/// steps of the bench scene under the implicit solver, three runs of each interleaved, the
-/// pressure pass against the density pass of the same run; `docs/flow.md`):
+/// Each conjugate-gradient iteration is one of these: two sweeps over the cached gradients. On Part
+/// A's 100k scene (9.19 million pairs) one takes 12–20 ms on two cores, bound mostly by reading the
+/// gradients from memory: 220 MB twice, 20 ms at the 22 GB/s a plain sum read on the two cores the
+/// figures below come from, whose iterations took 16–20 ms (the 12–16 ms were measured on a faster
+/// stretch). Builds measured only, each against this one in the same minutes (`dewsph run`, 6 steps
+/// of the bench scene under the implicit solver, three runs of each interleaved, the pressure pass
+/// against the density pass of the same run; `docs/flow.md`):
 /// - the gradients stored in single precision (wrong bits): 17.1–18.3 times against 20.9–21.4;
 /// - four partial sums a row, so that a row's chain of additions no longer bounds it (other bits):
 ///   21.8–24.4 times, no faster;

@@ -44,6 +44,16 @@ fn per_flow_step(text: &str, k: u32) -> String {
     )
 }
 
+/// The scene's text with each step's conduction and vapour diffusion in up to `k` sub-steps
+/// (`time.max_diffusion_substeps`), so that at the flow's step the diffusion no longer bounds it.
+fn in_substeps(text: &str, k: u32) -> String {
+    assert!(text.contains("output_every_steps = 1000\n"));
+    text.replace(
+        "output_every_steps = 1000\n",
+        &format!("output_every_steps = 1000\nmax_diffusion_substeps = {k}\n"),
+    )
+}
+
 /// The 100k scene, or the 200k one (the box and its blocks twice as long along x).
 fn scene(double: bool) -> Scene {
     let text = if double {
@@ -163,8 +173,9 @@ fn bench(c: &mut Criterion) {
                 &format!("part A {label} under IISPH at the flow's step"),
                 &sim,
             );
-            // At the cap again with the density error corrected per flow step, and at the flow's
-            // step with it spread over three flow steps.
+            // At the cap again with the density error corrected per flow step, at the flow's
+            // step with it spread over three flow steps, and that with the diffusion in up to
+            // eight sub-steps (the step then bound by the flow's forces).
             for (name, text) in [
                 (
                     "step_iisph_per_flow_step",
@@ -173,6 +184,10 @@ fn bench(c: &mut Criterion) {
                 (
                     "step_iisph_flow_step_over_3",
                     per_flow_step(&at_flow_step(&implicit(SCENE, 1e-3)), 3),
+                ),
+                (
+                    "step_iisph_flow_step_over_3_substeps_8",
+                    in_substeps(&per_flow_step(&at_flow_step(&implicit(SCENE, 1e-3)), 3), 8),
                 ),
             ] {
                 let sc = Scene::from_str(&text, "part_a").unwrap();
@@ -209,8 +224,9 @@ const SPAN_S: f64 = 0.05;
 /// the scene's sound speed (6.6 m/s, its CFL step 0.49 ms) and implicit at the tolerances 3e-3
 /// and 1e-3 (at the scene's 5 ms cap; at 1e-2 the guard stopped the flow at step 138, a particle
 /// 6.2 % compressed), and at 1e-3 with the cap lifted (the flow's own step), at the cap with the
-/// density error corrected per flow step (`fluid.density_correction`), and at the flow's step
-/// with it spread over three flow steps. Each case prints the
+/// density error corrected per flow step (`fluid.density_correction`), at the flow's step
+/// with it spread over three flow steps, and that with the diffusion in up to eight sub-steps
+/// (`time.max_diffusion_substeps`). Each case prints the
 /// worst density variation `|ρ/ρ_rest − 1|` over its measured steps, its steps and the simulated
 /// time they advanced; the median over that time is its wall time per simulated second. The flow
 /// first runs 0.05 s from rest.
@@ -236,6 +252,10 @@ fn work_precision(c: &mut Criterion) {
         (
             "iisph_1e-3_flow_step_over_3",
             per_flow_step(&at_flow_step(&implicit(&small, 1e-3)), 3),
+        ),
+        (
+            "iisph_1e-3_flow_step_over_3_substeps_8",
+            in_substeps(&per_flow_step(&at_flow_step(&implicit(&small, 1e-3)), 3), 8),
         ),
     ] {
         let sc = Scene::from_str(&text, "part_a_small").unwrap_or_else(|e| panic!("{e}"));

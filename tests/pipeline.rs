@@ -127,6 +127,7 @@ fn time_step_is_the_minimum_of_the_active_limits() {
         viscosity: Some(1e-3),
         conduction: true,
         diffusion: true,
+        diffusion_substeps: 1,
     };
     // CFL 0.25·0.01/(10+0) = 2.5e-4, force 0.25·√(0.01/1) = 0.025, viscous 0.125·1e-4/1e-3 = 0.0125,
     // conduction 0.9/100 = 9e-3.
@@ -489,6 +490,7 @@ fn the_flow_step_is_the_smallest_limit_but_the_cap() {
         viscosity: Some(1e-3),
         conduction: true,
         diffusion: true,
+        diffusion_substeps: 1,
     };
     let rates = dewsph::backend::Rates {
         max_speed: 0.0,

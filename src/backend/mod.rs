@@ -66,6 +66,15 @@ pub trait Backend<const D: usize> {
     /// Advances velocities, positions, temperatures and vapour by `dt` (symplectic Euler for
     /// motion, forward Euler for temperature and vapour).
     fn integrate(&mut self, dt: f64);
+    /// Advances velocities and positions alone by `dt`, as [`Backend::integrate`] moves them:
+    /// the motion of a step whose diffusion [`Backend::diffuse`] took in sub-steps.
+    fn advance_motion(&mut self, dt: f64);
+    /// Advances temperatures and vapour alone by `dt` with the last heat and humidity passes'
+    /// rates, as [`Backend::integrate`] advances them (with the heat and vapour that crossed the
+    /// boundaries), the particles left where they are: one sub-step of a step's diffusion
+    /// (`time.max_diffusion_substeps`, [`crate::pipeline::timestep::diffusion_substeps`]). A
+    /// back end without the two refuses scenes that sub-step when it is made.
+    fn diffuse(&mut self, dt: f64);
     /// RH and dew point of every air particle, and condensation on cold surfaces (Eq. 7–9): moves
     /// the condensed vapour into drops and releases its latent heat.
     fn phase(&mut self, time_s: f64);

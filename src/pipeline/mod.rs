@@ -257,6 +257,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             viscosity: scene.fluid.as_ref().map(|f| f.kinematic_viscosity),
             conduction: plan.contains(Pass::Heat),
             diffusion: plan.contains(Pass::Humidity),
+            diffusion_substeps: scene.max_diffusion_substeps,
         };
         Simulation {
             backend,
@@ -311,6 +312,12 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
     }
 
     fn run_pass(&mut self, pass: Pass, dt: f64) {
+        self.run_pass_at(pass, dt, self.time_s);
+    }
+
+    /// [`Simulation::run_pass`] with the heat pass's ambient read at `time_s` (a diffusion
+    /// sub-step's time within the step).
+    fn run_pass_at(&mut self, pass: Pass, dt: f64, time_s: f64) {
         let start = Instant::now();
         match pass {
             Pass::Neighbors => {
@@ -320,7 +327,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             }
             Pass::Density => self.backend.density(self.time_s),
             Pass::Forces => self.backend.forces(),
-            Pass::Heat => self.backend.heat(self.time_s),
+            Pass::Heat => self.backend.heat(time_s),
             Pass::Humidity => self.backend.humidity(),
             Pass::Pressure => {
                 let r = self.backend.pressure(dt, self.flow_step);
@@ -349,6 +356,7 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
         let passes = self.plan.step.clone();
         let mut dt = 0.0;
         let mut limit = DtLimit::MaxStep;
+        let mut substeps = 1;
         let mut chosen = false;
         for pass in passes {
             // The step is chosen before the first pass that needs it.
@@ -356,9 +364,14 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
                 let rates = self.backend.rates();
                 (dt, limit) = timestep::choose(&self.limits, &rates);
                 self.flow_step = timestep::flow_step(&self.limits, &rates);
+                substeps = timestep::diffusion_substeps(&self.limits, &rates, dt);
                 chosen = true;
             }
-            self.run_pass(pass, dt);
+            if pass == Pass::Integrate && substeps > 1 {
+                self.integrate_in_substeps(dt, substeps);
+            } else {
+                self.run_pass(pass, dt);
+            }
         }
         self.step += 1;
         self.time_s += dt;
@@ -375,6 +388,34 @@ impl<const D: usize, B: Backend<D>> Simulation<D, B> {
             g.check(&mut self.backend, self.step)?;
         }
         Ok(info)
+    }
+
+    /// The integration of a step of `dt` whose conduction and vapour diffusion take `n`
+    /// sub-steps of `dt/n` ([`timestep::diffusion_substeps`]): the temperatures and the vapour
+    /// advanced by the step's rates, then `n − 1` times the heat and humidity passes run again on
+    /// the step's positions and their rates advance them, and only then the particles moved by
+    /// `dt`. The sub-steps' passes count as calls of their own; the integration, as one.
+    fn integrate_in_substeps(&mut self, dt: f64, n: usize) {
+        let h = dt / n as f64;
+        let start = Instant::now();
+        self.backend.diffuse(h);
+        let mut spent = start.elapsed();
+        for s in 1..n {
+            let t = self.time_s + s as f64 * h;
+            for pass in [Pass::Heat, Pass::Humidity] {
+                if self.plan.step.contains(&pass) {
+                    self.run_pass_at(pass, h, t);
+                }
+            }
+            let start = Instant::now();
+            self.backend.diffuse(h);
+            spent += start.elapsed();
+        }
+        let start = Instant::now();
+        self.backend.advance_motion(dt);
+        let s = &mut self.stats[Pass::Integrate.index()];
+        s.calls += 1;
+        s.wall += spent + start.elapsed();
     }
 
     /// Condensation events ready to be written out (with a surface: those it has received).

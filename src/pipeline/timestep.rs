@@ -7,6 +7,17 @@
 //! diffusion limit is the same bound for the humidity operator (exact for the non-negative weights of
 //! the Brookshaw form and Müller's viscosity kernel; for `∇²W` forms with negative weights no step is
 //! guaranteed stable, which the humidity suite measures).
+//!
+//! A scene may split each step's conduction and vapour diffusion into sub-steps
+//! (`time.max_diffusion_substeps = K`): their two limits are then `K` times longer, and a step of
+//! `dt` is taken as [`diffusion_substeps`]`(dt)` forward-Euler sub-steps of the temperatures and
+//! the vapour, each within the explicit limit, with the rates found again between them on the
+//! step's positions, before the particles move by `dt`. Where the diffusion is what bounds the
+//! step (the diffusivities a graphics scene takes are those of a far stiffer medium than air, and
+//! under the implicit pressure solve nothing else binds as soon), the flow's step is then bound
+//! by the flow, and each extra sub-step costs one walk of the transport alone, not a pressure
+//! solve. The particles stand still over a step's sub-steps: a first-order splitting of the
+//! transport from the motion, the order forward Euler has anyway (`docs/numerics.md`).
 
 use std::fmt;
 
@@ -84,6 +95,8 @@ pub struct Limits {
     pub conduction: bool,
     /// Whether the vapour-diffusion limit applies (humidity pass present).
     pub diffusion: bool,
+    /// The most sub-steps a step's diffusion may take (`time.max_diffusion_substeps`; 1: none).
+    pub diffusion_substeps: usize,
 }
 
 /// Every active limit, in the order of [`DtLimit::ALL`].
@@ -99,19 +112,46 @@ pub fn candidates(l: &Limits, r: &Rates) -> Vec<(DtLimit, f64)> {
     if let Some(nu) = l.viscosity.filter(|&nu| nu > 0.0) {
         out.push((DtLimit::Viscous, VISCOUS * h * h / nu));
     }
+    // `K` sub-steps each within the explicit limit (for K = 1, `0.9 · 1` is 0.9: the same bits).
+    let k = l.diffusion_substeps as f64;
     if l.conduction && r.conduction_stiffness > 0.0 {
         out.push((
             DtLimit::Conduction,
-            CONDUCTION_SAFETY / r.conduction_stiffness,
+            CONDUCTION_SAFETY * k / r.conduction_stiffness,
         ));
     }
     if l.diffusion && r.diffusion_stiffness > 0.0 {
         out.push((
             DtLimit::Diffusion,
-            CONDUCTION_SAFETY / r.diffusion_stiffness,
+            CONDUCTION_SAFETY * k / r.diffusion_stiffness,
         ));
     }
     out
+}
+
+/// How many sub-steps a step of `dt` splits the conduction and vapour diffusion into: the fewest
+/// that keep each within both explicit limits, `⌈dt S / CONDUCTION_SAFETY⌉` for the stiffer
+/// operator's bound `S`, at least 1 and at most `l.diffusion_substeps` (a `dt` [`choose`] gave is
+/// within that many: the clamp only takes up the last bit of rounding). 1 where the scene does not
+/// sub-step.
+pub fn diffusion_substeps(l: &Limits, r: &Rates, dt: f64) -> usize {
+    if l.diffusion_substeps <= 1 {
+        return 1;
+    }
+    let mut stiffness = 0.0f64;
+    if l.conduction {
+        stiffness = stiffness.max(r.conduction_stiffness);
+    }
+    if l.diffusion {
+        stiffness = stiffness.max(r.diffusion_stiffness);
+    }
+    let n = (dt * stiffness / CONDUCTION_SAFETY).ceil();
+    // `ceil` of a non-negative finite number; a NaN falls to 1 (the state check names it).
+    if n >= 1.0 {
+        (n as usize).min(l.diffusion_substeps)
+    } else {
+        1
+    }
 }
 
 /// The step the flow and its diffusion allow: the smallest of the limits but the scene's

@@ -165,6 +165,7 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
         face_planes,
         ambient: scene.ambient_layer::<D>(),
         humidity: scene.humidity.as_ref().map(|h| (h.scheme, h.diffusivity)),
+        diffusion_substeps: scene.max_diffusion_substeps,
         condensation: scene.humidity.as_ref().is_some_and(|h| h.condensation),
         diffusion_limited: scene.humidity.as_ref().is_some_and(|h| {
             h.condensation_rate == crate::scene::CondensationRate::DiffusionLimited

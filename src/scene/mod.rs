@@ -318,6 +318,10 @@ pub struct Scene {
     pub max_time_step: f64,
     /// Steps between reorders of the particles by grid cell (0 never reorders; 25 by default).
     pub reorder_every: usize,
+    /// The most sub-steps a step's conduction and vapour diffusion may be split into, so that
+    /// the step is bound by the flow rather than by their explicit limit (1: not split;
+    /// [`crate::pipeline::timestep`]).
+    pub max_diffusion_substeps: usize,
     /// Rest density `ρ0` of the air at 0 °C, kg/m³.
     pub air_density: f64,
     /// Thermal conductivity of the air, W/(m K).

@@ -56,6 +56,7 @@ pub(super) struct TimeFile {
     pub(super) output_every_steps: i64,
     pub(super) max_time_step_s: f64,
     pub(super) reorder_every_steps: Option<i64>,
+    pub(super) max_diffusion_substeps: Option<i64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]

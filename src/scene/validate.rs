@@ -74,6 +74,12 @@ impl Scene {
             0,
             1_000_000_000,
         )?;
+        let max_diffusion_substeps = c.count(
+            "time.max_diffusion_substeps",
+            raw.time.max_diffusion_substeps.unwrap_or(1),
+            1,
+            1000,
+        )?;
         let air_density = c.positive("air.density_kg_per_m3", raw.air.density_kg_per_m3)?;
         let air_conductivity = c.positive(
             "air.thermal_conductivity_w_per_m_k",
@@ -444,6 +450,7 @@ impl Scene {
             output_every,
             max_time_step,
             reorder_every,
+            max_diffusion_substeps,
             air_density,
             air_conductivity,
             air_heat_capacity,

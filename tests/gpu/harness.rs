@@ -369,6 +369,7 @@ pub fn config(c: &Cloud) -> CpuConfig<3> {
         ),
         ambient: None,
         humidity: None,
+        diffusion_substeps: 1,
         condensation: false,
         diffusion_limited: false,
         fuse_transport: true,

@@ -433,7 +433,7 @@ fn the_device_guard_stops_where_the_cpu_does() {
 
 /// What only the CPU back end does is refused by name before any device is opened: particle
 /// shifting, face-held and insulating thermostats, diffusion-limited condensation, the implicit
-/// pressure solver. Each scene is
+/// pressure solver, the diffusion in sub-steps. Each scene is
 /// the default one with the feature switched on.
 #[test]
 fn cpu_only_features_are_refused_by_name() {
@@ -474,6 +474,13 @@ fn cpu_only_features_are_refused_by_name() {
                 "body_force = \"boussinesq\"\npressure_solver = \"iisph\"",
             ),
             "fluid.pressure_solver",
+        ),
+        (
+            base.replace(
+                "max_time_step_s = 0.005\n",
+                "max_time_step_s = 0.005\nmax_diffusion_substeps = 4\n",
+            ),
+            "time.max_diffusion_substeps",
         ),
     ];
     for (text, key) in cases {

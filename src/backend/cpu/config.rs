@@ -43,6 +43,10 @@ pub struct CpuConfig<const D: usize> {
     pub ambient: Option<(AmbientModel, AmbientLayer<D>)>,
     /// Humidity operator and vapour diffusivity (m²/s).
     pub humidity: Option<(HumidityScheme, f64)>,
+    /// The most sub-steps the pipeline may split a step's diffusion into
+    /// (`time.max_diffusion_substeps`; 1: none), read by a back end that cannot
+    /// ([`crate::backend::Backend::diffuse`]).
+    pub diffusion_substeps: usize,
     /// Whether the phase pass condenses vapour onto cold solids (else it only computes RH and dew
     /// points).
     pub condensation: bool,

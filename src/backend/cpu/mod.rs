@@ -247,8 +247,12 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
     }
 
     fn integrate(&mut self, dt: f64) {
+        self.advance_motion(dt);
+        self.diffuse(dt);
+    }
+
+    fn advance_motion(&mut self, dt: f64) {
         self.stale();
-        use rayon::prelude::*;
         self.last_dt = dt;
         let domain = self.cfg.domain;
         let acc = &self.acceleration;
@@ -275,6 +279,10 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
         if moving && self.cfg.shifting > 0.0 {
             self.shift();
         }
+    }
+
+    fn diffuse(&mut self, dt: f64) {
+        self.stale();
         let rate = &self.heat_rate;
         self.p
             .temperature

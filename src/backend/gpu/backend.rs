@@ -448,6 +448,15 @@ impl<const D: usize> Backend<D> for GpuBackend<D> {
         self.rates.set(None);
     }
 
+    // Refused when the back end is made (`check_supported`).
+    fn advance_motion(&mut self, _dt: f64) {
+        unreachable!("a GPU back end refuses scenes that sub-step their diffusion")
+    }
+
+    fn diffuse(&mut self, _dt: f64) {
+        unreachable!("a GPU back end refuses scenes that sub-step their diffusion")
+    }
+
     fn integrate(&mut self, dt: f64) {
         let d = &self.dev;
         let step = self.step_uniform(dt, 0);

@@ -34,6 +34,11 @@ impl<const D: usize> GpuBackend<D> {
                     .into(),
             ));
         }
+        if cfg.diffusion_substeps > 1 {
+            return Err(GpuError::Unsupported(
+                "diffusion in sub-steps (time.max_diffusion_substeps); use --backend cpu".into(),
+            ));
+        }
         if cfg.shifting > 0.0 {
             return Err(GpuError::Unsupported(
                 "particle shifting (fluid.particle_shifting); use --backend cpu".into(),

@@ -345,3 +345,80 @@ fn the_splitting_of_the_diffusion_from_the_motion_converges_at_first_order_or_be
     }
     assert!(errors[2] <= 2e-3, "errors {errors:?} K");
 }
+
+/// The default scene (the mirror: flow, conduction, vapour, condensation onto the cold glass)
+/// under the implicit solver, its cap lifted so that the vapour's diffusion binds, in up to four
+/// sub-steps a step.
+fn implicit_mirror() -> String {
+    let text = dewsph::scene::DEFAULT_SCENE
+        .replace(
+            "body_force = \"boussinesq\"",
+            "body_force = \"boussinesq\"\npressure_solver = \"iisph\"",
+        )
+        .replace(
+            "max_time_step_s = 0.005\n",
+            "max_time_step_s = 0.05\nmax_diffusion_substeps = 4\n",
+        );
+    assert!(text.contains("max_diffusion_substeps") && text.contains("iisph"));
+    text
+}
+
+/// The sub-steps after a step's first sum the pair coefficients its walk kept
+/// ([`dewsph::physics::transport::KeptCoefficients`]) instead of walking the pairs again: the
+/// same bits as walking them, in the still bar beside its swinging ambient (conduction and vapour
+/// in one walk), the flowing box (conduction alone, thermostat rows that do not conduct) and the
+/// implicit mirror (vapour, condensation, solids in the vapour's rows), and the sub-steps did
+/// take place.
+#[test]
+fn the_kept_coefficients_give_the_bits_of_walking_the_pairs_again() {
+    fn run<const D: usize>(text: &str, steps: usize, keep: bool) -> (Vec<u8>, u64, u64) {
+        let sc = scene(text);
+        let mut cfg = dewsph::run::cpu_config::<D>(&sc);
+        cfg.keep_coefficients = keep;
+        let backend = dewsph::backend::cpu::CpuBackend::new(cfg, sc.build::<D>());
+        let mut sim = Simulation::new(&sc, backend);
+        for _ in 0..steps {
+            sim.advance().unwrap();
+        }
+        let books = sim.backend.heat_books().unwrap();
+        let latent = sim.backend.latent_heat_released_j();
+        let p = sim.backend.particles();
+        let mut bits = Vec::new();
+        for i in 0..p.len() {
+            for x in [
+                p.temperature[i],
+                p.vapour[i],
+                p.velocity[i][0],
+                p.position[i][D - 1],
+            ] {
+                bits.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        for x in [books.thermostat_j, books.ambient_j, latent] {
+            bits.extend_from_slice(&x.to_le_bytes());
+        }
+        (bits, calls(&sim, Pass::Heat), sim.step)
+    }
+    let cases: [(&str, String, usize); 3] = [
+        ("the still bar", still_bar(4, true), 30),
+        ("the flowing box", conductive_box(8), 13),
+        ("the implicit mirror", implicit_mirror(), 12),
+    ];
+    for (name, text, steps) in cases {
+        let (walked, kept) = match name {
+            "the still bar" => (run::<1>(&text, steps, false), run::<1>(&text, steps, true)),
+            "the flowing box" => (run::<2>(&text, steps, false), run::<2>(&text, steps, true)),
+            _ => (run::<3>(&text, steps, false), run::<3>(&text, steps, true)),
+        };
+        assert!(
+            walked.0 == kept.0,
+            "{name}: the kept coefficients changed the bits"
+        );
+        assert!(
+            kept.1 >= 2 * kept.2,
+            "{name}: {} heat passes in {} steps",
+            kept.1,
+            kept.2
+        );
+    }
+}

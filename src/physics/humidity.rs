@@ -152,7 +152,7 @@ pub fn vapour_rate<const D: usize>(
             }
             let mut acc = VapourRow::start(&f, i);
             nb.for_each_kernel(i, |j, _, r, k| {
-                acc.add(&f, j, f.volume(j), f.specific_humidity(j), r, k.weight)
+                acc.add(&f, j, f.volume(j), f.specific_humidity(j), r, k.weight);
             });
             let (sum, row) = acc.finish();
             *out = sum;
@@ -255,12 +255,33 @@ impl VapourRow {
         if f.kind[j] != Kind::Air {
             return;
         }
+        let c = self.coefficient(f, j, v_j, r, w);
+        self.add_coefficient(c, q_j);
+    }
+
+    /// The pair's `c_ij` of `dq_i/dt` with air neighbour `j` (its volume `v_j`, at distance `r`
+    /// with Brookshaw weight `w`). Always inlined, as [`crate::physics::heat::RowConstants::coefficient`].
+    #[inline(always)]
+    pub fn coefficient<const D: usize>(
+        &self,
+        f: &VapourFields<D>,
+        j: usize,
+        v_j: f64,
+        r: f64,
+        w: f64,
+    ) -> f64 {
         let (rho_i, rho_j) = (self.rho_i, f.density[j]);
         let rho_bar = 2.0 * rho_i * rho_j / (rho_i + rho_j);
-        // c_ij of dq_i/dt; the mass rate is m_i c_ij (q_j - q_i) = ρ̄ V_i V_j L (q_j - q_i) D.
-        let c = pair_coefficient_weighted(f.scheme, f.laplacian, f.diffusivity, v_j, r, w)
-            * rho_bar
-            / rho_i;
+        // The mass rate is m_i c_ij (q_j - q_i) = ρ̄ V_i V_j L (q_j - q_i) D.
+        pair_coefficient_weighted(f.scheme, f.laplacian, f.diffusivity, v_j, r, w) * rho_bar / rho_i
+    }
+
+    /// Adds a neighbour whose `c_ij` is known, at specific humidity `q_j`: what
+    /// [`VapourRow::add`] adds once it has found `c_ij`. A solid neighbour's 0 adds a signed
+    /// zero to sums that are never `−0`, so a sweep over kept coefficients that adds it gives
+    /// the bits of the walk that skipped it (with `q_j` finite, which the state check holds).
+    #[inline]
+    pub fn add_coefficient(&mut self, c: f64, q_j: f64) {
         self.sum += self.m_i * c * (q_j - self.q_i);
         self.row += c.abs();
     }

@@ -35,6 +35,7 @@ use super::Neighborhood;
 use super::fluid::MomentumSum;
 use super::heat::{self, HeatScheme, ThermalFields, ambient::AmbientTerm};
 use super::humidity::{self, VapourFields};
+use crate::neighbor::BLOCK;
 use crate::particles::{Kind, Vector};
 
 /// `dT/dt` of every particle into `heat_rate` (0 where `active(i)` is false) and `dm_v/dt` of
@@ -67,6 +68,224 @@ pub fn conduction_and_vapour_rates<const D: usize>(
             bounds
         })
         .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
+}
+
+/// Each listed pair's conduction and vapour coefficients `c_ij` as a walk finds them, in the
+/// neighbour list's order and blocks. While nothing moves (between the
+/// sub-steps of a step's diffusion, `time.max_diffusion_substeps`) the coefficients stay what they
+/// were, and the rates of the temperatures and vapour they reach are sums of them over the pairs
+/// ([`conduction_and_vapour_rates_kept`]): a sweep that reads 16 bytes a pair instead of finding
+/// each pair's image, distance, kernel and coefficients again.
+#[derive(Debug, Default)]
+pub struct KeptCoefficients {
+    blocks: Vec<Vec<[f64; 2]>>,
+}
+
+/// [`conduction_and_vapour_rates`] (its vapour where `vapour` is given, else only the conduction,
+/// as [`heat::conduction_rate`] gives it), each pair's coefficients kept in `kept` (0 for a sum a
+/// row does not take): the coefficients found pair by pair as the walk finds them
+/// ([`heat::RowConstants::coefficient`], [`humidity::VapourRow::coefficient`], each neighbour's
+/// volume divided out once), then summed by [`conduction_and_vapour_rates_kept`]. Not a second
+/// copy of the walk: the walk's pairs compiled twice, once keeping, slowed the fused force walk
+/// by 3–30 % as the compiler inlined its per-pair functions differently.
+#[allow(clippy::too_many_arguments)]
+pub fn conduction_and_vapour_rates_keeping<const D: usize>(
+    scheme: HeatScheme,
+    nb: &Neighborhood<D>,
+    fields: &ThermalFields,
+    active: impl Fn(usize) -> bool + Sync,
+    ambient: Option<&AmbientTerm>,
+    vapour: Option<&VapourFields<D>>,
+    kept: &mut KeptCoefficients,
+    heat_rate: &mut [f64],
+    vapour_rate: &mut [f64],
+) -> (f64, f64) {
+    if let Some(v) = vapour {
+        // The vapour rows weigh by the conduction's volumes, as the walk's do.
+        assert!(std::ptr::eq(v.mass, fields.mass) && std::ptr::eq(v.density, fields.density));
+    }
+    let n = fields.kind.len();
+    let o = &nb.neighbors.offsets;
+    let volume: Vec<f64> = (0..n)
+        .into_par_iter()
+        .map(|j| heat::volume(fields, j))
+        .collect();
+    kept.blocks.resize_with(n.div_ceil(BLOCK), Vec::new);
+    kept.blocks
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(k, coefficients)| {
+            let particles = k * BLOCK..((k + 1) * BLOCK).min(n);
+            let len = o[particles.end] - o[particles.start];
+            coefficients.clear();
+            crate::neighbor::reserve(coefficients, len);
+            coefficients.resize(len, [0.0; 2]);
+            for i in particles {
+                let conducts = active(i);
+                let own = heat::RowConstants::of(fields, i);
+                let row_q = vapour
+                    .filter(|v| v.kind[i] == Kind::Air)
+                    .map(|v| humidity::VapourRow::start(v, i));
+                if !conducts && row_q.is_none() {
+                    continue;
+                }
+                let mut slots = coefficients[nb.neighbors.span(i).1].iter_mut();
+                nb.for_each_kernel(i, |j, _, r, k| {
+                    let heat = if conducts {
+                        own.coefficient(scheme, nb, fields, j, volume[j], r, k.weight)
+                    } else {
+                        0.0
+                    };
+                    let vapour = match (vapour, row_q.as_ref()) {
+                        (Some(v), Some(q)) if v.kind[j] == Kind::Air => {
+                            q.coefficient(v, j, volume[j], r, k.weight)
+                        }
+                        _ => 0.0,
+                    };
+                    if let Some(slot) = slots.next() {
+                        *slot = [heat, vapour];
+                    }
+                });
+            }
+        });
+    conduction_and_vapour_rates_kept(
+        kept,
+        nb,
+        fields,
+        active,
+        ambient,
+        vapour,
+        heat_rate,
+        vapour_rate,
+    )
+}
+
+/// [`conduction_and_vapour_rates_keeping`]'s rates at the current temperatures and vapour from
+/// the coefficients it kept, which `nb`, `fields` (but their temperatures) and `vapour` (but its
+/// vapour) must be those of: each row's sums added in list order from the same coefficients,
+/// so the same bits as the walk (`tests/diffusion_substeps.rs`); returns the two bounds as the
+/// walk does.
+#[allow(clippy::too_many_arguments)]
+pub fn conduction_and_vapour_rates_kept<const D: usize>(
+    kept: &KeptCoefficients,
+    nb: &Neighborhood<D>,
+    fields: &ThermalFields,
+    active: impl Fn(usize) -> bool + Sync,
+    ambient: Option<&AmbientTerm>,
+    vapour: Option<&VapourFields<D>>,
+    heat_rate: &mut [f64],
+    vapour_rate: &mut [f64],
+) -> (f64, f64) {
+    let n = fields.kind.len();
+    // Each neighbour's specific humidity divided out once, as the walk does.
+    let q: Vec<f64> = vapour.map_or_else(Vec::new, |v| {
+        (0..n)
+            .into_par_iter()
+            .map(|j| v.specific_humidity(j))
+            .collect()
+    });
+    let blocks: Vec<Vec<_>> = kept
+        .blocks
+        .par_iter()
+        .enumerate()
+        .map(|(k, coefficients)| {
+            let particles = k * BLOCK..((k + 1) * BLOCK).min(n);
+            particles
+                .map(|i| {
+                    let conducts = active(i);
+                    let mut t = heat::Row::start(fields, i);
+                    let mut row_q = vapour
+                        .filter(|v| v.kind[i] == Kind::Air)
+                        .map(|v| humidity::VapourRow::start(v, i));
+                    if conducts || row_q.is_some() {
+                        let pairs = nb
+                            .neighbors
+                            .of(i)
+                            .zip(&coefficients[nb.neighbors.span(i).1]);
+                        for (j, &[c_heat, c_vapour]) in pairs {
+                            let j = j as usize;
+                            if conducts {
+                                t.add_coefficient(c_heat, fields.temperature[j]);
+                            }
+                            if let Some(row) = row_q.as_mut() {
+                                row.add_coefficient(c_vapour, q[j]);
+                            }
+                        }
+                    }
+                    let heat = if conducts {
+                        t.finish(fields, i, ambient)
+                    } else {
+                        (0.0, 0.0)
+                    };
+                    (heat, row_q.map_or((0.0, 0.0), humidity::VapourRow::finish))
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    write_rates(blocks, vapour.is_some(), heat_rate, vapour_rate)
+}
+
+/// [`conduction_and_vapour_rates_kept`] where `current` says the coefficients in `kept` are the
+/// state's, else [`conduction_and_vapour_rates_keeping`] (which makes them so).
+#[allow(clippy::too_many_arguments)]
+pub fn conduction_and_vapour_rates_reusing<const D: usize>(
+    current: bool,
+    kept: &mut KeptCoefficients,
+    scheme: HeatScheme,
+    nb: &Neighborhood<D>,
+    fields: &ThermalFields,
+    active: impl Fn(usize) -> bool + Sync,
+    ambient: Option<&AmbientTerm>,
+    vapour: Option<&VapourFields<D>>,
+    heat_rate: &mut [f64],
+    vapour_rate: &mut [f64],
+) -> (f64, f64) {
+    if current {
+        conduction_and_vapour_rates_kept(
+            kept,
+            nb,
+            fields,
+            active,
+            ambient,
+            vapour,
+            heat_rate,
+            vapour_rate,
+        )
+    } else {
+        conduction_and_vapour_rates_keeping(
+            scheme,
+            nb,
+            fields,
+            active,
+            ambient,
+            vapour,
+            kept,
+            heat_rate,
+            vapour_rate,
+        )
+    }
+}
+
+/// A row's `(rate, bound)` of the conduction and of the vapour.
+type RowRates = ((f64, f64), (f64, f64));
+
+/// The blocks' rates into `heat_rate` (and `vapour_rate` where `vapour`), in particle order;
+/// returns the largest of their rows' bounds, conduction's and the vapour's.
+fn write_rates(
+    blocks: Vec<Vec<RowRates>>,
+    vapour: bool,
+    heat_rate: &mut [f64],
+    vapour_rate: &mut [f64],
+) -> (f64, f64) {
+    let mut bounds = (0.0f64, 0.0f64);
+    for (i, (heat, q)) in blocks.into_iter().flatten().enumerate() {
+        heat_rate[i] = heat.0;
+        if vapour {
+            vapour_rate[i] = q.0;
+        }
+        bounds = (bounds.0.max(heat.1), bounds.1.max(q.1));
+    }
+    bounds
 }
 
 /// [`conduction_and_vapour_rates`] and the accelerations of [`super::fluid::momentum`] (the sum

@@ -171,6 +171,7 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
             h.condensation_rate == crate::scene::CondensationRate::DiffusionLimited
         }),
         fuse_transport: true,
+        keep_coefficients: true,
         fuse_forces: {
             let step = crate::pipeline::Plan::for_scene(scene).step;
             step.contains(&crate::pipeline::Pass::Forces)

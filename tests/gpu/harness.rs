@@ -373,6 +373,7 @@ pub fn config(c: &Cloud) -> CpuConfig<3> {
         condensation: false,
         diffusion_limited: false,
         fuse_transport: true,
+        keep_coefficients: true,
         fuse_forces: false,
     }
 }

@@ -64,4 +64,9 @@ pub struct CpuConfig<const D: usize> {
     /// same bits either way (off to test that, and where a step has no heat pass, which would
     /// waste the walk's conduction).
     pub fuse_forces: bool,
+    /// Whether, where the diffusion takes sub-steps, the walk that finds a sub-step's conduction
+    /// (and vapour) keeps each pair's coefficients for the next sub-steps to sum
+    /// ([`crate::physics::transport::KeptCoefficients`]); the same bits either way (off only to
+    /// test that).
+    pub keep_coefficients: bool,
 }

@@ -60,6 +60,12 @@ pub struct CpuBackend<const D: usize> {
     /// The implicit solve's pair gradients, their storage kept from one solve to the next
     /// ([`crate::physics::iisph::solve_reusing`]).
     pub(crate) pair_gradients: crate::physics::iisph::GradientStorage<D>,
+    /// The pairs' conduction and vapour coefficients of the last walk of a scene whose
+    /// diffusion takes sub-steps, and whether they are the current state's: set by that walk,
+    /// cleared by every pass that moves what they read ([`CpuBackend::moved`]), so that the
+    /// sub-steps after the first sum them instead of walking the pairs again.
+    pub(crate) kept: crate::physics::transport::KeptCoefficients,
+    pub(crate) kept_current: bool,
     /// Eq. 11: each particle's coupling to the layer and its share of the kernel sum, from the
     /// last neighbour pass.
     pub(crate) layer_sums: heat::ambient::LayerSums<D>,
@@ -85,7 +91,7 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
     }
 
     fn neighbors(&mut self, reorder: bool) {
-        self.stale();
+        self.moved();
         self.grid.bin(&self.p.position);
         if reorder {
             let order = self.grid.cell_order();
@@ -107,7 +113,7 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
     }
 
     fn density(&mut self, time_s: f64) {
-        self.stale();
+        self.moved();
         let mut wall = std::mem::take(&mut self.wall);
         fluid::wall_state(
             &self.neighborhood(),
@@ -252,7 +258,7 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
     }
 
     fn advance_motion(&mut self, dt: f64) {
-        self.stale();
+        self.moved();
         self.last_dt = dt;
         let domain = self.cfg.domain;
         let acc = &self.acceleration;
@@ -395,7 +401,7 @@ impl<const D: usize> Backend<D> for CpuBackend<D> {
     }
 
     fn phase(&mut self, time_s: f64) {
-        self.stale();
+        self.moved();
         let mut rh = std::mem::take(&mut self.p.humidity);
         let mut dp = std::mem::take(&mut self.dew_point);
         let events = phase::phase_pass(

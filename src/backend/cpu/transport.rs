@@ -22,6 +22,14 @@ impl<const D: usize> CpuBackend<D> {
         self.heat_fresh = false;
     }
 
+    /// [`CpuBackend::stale`], and the kept pair coefficients forgotten too: called by every pass
+    /// that changes what the coefficients read (positions, the neighbour list, densities,
+    /// masses), not by a diffusion sub-step, which changes only temperatures and vapour.
+    pub(super) fn moved(&mut self) {
+        self.stale();
+        self.kept_current = false;
+    }
+
     /// The force pass alone: the momentum sum, and the Eq. 11 layer's pressure part where the
     /// scene has an ambient.
     pub(super) fn momentum(&mut self) {
@@ -116,6 +124,7 @@ impl<const D: usize> CpuBackend<D> {
     /// face-held thermostats' temperatures.
     fn conduction(&mut self, time_s: f64) -> bool {
         let faces = self.exchange_temperatures();
+        let mut kept = std::mem::take(&mut self.kept);
         let mut rate = std::mem::take(&mut self.heat_rate);
         let (mut vapour_rate, mut diffusion) = std::mem::take(&mut self.fused_vapour);
         let fields = self.thermal_fields(faces);
@@ -123,23 +132,56 @@ impl<const D: usize> CpuBackend<D> {
         let active = |i: usize| !fixed[id[i] as usize];
         let ambient = self.ambient_term(time_s);
         let nb = self.neighborhood();
+        // Where the diffusion takes sub-steps, the walk keeps its pairs' coefficients and the
+        // sub-steps after it, on the same positions, sum them.
+        let keep = self.cfg.keep_coefficients && self.cfg.diffusion_substeps > 1;
+        let current = self.kept_current;
         let stiffness = if let Some((scheme, diffusivity)) = self.fused_vapour_scheme() {
             let lap = humidity::laplacian_kernel(scheme, nb.kernel);
             let vapour = self.vapour_fields(scheme, diffusivity, &lap);
             vapour_rate.resize(self.p.len(), 0.0);
             let conduction;
-            (conduction, diffusion) = crate::physics::transport::conduction_and_vapour_rates(
+            (conduction, diffusion) = if keep {
+                crate::physics::transport::conduction_and_vapour_rates_reusing(
+                    current,
+                    &mut kept,
+                    self.cfg.heat,
+                    &nb,
+                    &fields,
+                    active,
+                    ambient.as_ref(),
+                    Some(&vapour),
+                    &mut rate,
+                    &mut vapour_rate,
+                )
+            } else {
+                crate::physics::transport::conduction_and_vapour_rates(
+                    self.cfg.heat,
+                    &nb,
+                    &fields,
+                    active,
+                    ambient.as_ref(),
+                    &vapour,
+                    &mut rate,
+                    &mut vapour_rate,
+                )
+            };
+            self.vapour_fresh = true;
+            conduction
+        } else if keep {
+            crate::physics::transport::conduction_and_vapour_rates_reusing(
+                current,
+                &mut kept,
                 self.cfg.heat,
                 &nb,
                 &fields,
                 active,
                 ambient.as_ref(),
-                &vapour,
+                None,
                 &mut rate,
-                &mut vapour_rate,
-            );
-            self.vapour_fresh = true;
-            conduction
+                &mut [],
+            )
+            .0
         } else {
             heat::conduction_rate(
                 self.cfg.heat,
@@ -150,6 +192,8 @@ impl<const D: usize> CpuBackend<D> {
                 &mut rate,
             )
         };
+        self.kept = kept;
+        self.kept_current = keep;
         self.rates.conduction_stiffness = stiffness;
         self.heat_rate = rate;
         self.fused_vapour = (vapour_rate, diffusion);

@@ -184,7 +184,10 @@ impl RowConstants {
     /// [`pair_coefficient`] of `i` and `j` at distance `r`, with the neighbour's volume `v_j`
     /// ([`volume`]) and the pair's Brookshaw weight `w = F_ij` given (a walk that shares them
     /// with other rows computes each once; the second-order form does not use `w`).
-    #[inline]
+    // Always inlined: the fused walk of the pairs (`physics::transport`) is bound by its pairs'
+    // arithmetic, and a call a pair there cost more than the rest of the change that added the
+    // second caller (measured with the kept coefficients' pass).
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub fn coefficient<const D: usize>(
         &self,
@@ -245,7 +248,7 @@ pub fn conduction_rate<const D: usize>(
             }
             let mut acc = Row::start(fields, i);
             nb.for_each_kernel(i, |j, _, r, k| {
-                acc.add(scheme, nb, fields, j, volume(fields, j), r, k.weight)
+                acc.add(scheme, nb, fields, j, volume(fields, j), r, k.weight);
             });
             let (sum, row) = acc.finish(fields, i, ambient);
             *out = sum;
@@ -292,7 +295,16 @@ impl Row {
         w: f64,
     ) {
         let c = self.own.coefficient(scheme, nb, f, j, v_j, r, w);
-        self.sum += c * (f.temperature[j] - self.t_i);
+        self.add_coefficient(c, f.temperature[j]);
+    }
+
+    /// Adds a neighbour whose pair coefficient `c_ij` ([`RowConstants::coefficient`]) is known,
+    /// at temperature `t_j`: what [`Row::add`] adds once it has found `c_ij`, so that a sweep over
+    /// coefficients kept from an earlier walk (`physics::transport::KeptCoefficients`) gives the
+    /// same bits.
+    #[inline]
+    pub fn add_coefficient(&mut self, c: f64, t_j: f64) {
+        self.sum += c * (t_j - self.t_i);
         self.row += c.abs();
     }
 

@@ -146,8 +146,8 @@ fn calls<const D: usize, B: Backend<D>>(sim: &Simulation<D, B>, pass: Pass) -> u
 }
 
 /// Nothing moves, so `N` steps of four sub-steps are `4N` steps of one sub-step but for the
-/// last bits of the sub-step's length (`(4 · 0.9/S)/4` against `0.9/S`) and the phase pass,
-/// which here only reads: the same time, temperatures, vapour and boundary heat to round-off,
+/// rounding of the time summed step by step (`(4 · 0.9/S)/4` is `0.9/S` exactly) and the phase
+/// pass, which here only reads: the same time, temperatures, vapour and boundary heat to round-off,
 /// and the same number of heat and humidity passes, with and without a swinging ambient. The
 /// rates found again at each sub-step, the sub-step's length and time, and the books' share of
 /// it are what this holds.
@@ -300,10 +300,12 @@ fn a_flowing_box_in_substeps_keeps_its_books_and_its_bits() {
 /// The splitting's error: the box after 104 diffusion sub-steps (about 0.39 s) taken at most 2,
 /// 4 and 8 a step (each step bound by the conduction, so 2, 4 and 8 of them), against the run
 /// without sub-steps read between its steps at the same time, in the temperatures of every
-/// particle (matched by id). The particles stand still over a step's sub-steps, an error of
-/// first order in the step at most (with the flow's own error at the longer step): halving the
-/// step must at least halve the root-mean-square difference. Measured: 5.4e-5, 2.5e-4 and
-/// 1.1e-3 K, about 4.5 times a doubling, against the 20 K across the box.
+/// particle (matched by id). The particles stand still over a step's sub-steps: an error of
+/// order `p ≥ 1` in the step `K h` (`h` the sub-step), so the difference from the run at `K = 1`
+/// is `C h^p (K^p − 1)`, which grows by `2^p + 1 ≥ 3` from 2 to 4 sub-steps and by
+/// `(8^p − 1)/(4^p − 1) ≥ 7/3` from 4 to 8. Measured in the root-mean-square difference:
+/// 5.4e-5, 2.5e-4 and 1.1e-3 K (ratios 4.6 and 4.4, an observed order of about 1.8), against the
+/// 20 K across the box.
 #[test]
 fn the_splitting_of_the_diffusion_from_the_motion_converges_at_first_order_or_better() {
     // The run without sub-steps a little longer than the others, read between its steps.
@@ -335,14 +337,11 @@ fn the_splitting_of_the_diffusion_from_the_motion_converges_at_first_order_or_be
         })
         .collect();
     eprintln!("root-mean-square temperature differences at 2, 4, 8 sub-steps: {errors:?} K");
-    for w in errors.windows(2) {
-        assert!(
-            w[1] >= 2.0 * w[0],
-            "errors {errors:?} K: {} when the step doubles from {}",
-            w[1],
-            w[0]
-        );
-    }
+    let (low, high) = (errors[1] / errors[0], errors[2] / errors[1]);
+    assert!(
+        low >= 3.0 && high >= 7.0 / 3.0,
+        "errors {errors:?} K: ratios {low} and {high}, an order below 1"
+    );
     assert!(errors[2] <= 2e-3, "errors {errors:?} K");
 }
 

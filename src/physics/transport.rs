@@ -87,7 +87,7 @@ pub struct KeptCoefficients {
 /// ([`heat::RowConstants::coefficient`], [`humidity::VapourRow::coefficient`], each neighbour's
 /// volume divided out once), then summed by [`conduction_and_vapour_rates_kept`]. Not a second
 /// copy of the walk: the walk's pairs compiled twice, once keeping, slowed the fused force walk
-/// by 3–30 % as the compiler inlined its per-pair functions differently.
+/// by 3 to 46 % as the compiler inlined its per-pair functions differently (`docs/performance.md`).
 #[allow(clippy::too_many_arguments)]
 pub fn conduction_and_vapour_rates_keeping<const D: usize>(
     scheme: HeatScheme,

@@ -15,8 +15,9 @@
 //! step's positions, before the particles move by `dt`. Where the diffusion is what bounds the
 //! step (the diffusivities a graphics scene takes are those of a far stiffer medium than air, and
 //! under the implicit pressure solve nothing else binds as soon), the flow's step is then bound
-//! by the flow, and each extra sub-step costs one walk of the transport alone, not a pressure
-//! solve. The particles stand still over a step's sub-steps: a first-order splitting of the
+//! by the flow, and each extra sub-step costs the transport's rates alone (a sweep of the pair
+//! coefficients the first kept, [`crate::physics::transport::KeptCoefficients`]), not a
+//! pressure solve. The particles stand still over a step's sub-steps: a first-order splitting of the
 //! transport from the motion, the order forward Euler has anyway (`docs/numerics.md`).
 
 use std::fmt;

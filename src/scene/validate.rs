@@ -211,6 +211,20 @@ impl Scene {
                 condensation_rate: h.condensation_rate.unwrap_or(super::CondensationRate::Excess),
             }),
         };
+        // The face rate is taken once a step, after the sub-steps, over the whole step, while
+        // its bound is the vapour's, which the sub-steps stretch: refused rather than run past
+        // the uptake's explicit limit.
+        if max_diffusion_substeps > 1
+            && humidity.as_ref().is_some_and(|h| {
+                h.condensation && h.condensation_rate == CondensationRate::DiffusionLimited
+            })
+        {
+            return Err(c.invalid(
+                "time.max_diffusion_substeps",
+                max_diffusion_substeps,
+                "1 with humidity.condensation_rate = \"diffusion_limited\" (its uptake is not sub-stepped)",
+            ));
+        }
         if let Some(f) = fluid.as_ref().filter(|f| {
             f.density_correction != crate::physics::iisph::DensityCorrection::PerFlowStep
                 && f.density_correction_flow_steps != 1.0

@@ -148,18 +148,34 @@ fn calls<const D: usize, B: Backend<D>>(sim: &Simulation<D, B>, pass: Pass) -> u
 /// Nothing moves, so `N` steps of four sub-steps are `4N` steps of one sub-step but for the
 /// rounding of the time summed step by step (`(4 · 0.9/S)/4` is `0.9/S` exactly) and the phase
 /// pass, which here only reads: the same time, temperatures, vapour and boundary heat to round-off,
-/// and the same number of heat and humidity passes, with and without a swinging ambient. The
-/// rates found again at each sub-step, the sub-step's length and time, and the books' share of
-/// it are what this holds.
+/// and the same number of heat and humidity passes, with and without a swinging ambient, and
+/// with the thermostats held at their faces. The rates found again at each sub-step, the
+/// sub-step's length and time, and the books' share of it are what this holds.
 #[test]
 fn a_still_bar_in_substeps_is_the_bar_in_steps_of_the_substep() {
-    check_still_bar(false);
-    check_still_bar(true);
+    check_still_bar(false, false);
+    check_still_bar(true, false);
+    check_still_bar(false, true);
 }
 
-fn check_still_bar(ambient: bool) {
+/// [`a_still_bar_in_substeps_is_the_bar_in_steps_of_the_substep`] for the bar beside its ambient
+/// or not, its thermostats held at their faces or at their particles.
+fn check_still_bar(ambient: bool, faces: bool) {
+    let text = |substeps: usize| {
+        let text = still_bar(substeps, ambient);
+        if faces {
+            let held = text.replace(
+                "fixed_temperature = true\n",
+                "fixed_temperature = true\nheld_at = \"face\"\n",
+            );
+            assert_eq!(held.matches("held_at").count(), 2);
+            held
+        } else {
+            text
+        }
+    };
     let run = |substeps: usize, steps: usize| {
-        let sc = scene(&still_bar(substeps, ambient));
+        let sc = scene(&text(substeps));
         let mut sim = simulation::<1>(&sc, sc.build::<1>());
         for _ in 0..steps {
             let info = sim.advance().unwrap();
@@ -365,9 +381,11 @@ fn implicit_mirror() -> String {
 /// The sub-steps after a step's first sum the pair coefficients its walk kept
 /// ([`dewsph::physics::transport::KeptCoefficients`]) instead of walking the pairs again: the
 /// same bits as walking them, in the still bar beside its swinging ambient (conduction and vapour
-/// in one walk), the flowing box (conduction alone, thermostat rows that do not conduct) and the
-/// implicit mirror (vapour, condensation, solids in the vapour's rows), and the sub-steps did
-/// take place.
+/// in one walk), the bar with its thermostats held at their faces (the exchange temperatures
+/// found again each sub-step) and beside an ambient that exchanges vapour (the vapour walked by
+/// its own pass, the conduction kept), the flowing box (conduction alone, thermostat rows that
+/// do not conduct) and that box with particle shifting, and the implicit mirror (vapour,
+/// condensation, solids in the vapour's rows), and the sub-steps did take place.
 #[test]
 fn the_kept_coefficients_give_the_bits_of_walking_the_pairs_again() {
     fn run<const D: usize>(text: &str, steps: usize, keep: bool) -> (Vec<u8>, u64, u64) {
@@ -398,15 +416,36 @@ fn the_kept_coefficients_give_the_bits_of_walking_the_pairs_again() {
         }
         (bits, calls(&sim, Pass::Heat), sim.step)
     }
-    let cases: [(&str, String, usize); 3] = [
-        ("the still bar", still_bar(4, true), 30),
-        ("the flowing box", conductive_box(8), 13),
-        ("the implicit mirror", implicit_mirror(), 12),
+    let held_at_faces = still_bar(4, false).replace(
+        "fixed_temperature = true\n",
+        "fixed_temperature = true\nheld_at = \"face\"\n",
+    );
+    let humid_ambient = still_bar(4, true).replace(
+        "conductivity_w_per_m_k = 0.0262\nhigh_region_min_m",
+        "conductivity_w_per_m_k = 0.0262\nrelative_humidity_percent = 70.0\nhigh_region_min_m",
+    );
+    let shifted = conductive_box(8).replace("[fluid]\n", "[fluid]\nparticle_shifting = 0.1\n");
+    let cases: [(&str, usize, String, usize); 6] = [
+        ("the still bar", 1, still_bar(4, true), 30),
+        ("the still bar held at its faces", 1, held_at_faces, 30),
+        ("the still bar beside a humid ambient", 1, humid_ambient, 30),
+        ("the flowing box", 2, conductive_box(8), 13),
+        ("the flowing box shifted", 2, shifted, 13),
+        ("the implicit mirror", 3, implicit_mirror(), 12),
     ];
-    for (name, text, steps) in cases {
-        let (walked, kept) = match name {
-            "the still bar" => (run::<1>(&text, steps, false), run::<1>(&text, steps, true)),
-            "the flowing box" => (run::<2>(&text, steps, false), run::<2>(&text, steps, true)),
+    for (name, dimension, text, steps) in cases {
+        let applied = match name {
+            "the still bar held at its faces" => text.matches("held_at = \"face\"").count() == 2,
+            "the still bar beside a humid ambient" => {
+                text.contains("relative_humidity_percent = 70.0\nhigh_region_min_m")
+            }
+            "the flowing box shifted" => text.contains("particle_shifting = 0.1"),
+            _ => true,
+        };
+        assert!(applied, "{name}: the substitution did not apply");
+        let (walked, kept) = match dimension {
+            1 => (run::<1>(&text, steps, false), run::<1>(&text, steps, true)),
+            2 => (run::<2>(&text, steps, false), run::<2>(&text, steps, true)),
             _ => (run::<3>(&text, steps, false), run::<3>(&text, steps, true)),
         };
         assert!(

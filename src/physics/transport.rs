@@ -79,103 +79,103 @@ pub fn conduction_and_vapour_rates<const D: usize>(
 #[derive(Debug, Default)]
 pub struct KeptCoefficients {
     blocks: Vec<Vec<[f64; 2]>>,
+    /// Whether `blocks` holds the current state's coefficients.
+    current: bool,
+}
+
+impl KeptCoefficients {
+    /// Marks the coefficients stale: the next [`conduction_and_vapour_rates_kept`] finds them
+    /// again (the storage is kept).
+    pub fn forget(&mut self) {
+        self.current = false;
+    }
+
+    /// Each pair's coefficients at the current positions, as the walk finds them
+    /// ([`heat::RowConstants::coefficient`], [`humidity::VapourRow::coefficient`], each
+    /// neighbour's volume divided out once; 0 for a sum a row does not take). Not a second copy
+    /// of the walk: the walk's pairs compiled twice, once keeping, slowed the fused force walk by
+    /// 3 to 46 % as the compiler inlined its per-pair functions differently
+    /// (`docs/performance.md`).
+    fn find<const D: usize>(
+        &mut self,
+        scheme: HeatScheme,
+        nb: &Neighborhood<D>,
+        fields: &ThermalFields,
+        active: &(impl Fn(usize) -> bool + Sync),
+        vapour: Option<&VapourFields<D>>,
+    ) {
+        if let Some(v) = vapour {
+            // The vapour rows weigh by the conduction's volumes, as the walk's do.
+            assert!(std::ptr::eq(v.mass, fields.mass) && std::ptr::eq(v.density, fields.density));
+        }
+        let n = fields.kind.len();
+        let o = &nb.neighbors.offsets;
+        let volume: Vec<f64> = (0..n)
+            .into_par_iter()
+            .map(|j| heat::volume(fields, j))
+            .collect();
+        self.blocks.resize_with(n.div_ceil(BLOCK), Vec::new);
+        self.blocks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, coefficients)| {
+                let particles = k * BLOCK..((k + 1) * BLOCK).min(n);
+                let len = o[particles.end] - o[particles.start];
+                coefficients.clear();
+                crate::neighbor::reserve(coefficients, len);
+                coefficients.resize(len, [0.0; 2]);
+                for i in particles {
+                    let conducts = active(i);
+                    let own = heat::RowConstants::of(fields, i);
+                    let row_q = vapour
+                        .filter(|v| v.kind[i] == Kind::Air)
+                        .map(|v| humidity::VapourRow::start(v, i));
+                    if !conducts && row_q.is_none() {
+                        continue;
+                    }
+                    let mut slots = coefficients[nb.neighbors.span(i).1].iter_mut();
+                    nb.for_each_kernel(i, |j, _, r, k| {
+                        let heat = if conducts {
+                            own.coefficient(scheme, nb, fields, j, volume[j], r, k.weight)
+                        } else {
+                            0.0
+                        };
+                        let vapour = match (vapour, row_q.as_ref()) {
+                            (Some(v), Some(q)) if v.kind[j] == Kind::Air => {
+                                q.coefficient(v, j, volume[j], r, k.weight)
+                            }
+                            _ => 0.0,
+                        };
+                        if let Some(slot) = slots.next() {
+                            *slot = [heat, vapour];
+                        }
+                    });
+                }
+            });
+        self.current = true;
+    }
 }
 
 /// [`conduction_and_vapour_rates`] (its vapour where `vapour` is given, else only the conduction,
-/// as [`heat::conduction_rate`] gives it), each pair's coefficients kept in `kept` (0 for a sum a
-/// row does not take): the coefficients found pair by pair as the walk finds them
-/// ([`heat::RowConstants::coefficient`], [`humidity::VapourRow::coefficient`], each neighbour's
-/// volume divided out once), then summed by [`conduction_and_vapour_rates_kept`]. Not a second
-/// copy of the walk: the walk's pairs compiled twice, once keeping, slowed the fused force walk
-/// by 3 to 46 % as the compiler inlined its per-pair functions differently (`docs/performance.md`).
+/// as [`heat::conduction_rate`] gives it) from the pair coefficients in `kept`, found first where
+/// they are not the current state's ([`KeptCoefficients::forget`]): each row's sums added in list
+/// order from the coefficients the walk would find, so the same bits as the walk
+/// (`tests/diffusion_substeps.rs`); returns the two bounds as the walk does.
 #[allow(clippy::too_many_arguments)]
-pub fn conduction_and_vapour_rates_keeping<const D: usize>(
+pub fn conduction_and_vapour_rates_kept<const D: usize>(
+    kept: &mut KeptCoefficients,
     scheme: HeatScheme,
     nb: &Neighborhood<D>,
     fields: &ThermalFields,
     active: impl Fn(usize) -> bool + Sync,
     ambient: Option<&AmbientTerm>,
     vapour: Option<&VapourFields<D>>,
-    kept: &mut KeptCoefficients,
     heat_rate: &mut [f64],
     vapour_rate: &mut [f64],
 ) -> (f64, f64) {
-    if let Some(v) = vapour {
-        // The vapour rows weigh by the conduction's volumes, as the walk's do.
-        assert!(std::ptr::eq(v.mass, fields.mass) && std::ptr::eq(v.density, fields.density));
+    if !kept.current {
+        kept.find(scheme, nb, fields, &active, vapour);
     }
-    let n = fields.kind.len();
-    let o = &nb.neighbors.offsets;
-    let volume: Vec<f64> = (0..n)
-        .into_par_iter()
-        .map(|j| heat::volume(fields, j))
-        .collect();
-    kept.blocks.resize_with(n.div_ceil(BLOCK), Vec::new);
-    kept.blocks
-        .par_iter_mut()
-        .enumerate()
-        .for_each(|(k, coefficients)| {
-            let particles = k * BLOCK..((k + 1) * BLOCK).min(n);
-            let len = o[particles.end] - o[particles.start];
-            coefficients.clear();
-            crate::neighbor::reserve(coefficients, len);
-            coefficients.resize(len, [0.0; 2]);
-            for i in particles {
-                let conducts = active(i);
-                let own = heat::RowConstants::of(fields, i);
-                let row_q = vapour
-                    .filter(|v| v.kind[i] == Kind::Air)
-                    .map(|v| humidity::VapourRow::start(v, i));
-                if !conducts && row_q.is_none() {
-                    continue;
-                }
-                let mut slots = coefficients[nb.neighbors.span(i).1].iter_mut();
-                nb.for_each_kernel(i, |j, _, r, k| {
-                    let heat = if conducts {
-                        own.coefficient(scheme, nb, fields, j, volume[j], r, k.weight)
-                    } else {
-                        0.0
-                    };
-                    let vapour = match (vapour, row_q.as_ref()) {
-                        (Some(v), Some(q)) if v.kind[j] == Kind::Air => {
-                            q.coefficient(v, j, volume[j], r, k.weight)
-                        }
-                        _ => 0.0,
-                    };
-                    if let Some(slot) = slots.next() {
-                        *slot = [heat, vapour];
-                    }
-                });
-            }
-        });
-    conduction_and_vapour_rates_kept(
-        kept,
-        nb,
-        fields,
-        active,
-        ambient,
-        vapour,
-        heat_rate,
-        vapour_rate,
-    )
-}
-
-/// [`conduction_and_vapour_rates_keeping`]'s rates at the current temperatures and vapour from
-/// the coefficients it kept, which `nb`, `fields` (but their temperatures) and `vapour` (but its
-/// vapour) must be those of: each row's sums added in list order from the same coefficients,
-/// so the same bits as the walk (`tests/diffusion_substeps.rs`); returns the two bounds as the
-/// walk does.
-#[allow(clippy::too_many_arguments)]
-pub fn conduction_and_vapour_rates_kept<const D: usize>(
-    kept: &KeptCoefficients,
-    nb: &Neighborhood<D>,
-    fields: &ThermalFields,
-    active: impl Fn(usize) -> bool + Sync,
-    ambient: Option<&AmbientTerm>,
-    vapour: Option<&VapourFields<D>>,
-    heat_rate: &mut [f64],
-    vapour_rate: &mut [f64],
-) -> (f64, f64) {
     let n = fields.kind.len();
     // Each neighbour's specific humidity divided out once, as the walk does.
     let q: Vec<f64> = vapour.map_or_else(Vec::new, |v| {
@@ -223,47 +223,6 @@ pub fn conduction_and_vapour_rates_kept<const D: usize>(
         })
         .collect();
     write_rates(blocks, vapour.is_some(), heat_rate, vapour_rate)
-}
-
-/// [`conduction_and_vapour_rates_kept`] where `current` says the coefficients in `kept` are the
-/// state's, else [`conduction_and_vapour_rates_keeping`] (which makes them so).
-#[allow(clippy::too_many_arguments)]
-pub fn conduction_and_vapour_rates_reusing<const D: usize>(
-    current: bool,
-    kept: &mut KeptCoefficients,
-    scheme: HeatScheme,
-    nb: &Neighborhood<D>,
-    fields: &ThermalFields,
-    active: impl Fn(usize) -> bool + Sync,
-    ambient: Option<&AmbientTerm>,
-    vapour: Option<&VapourFields<D>>,
-    heat_rate: &mut [f64],
-    vapour_rate: &mut [f64],
-) -> (f64, f64) {
-    if current {
-        conduction_and_vapour_rates_kept(
-            kept,
-            nb,
-            fields,
-            active,
-            ambient,
-            vapour,
-            heat_rate,
-            vapour_rate,
-        )
-    } else {
-        conduction_and_vapour_rates_keeping(
-            scheme,
-            nb,
-            fields,
-            active,
-            ambient,
-            vapour,
-            kept,
-            heat_rate,
-            vapour_rate,
-        )
-    }
 }
 
 /// A row's `(rate, bound)` of the conduction and of the vapour.

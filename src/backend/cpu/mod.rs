@@ -60,12 +60,11 @@ pub struct CpuBackend<const D: usize> {
     /// The implicit solve's pair gradients, their storage kept from one solve to the next
     /// ([`crate::physics::iisph::solve_reusing`]).
     pub(crate) pair_gradients: crate::physics::iisph::GradientStorage<D>,
-    /// The pairs' conduction and vapour coefficients of the last walk of a scene whose
-    /// diffusion takes sub-steps, and whether they are the current state's: set by that walk,
-    /// cleared by every pass that moves what they read ([`CpuBackend::moved`]), so that the
-    /// sub-steps after the first sum them instead of walking the pairs again.
+    /// The pairs' conduction and vapour coefficients of a scene whose diffusion takes sub-steps,
+    /// found by the first sub-step that needs them and forgotten by every pass that moves what
+    /// they read ([`CpuBackend::moved`]), so that the sub-steps after the first sum them instead
+    /// of walking the pairs again.
     pub(crate) kept: crate::physics::transport::KeptCoefficients,
-    pub(crate) kept_current: bool,
     /// Eq. 11: each particle's coupling to the layer and its share of the kernel sum, from the
     /// last neighbour pass.
     pub(crate) layer_sums: heat::ambient::LayerSums<D>,

@@ -34,7 +34,6 @@ impl<const D: usize> CpuBackend<D> {
             face_scratch: Vec::new(),
             pair_gradients: Default::default(),
             kept: Default::default(),
-            kept_current: false,
             layer_sums: Default::default(),
             layer_rest: 0.0,
             ambient_vapour_rate: 0.0,

@@ -27,7 +27,7 @@ impl<const D: usize> CpuBackend<D> {
     /// masses), not by a diffusion sub-step, which changes only temperatures and vapour.
     pub(super) fn moved(&mut self) {
         self.stale();
-        self.kept_current = false;
+        self.kept.forget();
     }
 
     /// The force pass alone: the momentum sum, and the Eq. 11 layer's pressure part where the
@@ -132,68 +132,56 @@ impl<const D: usize> CpuBackend<D> {
         let active = |i: usize| !fixed[id[i] as usize];
         let ambient = self.ambient_term(time_s);
         let nb = self.neighborhood();
-        // Where the diffusion takes sub-steps, the walk keeps its pairs' coefficients and the
-        // sub-steps after it, on the same positions, sum them.
-        let keep = self.cfg.keep_coefficients && self.cfg.diffusion_substeps > 1;
-        let current = self.kept_current;
-        let stiffness = if let Some((scheme, diffusivity)) = self.fused_vapour_scheme() {
-            let lap = humidity::laplacian_kernel(scheme, nb.kernel);
-            let vapour = self.vapour_fields(scheme, diffusivity, &lap);
+        let fused = self.fused_vapour_scheme();
+        let lap = fused.map(|(scheme, _)| humidity::laplacian_kernel(scheme, nb.kernel));
+        let vapour = fused
+            .zip(lap.as_ref())
+            .map(|((scheme, diffusivity), lap)| self.vapour_fields(scheme, diffusivity, lap));
+        if vapour.is_some() {
             vapour_rate.resize(self.p.len(), 0.0);
-            let conduction;
-            (conduction, diffusion) = if keep {
-                crate::physics::transport::conduction_and_vapour_rates_reusing(
-                    current,
+        }
+        // Where the diffusion takes sub-steps, the pairs' coefficients are kept, and the
+        // sub-steps after the first, on the same positions, sum them.
+        let (stiffness, vapour_bound) =
+            if self.cfg.keep_coefficients && self.cfg.diffusion_substeps > 1 {
+                crate::physics::transport::conduction_and_vapour_rates_kept(
                     &mut kept,
                     self.cfg.heat,
                     &nb,
                     &fields,
                     active,
                     ambient.as_ref(),
-                    Some(&vapour),
+                    vapour.as_ref(),
                     &mut rate,
                     &mut vapour_rate,
                 )
-            } else {
+            } else if let Some(vapour) = vapour.as_ref() {
                 crate::physics::transport::conduction_and_vapour_rates(
                     self.cfg.heat,
                     &nb,
                     &fields,
                     active,
                     ambient.as_ref(),
-                    &vapour,
+                    vapour,
                     &mut rate,
                     &mut vapour_rate,
                 )
+            } else {
+                let conduction = heat::conduction_rate(
+                    self.cfg.heat,
+                    &nb,
+                    &fields,
+                    active,
+                    ambient.as_ref(),
+                    &mut rate,
+                );
+                (conduction, diffusion)
             };
+        if vapour.is_some() {
+            diffusion = vapour_bound;
             self.vapour_fresh = true;
-            conduction
-        } else if keep {
-            crate::physics::transport::conduction_and_vapour_rates_reusing(
-                current,
-                &mut kept,
-                self.cfg.heat,
-                &nb,
-                &fields,
-                active,
-                ambient.as_ref(),
-                None,
-                &mut rate,
-                &mut [],
-            )
-            .0
-        } else {
-            heat::conduction_rate(
-                self.cfg.heat,
-                &nb,
-                &fields,
-                active,
-                ambient.as_ref(),
-                &mut rate,
-            )
-        };
+        }
         self.kept = kept;
-        self.kept_current = keep;
         self.rates.conduction_stiffness = stiffness;
         self.heat_rate = rate;
         self.fused_vapour = (vapour_rate, diffusion);

@@ -54,6 +54,19 @@ fn in_substeps(text: &str, k: u32) -> String {
     )
 }
 
+/// The scene's text with each solve's density held at the moved positions
+/// (`fluid.density_prediction`) and every air particle's predicted error within `limit`
+/// (`fluid.max_particle_density_error`).
+fn at_moved_positions(text: &str, limit: f64) -> String {
+    assert!(text.contains("pressure_solver = \"iisph\"\n"));
+    text.replace(
+        "pressure_solver = \"iisph\"\n",
+        &format!(
+            "pressure_solver = \"iisph\"\ndensity_prediction = \"at_moved_positions\"\nmax_particle_density_error = {limit}\n"
+        ),
+    )
+}
+
 /// The 100k scene, or the 200k one (the box and its blocks twice as long along x).
 fn scene(double: bool) -> Scene {
     let text = if double {
@@ -174,8 +187,9 @@ fn bench(c: &mut Criterion) {
                 &sim,
             );
             // At the cap again with the density error corrected per flow step, at the flow's
-            // step with it spread over three flow steps, and that with the diffusion in up to
-            // eight sub-steps (the step then bound by the flow's forces).
+            // step with it spread over three flow steps, that with the diffusion in up to
+            // eight sub-steps (the step then bound by the flow's forces), and that with each
+            // solve's density held at the moved positions and every particle within 0.8 %.
             for (name, text) in [
                 (
                     "step_iisph_per_flow_step",
@@ -188,6 +202,13 @@ fn bench(c: &mut Criterion) {
                 (
                     "step_iisph_flow_step_over_3_substeps_8",
                     in_substeps(&per_flow_step(&at_flow_step(&implicit(SCENE, 1e-3)), 3), 8),
+                ),
+                (
+                    "step_iisph_flow_step_over_3_substeps_8_moved",
+                    at_moved_positions(
+                        &in_substeps(&per_flow_step(&at_flow_step(&implicit(SCENE, 1e-3)), 3), 8),
+                        0.008,
+                    ),
                 ),
             ] {
                 let sc = Scene::from_str(&text, "part_a").unwrap();
@@ -256,6 +277,13 @@ fn work_precision(c: &mut Criterion) {
         (
             "iisph_1e-3_flow_step_over_3_substeps_8",
             in_substeps(&per_flow_step(&at_flow_step(&implicit(&small, 1e-3)), 3), 8),
+        ),
+        (
+            "iisph_1e-3_flow_step_over_3_substeps_8_moved",
+            at_moved_positions(
+                &in_substeps(&per_flow_step(&at_flow_step(&implicit(&small, 1e-3)), 3), 8),
+                0.008,
+            ),
         ),
     ] {
         let sc = Scene::from_str(&text, "part_a_small").unwrap_or_else(|e| panic!("{e}"));

@@ -10,7 +10,8 @@ use dewsph::neighbor::UniformGrid;
 use dewsph::particles::{Kind, Vector};
 use dewsph::physics::Neighborhood;
 use dewsph::physics::iisph::{
-    DensityCorrection, IisphParams, PairGradients, divergence, gradient, solve, solve_reusing,
+    DensityCorrection, DensityPrediction, IisphParams, PairGradients, divergence, gradient, solve,
+    solve_reusing,
 };
 use dewsph::rng::SplitMix;
 
@@ -163,6 +164,8 @@ fn a_solve_returns_pressures_that_hold_the_predicted_density() {
         free_level: false,
         correction: DensityCorrection::PerStep,
         correction_flow_steps: 1.0,
+        prediction: DensityPrediction::Linear,
+        max_particle_error: None,
     };
     let (report, predicted, unpressured) = with_fields(&b, &rest, |nb, f| {
         let mut p = vec![0.0; n];
@@ -251,6 +254,8 @@ fn a_solve_per_flow_step_holds_the_density_part_way_to_rest() {
         free_level: false,
         correction,
         correction_flow_steps: 1.0,
+        prediction: DensityPrediction::Linear,
+        max_particle_error: None,
     };
     let run = |correction, flow_step: f64| {
         with_fields(&b, &rest, |nb, f| {
@@ -354,6 +359,8 @@ fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
             free_level,
             correction,
             correction_flow_steps: 1.0,
+            prediction: DensityPrediction::Linear,
+            max_particle_error: None,
         };
         with_fields(&b, rest, |nb, f| {
             let mut p = vec![start; n];
@@ -443,6 +450,8 @@ fn a_solve_in_kept_storage_is_a_fresh_solves_bit_for_bit() {
         free_level: false,
         correction: DensityCorrection::PerStep,
         correction_flow_steps: 1.0,
+        prediction: DensityPrediction::Linear,
+        max_particle_error: None,
     };
     let dt = 2e-3;
     type Solved = (

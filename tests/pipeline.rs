@@ -532,8 +532,8 @@ fn the_flow_step_is_the_smallest_limit_but_the_cap() {
 #[test]
 fn the_implicit_tolerance_and_shift_scale_with_the_step() {
     use dewsph::physics::iisph::{
-        DensityCorrection, IisphParams, TOLERANCE_FLOOR, correction_share, step_fraction,
-        step_tolerance,
+        DensityCorrection, DensityPrediction, IisphParams, TOLERANCE_FLOOR, correction_share,
+        step_fraction, step_tolerance,
     };
     let p = IisphParams {
         tolerance: 1e-3,
@@ -542,6 +542,8 @@ fn the_implicit_tolerance_and_shift_scale_with_the_step() {
         free_level: false,
         correction: DensityCorrection::PerStep,
         correction_flow_steps: 1.0,
+        prediction: DensityPrediction::Linear,
+        max_particle_error: None,
     };
     let (h, v) = (0.01, 0.1);
     approx::assert_relative_eq!(step_tolerance(&p, 0.025, v, h), 1e-3, max_relative = 1e-12);
@@ -557,6 +559,8 @@ fn the_implicit_tolerance_and_shift_scale_with_the_step() {
         let q = IisphParams {
             correction,
             correction_flow_steps: k,
+            prediction: DensityPrediction::Linear,
+            max_particle_error: None,
             ..p
         };
         correction_share(&q, dt, flow)

@@ -160,6 +160,8 @@ pub fn cpu_config<const D: usize>(scene: &Scene) -> CpuConfig<D> {
                     free_level: scene.solid_blocks.is_empty(),
                     correction: f.density_correction,
                     correction_flow_steps: f.density_correction_flow_steps,
+                    prediction: f.density_prediction,
+                    max_particle_error: f.max_particle_density_error,
                 },
             )
         }),

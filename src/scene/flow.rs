@@ -192,6 +192,20 @@ impl Scene {
                 1000.0,
                 false,
             )?,
+            density_prediction: f.density_prediction.unwrap_or_default(),
+            max_particle_density_error: f
+                .max_particle_density_error
+                .map(|l| {
+                    c.range(
+                        "fluid.max_particle_density_error",
+                        l,
+                        0.0,
+                        true,
+                        0.05,
+                        false,
+                    )
+                })
+                .transpose()?,
         })
     }
 

@@ -264,6 +264,12 @@ pub struct Fluid {
     /// IISPH, corrected per flow step: the flow's steps the correction is spread over (1 when the
     /// file gives none).
     pub density_correction_flow_steps: f64,
+    /// IISPH: the density a solve holds to its target (the linear prediction when the file gives
+    /// none), `physics::iisph::DensityPrediction`.
+    pub density_prediction: crate::physics::iisph::DensityPrediction,
+    /// IISPH: the largest predicted density error of one air particle a solve may stop at (none:
+    /// only the mean is tested), `physics::iisph::IisphParams::max_particle_error`.
+    pub max_particle_density_error: Option<f64>,
 }
 
 /// Eq. 11: the simulated (high-participation) box and the ambient standing in for the rest.

@@ -90,6 +90,8 @@ pub(super) struct FluidFile {
     pub(super) max_pressure_iterations: Option<i64>,
     pub(super) density_correction: Option<crate::physics::iisph::DensityCorrection>,
     pub(super) density_correction_flow_steps: Option<f64>,
+    pub(super) density_prediction: Option<crate::physics::iisph::DensityPrediction>,
+    pub(super) max_particle_density_error: Option<f64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]

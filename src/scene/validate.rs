@@ -268,6 +268,26 @@ impl Scene {
                 "\"per_step\" or none unless fluid.pressure_solver = \"iisph\" (only the implicit solve corrects the density error)",
             ));
         }
+        if let Some(f) = fluid
+            .as_ref()
+            .filter(|f| f.pressure_solver == super::PressureSolverKind::Wcsph)
+        {
+            // The same for the implicit solve's own keys.
+            if f.density_prediction != crate::physics::iisph::DensityPrediction::Linear {
+                return Err(c.invalid(
+                    "fluid.density_prediction",
+                    "\"at_moved_positions\" with fluid.pressure_solver = \"wcsph\"",
+                    "\"linear\" or none unless fluid.pressure_solver = \"iisph\" (only the implicit solve predicts the density)",
+                ));
+            }
+            if let Some(l) = f.max_particle_density_error {
+                return Err(c.invalid(
+                    "fluid.max_particle_density_error",
+                    l,
+                    "none unless fluid.pressure_solver = \"iisph\" (only the implicit solve stops at a density error)",
+                ));
+            }
+        }
         if let (Some(_), Some(f)) = (&ambient, &fluid) {
             // The layer is air at rest at one density and pressure; under full gravity the air
             // beside it is stratified, and the layer would push it out.

@@ -33,7 +33,14 @@
 //! * under [`DensityCorrection::PerFlowStep`], `ρ_rest` in the pressure equation and the stopping
 //!   test is replaced by `ρ_i + s (ρ_rest,i − ρ_i)`: a step of `Δt` corrects the share
 //!   `s = min(1, Δt/(k Δt_flow))` of the density error it starts with ([`correction_share`]), while
-//!   the divergence of `v*` is still removed whole.
+//!   the divergence of `v*` is still removed whole;
+//! * under [`DensityPrediction::AtMovedPositions`], once the linear system is solved, the density
+//!   the kernel sums give at the positions the step moves the particles to replaces the linear
+//!   prediction (less its mean over the air, which in a box of fixed volume no pressure changes),
+//!   and the solve goes on from its pressures to hold that ([`moved`]);
+//! * with [`IisphParams::max_particle_error`] `L`, a solve also goes on while any air particle's
+//!   predicted error passes `L`, and the correction per flow step carries at most `L/2` of a
+//!   particle's error into the next step.
 //!
 //! The scene's tolerance holds per CFL time of the flow, `t_c = C h/|v*|max` (`C` the Courant
 //! number of the time step's CFL limit), not per step ([`step_tolerance`]): a density error `r`
@@ -46,12 +53,14 @@
 //! particle order, so the pressures are the same bits with any number of threads. The operator
 //! `K` and its pieces are in `operator.rs`.
 
+mod moved;
 mod operator;
 
 use rayon::prelude::*;
 
 use super::Neighborhood;
 use crate::particles::{Kind, Vector};
+pub use moved::kernel_sum_change;
 pub use operator::{GradientStorage, PairGradients, divergence, gradient};
 use operator::{
     apply, diagonal_at, divergence_at, divergence_with, gradient_at, gradient_with, weights,
@@ -79,6 +88,39 @@ pub struct IisphParams {
     /// Under [`DensityCorrection::PerFlowStep`], the number `k ≥ 1` of the flow's steps the
     /// correction is spread over ([`correction_share`]).
     pub correction_flow_steps: f64,
+    /// The density the solve holds to its target: the linear prediction, or the kernel sums at
+    /// the moved positions.
+    pub prediction: DensityPrediction,
+    /// Largest predicted density error `|ρ/ρ_rest − 1|` of one air particle a solve may stop at
+    /// (`None`: only the mean is tested). Under [`DensityCorrection::PerFlowStep`] it also caps
+    /// the error a particle carries into the next step at half of it, which the solve could
+    /// otherwise never bring under it.
+    pub max_particle_error: Option<f64>,
+}
+
+/// `fluid.density_prediction`: the density after the step a solve holds to its target.
+///
+/// Ihmsen et al.'s prediction `ρ + Δt D(v)` is linear in the velocities; the density the next
+/// step reads is the summation density at the moved positions, whose second-order part is the
+/// kernel's curvature times the pairs' relative motion. Where that motion is a sizeable fraction
+/// of `h` over a step, as at the implicit solver's long steps, the two part: on Part A's bench
+/// scene under the implicit solver, beside the cold floor, the density found was up to 2.2 times
+/// the error predicted a step before (`docs/flow.md`).
+#[derive(serde::Deserialize, serde::Serialize, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum DensityPrediction {
+    /// `ρ + Δt D(v)`, Ihmsen et al.'s.
+    #[default]
+    Linear,
+    /// Once the linear system is solved, its prediction is corrected to the kernel sums at the
+    /// positions the step moves the particles to, `x + Δt v` with the solved `v`, over the
+    /// step's neighbour list ([`kernel_sum_change`]), less the correction's mean over the air,
+    /// and the solve goes on from its pressures to hold that. The mean is left out because no
+    /// pressure can change it in a box of fixed volume (the disorder of the particles' relative
+    /// motion reads as a nearly uniform compression there): with it, conjugate gradients
+    /// diverged on the bench scene's first step, where the mean was 8.7e-4 of the rest density.
+    /// One correction; the velocities it gives are not corrected again.
+    AtMovedPositions,
 }
 
 /// `fluid.density_correction`: over what time the solve takes the density error the air carries
@@ -256,7 +298,11 @@ pub fn solve_reusing<const D: usize>(
         std::borrow::Cow::Borrowed(f.rest)
     } else {
         (0..n)
-            .map(|i| f.density[i] + share * (f.rest[i] - f.density[i]))
+            .map(|i| {
+                f.density[i]
+                    + particle_share(params, share, f.density[i], f.rest[i])
+                        * (f.rest[i] - f.density[i])
+            })
             .collect()
     };
     // Without walls the air's mean density error is no pressure's to change (`free_level`): the
@@ -312,48 +358,58 @@ pub fn solve_reusing<const D: usize>(
     divergence_with(&pairs, f, &w, &g, &mut ky);
     let mut r: Vec<f64> = (0..n).map(|i| rhs[i] - ky[i]).collect();
     project(&mut r);
-    let mut report = measure(f, dt2, &r, &target, carried, tolerance, params.tolerance);
-    if report.converged || params.max_iterations == 0 {
-        // The warm start holds: its acceleration is the `G(y)` just computed.
-        for (a, gi) in pressure_acceleration.iter_mut().zip(&g) {
-            *a = -*gi;
+    let stop = |r: &[f64]| measure(f, dt2, r, &target, carried, tolerance, params);
+    let krylov = Krylov {
+        pairs: &pairs,
+        f,
+        w: &w,
+        precondition: &precondition,
+        project: &project,
+    };
+    // `g` holds `G(y)` of the warm start; it is found again wherever the iterations move `y`.
+    let mut report = stop(&r);
+    if !report.converged && params.max_iterations > 0 {
+        report = krylov.iterate(
+            &mut y,
+            &mut r,
+            params.max_iterations,
+            &mut g,
+            &mut ky,
+            &stop,
+        );
+        gradient_with(&pairs, f, &w, &y, &mut g);
+    }
+    if params.prediction == DensityPrediction::AtMovedPositions {
+        // The velocities after the step, and the kernel sums' change as they move the particles,
+        // beyond the linear prediction `Δt D(v)` the residual holds.
+        let v_new: Vec<Vector<D>> = (0..n).map(|i| v_star[i] - g[i] * dt).collect();
+        let mut excess = kernel_sum_change(nb, f.kind, &w, &v_new, dt);
+        divergence_with(&pairs, f, &w, &v_new, &mut ky);
+        for i in (0..n).filter(|&i| air(i)) {
+            excess[i] -= dt * ky[i];
         }
-    } else {
-        let mut z: Vec<f64> = (0..n).map(|i| r[i] * precondition[i]).collect();
-        project(&mut z);
-        let mut d = z.clone();
-        let mut rz = dot(&r, &z);
-        while rz > 0.0 {
-            apply(&pairs, f, &w, &d, &mut g, &mut ky);
-            let dkd = dot(&d, &ky);
-            if dkd <= 0.0 {
-                break;
-            }
-            let alpha = rz / dkd;
-            for i in 0..n {
-                y[i] += alpha * d[i];
-                r[i] -= alpha * ky[i];
-            }
-            project(&mut r);
-            for i in 0..n {
-                z[i] = r[i] * precondition[i];
-            }
-            project(&mut z);
-            let rz_new = dot(&r, &z);
-            let beta = rz_new / rz;
-            rz = rz_new;
-            for i in 0..n {
-                d[i] = z[i] + beta * d[i];
-            }
-            let iterations = report.iterations + 1;
-            report = measure(f, dt2, &r, &target, carried, tolerance, params.tolerance);
-            report.iterations = iterations;
-            if report.converged || report.iterations >= params.max_iterations {
-                break;
-            }
+        remove_air_mean(f.kind, &mut excess);
+        for i in (0..n).filter(|&i| air(i)) {
+            r[i] += excess[i] / dt2;
         }
-        gradient_with(&pairs, f, &w, &y, pressure_acceleration);
-        pressure_acceleration.par_iter_mut().for_each(|a| *a = -*a);
+        project(&mut r);
+        let done = report.iterations;
+        report = stop(&r);
+        if !report.converged && done < params.max_iterations {
+            report = krylov.iterate(
+                &mut y,
+                &mut r,
+                params.max_iterations - done,
+                &mut g,
+                &mut ky,
+                &stop,
+            );
+            gradient_with(&pairs, f, &w, &y, &mut g);
+        }
+        report.iterations += done;
+    }
+    for (a, gi) in pressure_acceleration.iter_mut().zip(&g) {
+        *a = -*gi;
     }
     for i in 0..n {
         pressure[i] = if air(i) {
@@ -380,7 +436,7 @@ fn measure<const D: usize>(
     target: &[f64],
     carried: f64,
     tolerance: f64,
-    scene_tolerance: f64,
+    params: &IisphParams,
 ) -> SolveReport {
     let (mut residual, mut sum, mut max, mut count) = (0.0, 0.0, 0.0f64, 0usize);
     for i in (0..r.len()).filter(|&i| f.kind[i] == Kind::Air) {
@@ -395,9 +451,86 @@ fn measure<const D: usize>(
         iterations: 0,
         mean_density_error: mean(sum),
         max_density_error: max,
-        converged: mean(residual) <= tolerance,
+        converged: mean(residual) <= tolerance
+            && params.max_particle_error.is_none_or(|limit| max <= limit),
         tolerance,
-        scene_tolerance,
+        scene_tolerance: params.tolerance,
+    }
+}
+
+/// The share of air particle `i`'s density error a step corrects: the step's `share`, raised
+/// where [`IisphParams::max_particle_error`] `L` is set so that at most `L/2` of it is carried
+/// into the next step (for a solid, whose `rest` is 0, the step's share, unread).
+fn particle_share(params: &IisphParams, share: f64, density: f64, rest: f64) -> f64 {
+    match params.max_particle_error {
+        Some(limit) if rest > 0.0 => {
+            let error = ((rest - density) / rest).abs();
+            if error > 0.5 * limit {
+                share.max(1.0 - 0.5 * limit / error)
+            } else {
+                share
+            }
+        }
+        _ => share,
+    }
+}
+
+/// What the conjugate-gradient iterations of a solve read: the operator's pair gradients and
+/// weights, the Jacobi preconditioner and the projection onto `y` of zero mean without walls.
+struct Krylov<'a, 'b, const D: usize, P: Fn(&mut [f64])> {
+    pairs: &'a PairGradients<'b, D>,
+    f: &'a IisphFields<'a, D>,
+    w: &'a [f64],
+    precondition: &'a [f64],
+    project: &'a P,
+}
+
+impl<const D: usize, P: Fn(&mut [f64])> Krylov<'_, '_, D, P> {
+    /// Preconditioned conjugate gradients on `K y = b` from `y` and its residual `r = b − K y`,
+    /// until `stop(r)` says converged or after `limit` iterations; returns the last report with
+    /// the iterations taken. `g` and `ky` are scratch.
+    fn iterate(
+        &self,
+        y: &mut [f64],
+        r: &mut [f64],
+        limit: usize,
+        g: &mut [Vector<D>],
+        ky: &mut [f64],
+        stop: &impl Fn(&[f64]) -> SolveReport,
+    ) -> SolveReport {
+        let n = y.len();
+        let mut report = stop(r);
+        let mut z: Vec<f64> = (0..n).map(|i| r[i] * self.precondition[i]).collect();
+        (self.project)(&mut z);
+        let mut d = z.clone();
+        let mut rz = dot(r, &z);
+        while rz > 0.0 && !report.converged && report.iterations < limit {
+            apply(self.pairs, self.f, self.w, &d, g, ky);
+            let dkd = dot(&d, ky);
+            if dkd <= 0.0 {
+                break;
+            }
+            let alpha = rz / dkd;
+            for i in 0..n {
+                y[i] += alpha * d[i];
+                r[i] -= alpha * ky[i];
+            }
+            (self.project)(r);
+            for i in 0..n {
+                z[i] = r[i] * self.precondition[i];
+            }
+            (self.project)(&mut z);
+            let rz_new = dot(r, &z);
+            let beta = rz_new / rz;
+            rz = rz_new;
+            for i in 0..n {
+                d[i] = z[i] + beta * d[i];
+            }
+            let iterations = report.iterations + 1;
+            report = stop(r);
+            report.iterations = iterations;
+        }
+        report
     }
 }
 

@@ -1,0 +1,135 @@
+//! The implicit solve's prediction at the moved positions ([`DensityPrediction::AtMovedPositions`])
+//! against the summation density found anew where the step moves the particles, with its observed
+//! order, and its limit on each particle's predicted error ([`IisphParams::max_particle_error`]).
+//! The solver's other checks are in `tests/iisph.rs`.
+
+use dewsph::particles::{Kind, Vector};
+use dewsph::physics::iisph::{
+    DensityCorrection, DensityPrediction, IisphParams, PairGradients, divergence, solve,
+};
+
+mod common;
+use common::iisph::{Block, RHO, block, with_fields};
+
+/// The non-uniform part of each air particle's density error at the positions a solve's step
+/// moves the particles to (`x + Δt v`, the summation density found anew there, with its own
+/// neighbour search): the largest `|e_i − ē|`, `e_i = ρ_i/ρ_rest − 1`, `ē` their mean. The uniform
+/// part is no pressure's to change in a box of fixed volume (`DensityPrediction`).
+fn moved_spread(b: &Block, prediction: DensityPrediction, dt: f64) -> f64 {
+    let n = b.position.len();
+    // The target is the density the block has, so that the solve removes only the divergence of
+    // the velocities, and the step moves each particle by a distance in proportion to `Δt`.
+    let rest = b.density(&b.position);
+    let params = IisphParams {
+        tolerance: 1e-12,
+        max_iterations: 5000,
+        courant: 0.25,
+        free_level: false,
+        correction: DensityCorrection::PerStep,
+        correction_flow_steps: 1.0,
+        prediction,
+        max_particle_error: None,
+    };
+    let v_new = with_fields(b, &rest, |nb, f| {
+        let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
+        let report = solve(nb, f, dt, f64::INFINITY, &params, &mut p, &mut ap);
+        assert!(report.converged, "{prediction:?} at {dt}: {report:?}");
+        (0..n)
+            .map(|i| b.velocity[i] + ap[i] * dt)
+            .collect::<Vec<_>>()
+    });
+    let found = b.density(&b.moved(&v_new, dt));
+    let air: Vec<usize> = (0..n).filter(|&i| b.kind[i] == Kind::Air).collect();
+    let e: Vec<f64> = air.iter().map(|&i| found[i] / rest[i] - 1.0).collect();
+    let mean = e.iter().sum::<f64>() / e.len() as f64;
+    e.iter().fold(0.0, |m, x| m.max((x - mean).abs()))
+}
+
+/// [`DensityPrediction::AtMovedPositions`]: the density the moved particles read, found by a
+/// neighbour search of its own at the moved positions, is the density the solve held them to
+/// (up to its uniform part), to third order in the step. The linear prediction misses it at
+/// second order. On the jittered block at up to 0.5 m/s, steps of 4, 2 and 1 ms: the linear
+/// solve's spread 1.29e-2, 3.03e-3 and 7.69e-4 (orders 2.08 and 1.98, asserted within 0.3 of 2),
+/// the moved solve's 6.39e-3, 7.18e-4 and 9.03e-5 (orders 3.15 and 2.99, asserted above 2.7: the
+/// correction is made once, at the linear solve's velocities), at 1 ms 0.12 of the linear one's
+/// (asserted under 0.2).
+#[test]
+fn a_solve_at_moved_positions_holds_the_density_the_moved_particles_read() {
+    let b = block(21, 0.5);
+    let dts = [4e-3, 2e-3, 1e-3];
+    let spread = |p| dts.map(|dt| moved_spread(&b, p, dt));
+    let (linear, moved) = (
+        spread(DensityPrediction::Linear),
+        spread(DensityPrediction::AtMovedPositions),
+    );
+    let order = |s: [f64; 3], k: usize| (s[k] / s[k + 1]).log2();
+    for k in 0..2 {
+        assert!(
+            (order(linear, k) - 2.0).abs() < 0.3,
+            "the linear prediction's order {} ({linear:?})",
+            order(linear, k)
+        );
+        assert!(
+            order(moved, k) > 2.7,
+            "the moved positions' order {} ({moved:?}, linear {linear:?})",
+            order(moved, k)
+        );
+    }
+    assert!(moved[2] < 0.2 * linear[2], "{moved:?} against {linear:?}");
+}
+
+/// [`IisphParams::max_particle_error`] `L`: a solve goes on past the mean tolerance until every
+/// air particle's predicted density error is within `L`, and under the correction per flow step
+/// carries at most `L/2` of a particle's error into the next step. On the jittered block (its
+/// open top reads up to 27 % below the rest density, 4.4 % in the mean), a quarter of the error
+/// corrected a step, a mean tolerance of 1e-3: without `L` the solve stops with particles 27 %
+/// off after the step; with `L` = 0.4 %, every particle's error after the step (`ρ + Δt D(v + Δt
+/// a^p)`, from the returned acceleration) is within `L` (0.21 % at most) and the report's largest
+/// is that, after more iterations (65 against 51).
+#[test]
+fn a_solve_with_a_particle_limit_holds_every_particle_within_it() {
+    let b = block(23, 0.05);
+    let n = b.position.len();
+    let density = b.density(&b.position);
+    let rest = vec![RHO; n];
+    let air: Vec<usize> = (0..n).filter(|&i| b.kind[i] == Kind::Air).collect();
+    let dt = 2e-3;
+    let limit = 4e-3;
+    let run = |max_particle_error| {
+        let params = IisphParams {
+            tolerance: 1e-3,
+            max_iterations: 5000,
+            courant: 0.25,
+            free_level: false,
+            correction: DensityCorrection::PerFlowStep,
+            correction_flow_steps: 1.0,
+            prediction: DensityPrediction::Linear,
+            max_particle_error,
+        };
+        with_fields(&b, &rest, |nb, f| {
+            let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
+            let report = solve(nb, f, dt, 4.0 * dt, &params, &mut p, &mut ap);
+            let v_new: Vec<Vector<2>> = (0..n).map(|i| b.velocity[i] + ap[i] * dt).collect();
+            let mut rate = vec![0.0; n];
+            divergence(&PairGradients::new(nb), f, &v_new, &mut rate);
+            let worst = air
+                .iter()
+                .map(|&i| ((density[i] + dt * rate[i]) / rest[i] - 1.0).abs())
+                .fold(0.0, f64::max);
+            (report, worst)
+        })
+    };
+    let (free, free_worst) = run(None);
+    let (held, held_worst) = run(Some(limit));
+    assert!(
+        free.converged && free_worst > limit,
+        "{free:?}: {free_worst}"
+    );
+    assert!(
+        held.converged
+            && held_worst <= limit
+            && (held_worst - held.max_density_error).abs() < 1e-12
+            && held.iterations > free.iterations,
+        "{held:?}: {held_worst} (without the limit {free:?})"
+    );
+}

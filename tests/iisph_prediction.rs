@@ -9,17 +9,26 @@ use dewsph::physics::iisph::{
 };
 
 mod common;
-use common::iisph::{Block, RHO, block, with_fields};
+use common::iisph::{Block, DX, RHO, block, with_fields};
 
 /// The non-uniform part of each air particle's density error at the positions a solve's step
 /// moves the particles to (`x + Δt v`, the summation density found anew there, with its own
-/// neighbour search): the largest `|e_i − ē|`, `e_i = ρ_i/ρ_rest − 1`, `ē` their mean. The uniform
-/// part is no pressure's to change in a box of fixed volume (`DensityPrediction`).
-fn moved_spread(b: &Block, prediction: DensityPrediction, dt: f64) -> f64 {
+/// neighbour search): the largest `|e_i − ē|`, `e_i = ρ_i/ρ_rest − 1`, and their mean `ē`. The
+/// uniform part is no pressure's to change in a box of fixed volume (`DensityPrediction`), so
+/// the prediction at the moved positions leaves it.
+fn moved_spread(b: &Block, prediction: DensityPrediction, dt: f64) -> (f64, f64) {
     let n = b.position.len();
-    // The target is the density the block has, so that the solve removes only the divergence of
-    // the velocities, and the step moves each particle by a distance in proportion to `Δt`.
-    let rest = b.density(&b.position);
+    // The target is the density the block has, less a wave along the block of `Δt` times 1/s
+    // in amplitude, so that the velocities the solve adds stay the same whatever the step and
+    // the step moves each particle by a distance in proportion to `Δt`; the wave asks for a
+    // density rate `D(v)` of its own, which a correction that counted it twice would show.
+    let width = 12.0 * DX;
+    let rest: Vec<f64> = b
+        .density(&b.position)
+        .iter()
+        .zip(&b.position)
+        .map(|(r, x)| r * (1.0 + dt * (std::f64::consts::TAU * x[0] / width).cos()))
+        .collect();
     let params = IisphParams {
         tolerance: 1e-12,
         max_iterations: 5000,
@@ -42,26 +51,37 @@ fn moved_spread(b: &Block, prediction: DensityPrediction, dt: f64) -> f64 {
     let air: Vec<usize> = (0..n).filter(|&i| b.kind[i] == Kind::Air).collect();
     let e: Vec<f64> = air.iter().map(|&i| found[i] / rest[i] - 1.0).collect();
     let mean = e.iter().sum::<f64>() / e.len() as f64;
-    e.iter().fold(0.0, |m, x| m.max((x - mean).abs()))
+    (e.iter().fold(0.0, |m, x| m.max((x - mean).abs())), mean)
 }
 
 /// [`DensityPrediction::AtMovedPositions`]: the density the moved particles read, found by a
 /// neighbour search of its own at the moved positions, is the density the solve held them to
 /// (up to its uniform part), to third order in the step. The linear prediction misses it at
-/// second order. On the jittered block at up to 0.5 m/s, steps of 4, 2 and 1 ms: the linear
-/// solve's spread 1.29e-2, 3.03e-3 and 7.69e-4 (orders 2.08 and 1.98, asserted within 0.3 of 2),
-/// the moved solve's 6.39e-3, 7.18e-4 and 9.03e-5 (orders 3.15 and 2.99, asserted above 2.7: the
-/// correction is made once, at the linear solve's velocities), at 1 ms 0.12 of the linear one's
-/// (asserted under 0.2).
+/// second order. On the jittered block at up to 0.5 m/s, steps of 2, 1 and 0.5 ms: the linear
+/// solve's spread 3.02e-3, 7.66e-4 and 1.93e-4 (orders 1.98 and 1.99, asserted within 0.3 of 2),
+/// the moved solve's 7.37e-4, 9.29e-5 and 1.23e-5 (orders 2.99 and 2.91, asserted above 2.7: the
+/// correction is made once, at the linear solve's velocities), at 0.5 ms 0.064 of the linear
+/// one's (asserted under 0.2). The mean error found, which no pressure changes in a closed box,
+/// is left: 3.34e-4, 8.46e-5 and 2.13e-5 against 3.59e-4, 9.13e-5 and 2.30e-5 linearly (asserted
+/// within 15 %).
 #[test]
 fn a_solve_at_moved_positions_holds_the_density_the_moved_particles_read() {
     let b = block(21, 0.5);
-    let dts = [4e-3, 2e-3, 1e-3];
-    let spread = |p| dts.map(|dt| moved_spread(&b, p, dt));
+    let dts = [2e-3, 1e-3, 5e-4];
+    let study = |p| dts.map(|dt| moved_spread(&b, p, dt));
     let (linear, moved) = (
-        spread(DensityPrediction::Linear),
-        spread(DensityPrediction::AtMovedPositions),
+        study(DensityPrediction::Linear),
+        study(DensityPrediction::AtMovedPositions),
     );
+    for k in 0..3 {
+        let (l, m) = (linear[k].1, moved[k].1);
+        assert!(
+            l > 0.0 && (m / l - 1.0).abs() < 0.15,
+            "at {} s the mean error found {m}, linearly {l}",
+            dts[k]
+        );
+    }
+    let (linear, moved) = (linear.map(|s| s.0), moved.map(|s| s.0));
     let order = |s: [f64; 3], k: usize| (s[k] / s[k + 1]).log2();
     for k in 0..2 {
         assert!(

@@ -1,7 +1,8 @@
 //! Runs under the implicit incompressible solver ([`dewsph::physics::iisph`]): a heated box (every
 //! solve converged, the density held, the same bits with 1 and 2 threads), the same box with the
 //! density error corrected per flow step, the force pass leaving the pressure to the solve, a
-//! run's totals of its solves, and the guard's remedies when a run passes its density threshold.
+//! run's totals of its solves, the guard's remedies when a run passes its density threshold, and
+//! the box at the moved positions with every particle held within a limit.
 
 mod common;
 
@@ -305,5 +306,59 @@ fn a_run_that_only_warns_keeps_its_largest_density_variation() {
             last_step: 30,
             limit: 1e-9
         })
+    );
+}
+
+/// The heated box (60 steps, the density error corrected per flow step) with each solve's
+/// density held at the moved positions (`fluid.density_prediction`), with and without every air
+/// particle held within `L` = 1e-5 (`fluid.max_particle_density_error`): the same bits with 1 and
+/// 2 threads, every solve converged, with the limit each solve's largest predicted error and the
+/// largest variation the density pass finds within it (9.90e-6 at step 48), and without it the
+/// largest found past it (1.60e-5), so the limit is what holds it. The box moves slowly enough
+/// that the moved positions add no measurable correction here; `tests/iisph_prediction.rs` holds
+/// that part.
+#[test]
+fn the_heated_box_at_the_moved_positions_holds_every_particle_within_its_limit() {
+    let limit = 1e-5;
+    let run = |limit: Option<f64>, threads: usize| {
+        let keys = match limit {
+            Some(l) => format!(
+                "density_prediction = \"at_moved_positions\"\nmax_particle_density_error = {l}\n"
+            ),
+            None => "density_prediction = \"at_moved_positions\"\n".to_string(),
+        };
+        let text = per_flow_step(&heated_box().replace("steps = 10", "steps = 60")).replace(
+            "density_correction = \"per_flow_step\"\n",
+            &format!("density_correction = \"per_flow_step\"\n{keys}"),
+        );
+        let sc = scene(&text);
+        with_threads(threads, || {
+            let mut sim = simulation::<2>(&sc, sc.build::<2>());
+            for _ in 0..60 {
+                sim.advance().unwrap();
+            }
+            let (found, _) = sim
+                .guard()
+                .and_then(|g| g.largest_density_variation())
+                .unwrap();
+            (
+                sim.backend.particles().clone(),
+                sim.pressure_solves(),
+                found,
+            )
+        })
+    };
+    let (one, solves, found) = run(Some(limit), 1);
+    let (two, ..) = run(Some(limit), 2);
+    assert!(one == two, "1 and 2 threads differ");
+    assert_eq!(solves.unconverged, 0, "{solves:?}");
+    assert!(
+        solves.worst_max_density_error <= limit && found <= limit,
+        "{solves:?}, found {found}"
+    );
+    let (_, free, free_found) = run(None, 1);
+    assert!(
+        free.unconverged == 0 && free_found > limit,
+        "{free:?}, found {free_found}"
     );
 }

@@ -4,8 +4,10 @@
 //! The solver's other checks are in `tests/iisph.rs`.
 
 use dewsph::particles::{Kind, Vector};
+use dewsph::physics::fluid::neighbour_masses;
 use dewsph::physics::iisph::{
-    DensityCorrection, DensityPrediction, IisphParams, PairGradients, divergence, solve,
+    DensityCorrection, DensityPrediction, IisphParams, PairGradients, divergence,
+    kernel_sum_change, solve,
 };
 
 mod common;
@@ -152,4 +154,43 @@ fn a_solve_with_a_particle_limit_holds_every_particle_within_it() {
             && held.iterations > free.iterations,
         "{held:?}: {held_worst} (without the limit {free:?})"
     );
+}
+
+/// [`kernel_sum_change`], the summation density's change as a step moves the particles, which the
+/// solve at the moved positions adds to its linear prediction, found from the moved kernel sums
+/// less the density pass's: zero to the bit where nothing moves, and against the summation density
+/// found anew at the moved positions (its own neighbour search) short only by the pairs that come
+/// within the support during the step. Those are a share of the pairs in proportion to `Δt`, each
+/// adding `O(Δt³)` (the cubic spline vanishes at its edge with two derivatives), so the gap falls
+/// at order 4. On the jittered block at up to 0.5 m/s over steps of 2, 1 and 0.5 ms: the change
+/// up to 0.102, 0.052 and 0.026 kg/m³ (first order), the gap 1.78e-4, 9.67e-6 and 3.70e-7 (orders
+/// 4.2 and 4.7, asserted above 3.5), at 0.5 ms 1.4e-5 of the change (asserted under 1e-4).
+#[test]
+fn the_moved_sum_is_the_change_of_the_summation_density() {
+    let b = block(21, 0.5);
+    let n = b.position.len();
+    let air: Vec<usize> = (0..n).filter(|&i| b.kind[i] == Kind::Air).collect();
+    let rest = vec![RHO; n];
+    let change = |v: &[Vector<2>], dt: f64| {
+        with_fields(&b, &rest, |nb, f| {
+            let w = neighbour_masses(f.kind, f.mass, f.wall_rest, f.lattice_volume);
+            (kernel_sum_change(nb, f, &w, v, dt), f.density.to_vec())
+        })
+    };
+    let (still, _) = change(&vec![Vector::zeros(); n], 1e-3);
+    assert!(air.iter().all(|&i| still[i] == 0.0), "at rest: {still:?}");
+    let dts = [2e-3, 1e-3, 5e-4];
+    let study = dts.map(|dt| {
+        let (c, density) = change(&b.velocity, dt);
+        let found = b.density(&b.moved(&b.velocity, dt));
+        air.iter().fold((0.0f64, 0.0f64), |(gap, size), &i| {
+            let d = found[i] - density[i];
+            (gap.max((c[i] - d).abs()), size.max(d.abs()))
+        })
+    });
+    for k in 0..2 {
+        let order = (study[k].0 / study[k + 1].0).log2();
+        assert!(order > 3.5, "the gap's order {order} ({study:?})");
+    }
+    assert!(study[2].0 < 1e-4 * study[2].1, "{study:?}");
 }

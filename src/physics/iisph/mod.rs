@@ -345,6 +345,8 @@ pub fn solve_reusing<const D: usize>(
     });
     let (mut rhs, (mut g, precondition)): (Vec<f64>, (Vec<Vector<D>>, Vec<f64>)) =
         rows.into_iter().map(|(d, g, k)| (d, (g, k))).unzip();
+    let moved = params.prediction == DensityPrediction::AtMovedPositions;
+    let advected_rate = if moved { rhs.clone() } else { Vec::new() };
     // b = −(ρ_target − ρ*)/Δt², the right-hand side of K y = b.
     let dt2 = dt * dt;
     rhs.par_iter_mut().enumerate().for_each(|(i, b)| {
@@ -367,6 +369,9 @@ pub fn solve_reusing<const D: usize>(
         project: &project,
     };
     // `g` holds `G(y)` of the warm start; it is found again wherever the iterations move `y`.
+    // At the moved positions `G(y)` and `K y` are carried along instead (`Krylov::iterate`),
+    // each `y += α d` adding `α G(d)` and `α K d`, so that no sweep finds them again.
+    let mut carried_sums = moved.then(|| (g.clone(), ky.clone()));
     let mut report = stop(&r);
     if !report.converged && params.max_iterations > 0 {
         report = krylov.iterate(
@@ -375,18 +380,21 @@ pub fn solve_reusing<const D: usize>(
             params.max_iterations,
             &mut g,
             &mut ky,
+            carried_sums.as_mut(),
             &stop,
         );
-        gradient_with(&pairs, f, &w, &y, &mut g);
+        if !moved {
+            gradient_with(&pairs, f, &w, &y, &mut g);
+        }
     }
-    if params.prediction == DensityPrediction::AtMovedPositions {
-        // The velocities after the step, and the kernel sums' change as they move the particles,
-        // beyond the linear prediction `Δt D(v)` the residual holds.
-        let v_new: Vec<Vector<D>> = (0..n).map(|i| v_star[i] - g[i] * dt).collect();
-        let mut excess = kernel_sum_change(nb, f.kind, &w, &v_new, dt);
-        divergence_with(&pairs, f, &w, &v_new, &mut ky);
+    if let Some(sums) = carried_sums.as_mut() {
+        // The velocities after the step, and the summation density's change as they move the
+        // particles, beyond the linear prediction `Δt D(v) = Δt (D(v*) − Δt K y)` the residual
+        // holds.
+        let v_new: Vec<Vector<D>> = (0..n).map(|i| v_star[i] - sums.0[i] * dt).collect();
+        let mut excess = kernel_sum_change(nb, f, &w, &v_new, dt);
         for i in (0..n).filter(|&i| air(i)) {
-            excess[i] -= dt * ky[i];
+            excess[i] -= dt * (advected_rate[i] - dt * sums.1[i]);
         }
         remove_air_mean(f.kind, &mut excess);
         for i in (0..n).filter(|&i| air(i)) {
@@ -402,11 +410,12 @@ pub fn solve_reusing<const D: usize>(
                 params.max_iterations - done,
                 &mut g,
                 &mut ky,
+                Some(sums),
                 &stop,
             );
-            gradient_with(&pairs, f, &w, &y, &mut g);
         }
         report.iterations += done;
+        g.copy_from_slice(&sums.0);
     }
     for (a, gi) in pressure_acceleration.iter_mut().zip(&g) {
         *a = -*gi;
@@ -488,7 +497,9 @@ struct Krylov<'a, 'b, const D: usize, P: Fn(&mut [f64])> {
 impl<const D: usize, P: Fn(&mut [f64])> Krylov<'_, '_, D, P> {
     /// Preconditioned conjugate gradients on `K y = b` from `y` and its residual `r = b − K y`,
     /// until `stop(r)` says converged or after `limit` iterations; returns the last report with
-    /// the iterations taken. `g` and `ky` are scratch.
+    /// the iterations taken. `g` and `ky` are scratch; `carried`, where given, holds `G(y)` and
+    /// `K y` on entry and is kept so.
+    #[allow(clippy::too_many_arguments)]
     fn iterate(
         &self,
         y: &mut [f64],
@@ -496,6 +507,7 @@ impl<const D: usize, P: Fn(&mut [f64])> Krylov<'_, '_, D, P> {
         limit: usize,
         g: &mut [Vector<D>],
         ky: &mut [f64],
+        mut carried: Option<&mut (Vec<Vector<D>>, Vec<f64>)>,
         stop: &impl Fn(&[f64]) -> SolveReport,
     ) -> SolveReport {
         let n = y.len();
@@ -514,6 +526,12 @@ impl<const D: usize, P: Fn(&mut [f64])> Krylov<'_, '_, D, P> {
             for i in 0..n {
                 y[i] += alpha * d[i];
                 r[i] -= alpha * ky[i];
+            }
+            if let Some((gy, kyy)) = carried.as_deref_mut() {
+                for i in 0..n {
+                    gy[i] += g[i] * alpha;
+                    kyy[i] += alpha * ky[i];
+                }
             }
             (self.project)(r);
             for i in 0..n {

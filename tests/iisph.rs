@@ -16,7 +16,7 @@ use dewsph::physics::iisph::{
 use dewsph::rng::SplitMix;
 
 mod common;
-use common::iisph::{Block, DX, RHO, block, block_of, with_fields};
+use common::iisph::{Block, DX, RHO, block, block_of, periodic_box, with_fields};
 
 /// The gradients a solve computes once ([`PairGradients`]) are, pair for pair and bit for bit,
 /// `r_ij (dW/dr)/r` of the neighbour list's pairs in its order (zero for two particles at one
@@ -317,32 +317,9 @@ fn a_solve_per_flow_step_holds_the_density_part_way_to_rest() {
 /// step (the reports with and without it within 1 % of each other).
 #[test]
 fn a_solve_without_walls_leaves_the_uniform_density_error_alone() {
-    let n_side = 12;
-    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, 1.3 * DX);
-    let mut rng = SplitMix(9);
-    let mut position = Vec::new();
-    for j in 0..n_side {
-        for i in 0..n_side {
-            position.push(Vector::<2>::new(
-                (i as f64 + 0.5 + 0.2 * rng.symmetric()) * DX,
-                (j as f64 + 0.5 + 0.2 * rng.symmetric()) * DX,
-            ));
-        }
-    }
-    let n = position.len();
-    let side = n_side as f64 * DX;
-    let b = Block {
-        kind: vec![Kind::Air; n],
-        velocity: vec![Vector::zeros(); n],
-        domain: Domain::new(
-            Vector::<2>::zeros(),
-            Vector::<2>::new(side, side),
-            [true, true],
-        ),
-        volume: kernel.lattice_volume(DX),
-        kernel,
-        position,
-    };
+    let b = periodic_box(12, 9, 0.0);
+    let n = b.position.len();
+    let side = 12.0 * DX;
     let density = b.density(&b.position);
     let shape = |i: usize| 1e-3 * (2.0 * std::f64::consts::PI * b.position[i][0] / side).sin();
     let target = |uniform: f64| -> Vec<f64> {

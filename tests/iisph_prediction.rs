@@ -6,12 +6,12 @@
 use dewsph::particles::{Kind, Vector};
 use dewsph::physics::fluid::neighbour_masses;
 use dewsph::physics::iisph::{
-    DensityCorrection, DensityPrediction, IisphParams, PairGradients, divergence,
+    DensityCorrection, DensityPrediction, IisphParams, PairGradients, divergence, gradient,
     kernel_sum_change, solve,
 };
 
 mod common;
-use common::iisph::{Block, DX, RHO, block, with_fields};
+use common::iisph::{Block, DX, RHO, block, block_of, periodic_box, with_fields};
 
 /// The non-uniform part of each air particle's density error at the positions a solve's step
 /// moves the particles to (`x + Δt v`, the summation density found anew there, with its own
@@ -193,4 +193,87 @@ fn the_moved_sum_is_the_change_of_the_summation_density() {
         assert!(order > 3.5, "the gap's order {order} ({study:?})");
     }
     assert!(study[2].0 < 1e-4 * study[2].1, "{study:?}");
+}
+
+/// At the moved positions a solve carries `G(y)` and `K y` through its iterations rather than
+/// sweeping for them again (`Krylov::iterate`): the acceleration it returns is `−G(p/ρ²)` of the
+/// pressures it returns, found afresh, on the jittered block on its walls and on the periodic box
+/// without walls (the projected solve), stopped by the iteration limit after one iteration and
+/// converged. Each iteration's carried update rounds at about 1e-16 of the sums, over at most a
+/// few hundred iterations here: asserted within 1e-12 of the largest acceleration.
+#[test]
+fn the_moved_solves_acceleration_is_the_gradient_of_its_pressures() {
+    for b in [block(21, 0.5), periodic_box(12, 9, 0.5)] {
+        let n = b.position.len();
+        let free_level = b.kind.iter().all(|k| *k == Kind::Air);
+        let width = 12.0 * DX;
+        let rest: Vec<f64> = b
+            .density(&b.position)
+            .iter()
+            .zip(&b.position)
+            .map(|(r, x)| r * (1.0 + 2e-3 * (std::f64::consts::TAU * x[0] / width).cos()))
+            .collect();
+        for max_iterations in [1, 5000] {
+            let params = IisphParams {
+                tolerance: 1e-9,
+                max_iterations,
+                courant: 0.25,
+                free_level,
+                correction: DensityCorrection::PerStep,
+                correction_flow_steps: 1.0,
+                prediction: DensityPrediction::AtMovedPositions,
+                max_particle_error: None,
+            };
+            with_fields(&b, &rest, |nb, f| {
+                let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
+                let report = solve(nb, f, 2e-3, f64::INFINITY, &params, &mut p, &mut ap);
+                assert!(report.iterations >= 1, "{report:?}");
+                let y: Vec<f64> = (0..n)
+                    .map(|i| p[i] / (f.density[i] * f.density[i]))
+                    .collect();
+                let mut g = vec![Vector::zeros(); n];
+                gradient(&PairGradients::new(nb), f, &y, &mut g);
+                let scale = g.iter().fold(0.0f64, |m, g| m.max(g.norm()));
+                let worst = (0..n).fold(0.0f64, |m, i| m.max((ap[i] + g[i]).norm()));
+                assert!(
+                    scale > 0.0 && worst <= 1e-12 * scale,
+                    "free level {free_level}, limit {max_iterations}: {worst} of {scale} ({report:?})"
+                );
+            });
+        }
+    }
+}
+
+/// The particle limit is tested on the air a pressure reaches: an air particle with no neighbour
+/// (here one set well above the block, at 27 % of the rest density) keeps its error whatever the
+/// pressures. The solve still stops with every other particle within `L` and reports the lone
+/// one's error as the largest; with the lone particle in the test it ran to the iteration limit.
+/// The block is 40 × 40 and the mean tolerance the largest allowed, so that the lone particle's
+/// share of the mean error (about 4.6e-4) is within the step's tolerance and only the limit binds.
+#[test]
+fn a_particle_no_pressure_reaches_does_not_hold_the_particle_limit_back() {
+    let mut b = block_of(40, 23, 0.05);
+    b.position.push(Vector::<2>::new(6.0 * DX, 0.8));
+    b.kind.push(Kind::Air);
+    b.velocity.push(Vector::zeros());
+    let n = b.position.len();
+    let rest = vec![RHO; n];
+    let params = IisphParams {
+        tolerance: 0.05,
+        max_iterations: 2000,
+        courant: 0.25,
+        free_level: false,
+        correction: DensityCorrection::PerFlowStep,
+        correction_flow_steps: 1.0,
+        prediction: DensityPrediction::Linear,
+        max_particle_error: Some(4e-3),
+    };
+    let report = with_fields(&b, &rest, |nb, f| {
+        let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
+        solve(nb, f, 2e-3, 8e-3, &params, &mut p, &mut ap)
+    });
+    assert!(
+        report.converged && report.iterations < 2000 && report.max_density_error > 0.5,
+        "{report:?}"
+    );
 }

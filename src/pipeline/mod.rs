@@ -465,7 +465,8 @@ pub struct SolveTotals {
     pub solves: u64,
     /// Conjugate-gradient iterations over all of them.
     pub iterations: u64,
-    /// Solves that stopped at the iteration limit before the tolerance.
+    /// Solves that stopped at the iteration limit before the tolerance (and, with
+    /// `fluid.max_particle_density_error`, before every particle a pressure reaches was within it).
     pub unconverged: u64,
     /// Solves whose mean density error ended above the scene's tolerance, not only the step's.
     /// With the density error corrected per step these are at most `unconverged` (the step's

@@ -63,6 +63,45 @@ pub fn block_of(n: usize, seed: u64, speed: f64) -> Block {
     }
 }
 
+/// A jittered `n × n` box of air (±10 % of a spacing), periodic along both axes: no walls, so
+/// the solve on it is the projected one. Velocities of up to `speed`, drawn after the positions.
+pub fn periodic_box(n: usize, seed: u64, speed: f64) -> Block {
+    let kernel = Kernel::<2>::new(KernelKind::CubicSpline, 1.3 * DX);
+    let mut rng = SplitMix(seed);
+    let mut position = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            position.push(Vector::<2>::new(
+                (i as f64 + 0.5 + 0.2 * rng.symmetric()) * DX,
+                (j as f64 + 0.5 + 0.2 * rng.symmetric()) * DX,
+            ));
+        }
+    }
+    let count = position.len();
+    let velocity = (0..count)
+        .map(|_| {
+            if speed > 0.0 {
+                Vector::<2>::new(speed * rng.symmetric(), speed * rng.symmetric())
+            } else {
+                Vector::zeros()
+            }
+        })
+        .collect();
+    let side = n as f64 * DX;
+    Block {
+        kind: vec![Kind::Air; count],
+        velocity,
+        domain: Domain::new(
+            Vector::<2>::zeros(),
+            Vector::<2>::new(side, side),
+            [true, true],
+        ),
+        volume: kernel.lattice_volume(DX),
+        kernel,
+        position,
+    }
+}
+
 impl Block {
     /// A random `y` in [−1, 1) on each air particle, 0 on the solids (as the solve gives them),
     /// drawn from `rng` in particle order.

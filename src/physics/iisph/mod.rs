@@ -37,7 +37,7 @@
 //! * under [`DensityPrediction::AtMovedPositions`], once the linear system is solved, the density
 //!   the kernel sums give at the positions the step moves the particles to replaces the linear
 //!   prediction (less its mean over the air, which in a box of fixed volume no pressure changes),
-//!   and the solve goes on from its pressures to hold that ([`moved`]);
+//!   and the solve goes on from its pressures to hold that (`moved.rs`);
 //! * with [`IisphParams::max_particle_error`] `L`, a solve also goes on while any air particle's
 //!   predicted error passes `L`, and the correction per flow step carries at most `L/2` of a
 //!   particle's error into the next step.
@@ -92,9 +92,10 @@ pub struct IisphParams {
     /// the moved positions.
     pub prediction: DensityPrediction,
     /// Largest predicted density error `|ρ/ρ_rest − 1|` of one air particle a solve may stop at
-    /// (`None`: only the mean is tested). Under [`DensityCorrection::PerFlowStep`] it also caps
-    /// the error a particle carries into the next step at half of it, which the solve could
-    /// otherwise never bring under it.
+    /// (`None`: only the mean is tested), among the air particles a pressure reaches (an air
+    /// particle with no neighbour keeps its error whatever the pressures). Under
+    /// [`DensityCorrection::PerFlowStep`] it also caps the error a particle carries into the next
+    /// step at half of it, which the solve could otherwise never bring under it.
     pub max_particle_error: Option<f64>,
 }
 
@@ -167,11 +168,15 @@ pub struct SolveReport {
     /// Mean predicted density error `|ρ/ρ_rest − 1|` over the air after the step, at the
     /// pressures returned (a fraction).
     pub mean_density_error: f64,
-    /// Largest predicted density error of one air particle at those pressures (a fraction).
+    /// Largest predicted density error of one air particle at those pressures (a fraction). At
+    /// the moved positions the prediction is the linear one corrected by the kernel sums' change
+    /// less its mean over the air ([`DensityPrediction::AtMovedPositions`]), so a uniform part of
+    /// the change is in neither figure.
     pub max_density_error: f64,
     /// Whether the predicted densities' mean distance from the densities the air is held to (the
     /// rest densities, or part way to them under [`DensityCorrection::PerFlowStep`]) reached the
-    /// step's tolerance within the iteration limit.
+    /// step's tolerance within the iteration limit, and, with [`IisphParams::max_particle_error`]
+    /// `L`, every air particle that a pressure reaches was predicted within `L`.
     pub converged: bool,
     /// The step's tolerance ([`step_tolerance`]) the solve stopped at (a fraction).
     pub tolerance: f64,
@@ -360,7 +365,18 @@ pub fn solve_reusing<const D: usize>(
     divergence_with(&pairs, f, &w, &g, &mut ky);
     let mut r: Vec<f64> = (0..n).map(|i| rhs[i] - ky[i]).collect();
     project(&mut r);
-    let stop = |r: &[f64]| measure(f, dt2, r, &target, carried, tolerance, params);
+    let stop = |r: &[f64]| {
+        measure(
+            f,
+            dt2,
+            r,
+            &target,
+            carried,
+            tolerance,
+            params,
+            &precondition,
+        )
+    };
     let krylov = Krylov {
         pairs: &pairs,
         f,
@@ -437,7 +453,11 @@ pub fn solve_reusing<const D: usize>(
 /// the density error it reports is the predicted density's own, `|ρ_target,i − ρ_rest,i −
 /// carried + Δt² r_i|/ρ_rest,i` (the two are the same where the whole error is corrected);
 /// `carried` is the uniform part of `ρ_target − ρ_rest` no pressure can change, 0 but without
-/// walls.
+/// walls. The particle limit is tested on the air particles a pressure reaches (`K_ii > 0`, a
+/// non-zero `inverse_diagonal`): an air particle with no neighbour keeps its error whatever the
+/// pressures, and with it in the test every solve would run to the iteration limit. The reported
+/// largest error is every air particle's.
+#[allow(clippy::too_many_arguments)]
 fn measure<const D: usize>(
     f: &IisphFields<D>,
     dt2: f64,
@@ -446,13 +466,18 @@ fn measure<const D: usize>(
     carried: f64,
     tolerance: f64,
     params: &IisphParams,
+    inverse_diagonal: &[f64],
 ) -> SolveReport {
     let (mut residual, mut sum, mut max, mut count) = (0.0, 0.0, 0.0f64, 0usize);
+    let mut reached = 0.0f64;
     for i in (0..r.len()).filter(|&i| f.kind[i] == Kind::Air) {
         residual += (dt2 * r[i] / f.rest[i]).abs();
         let e = ((target[i] - f.rest[i] - carried + dt2 * r[i]) / f.rest[i]).abs();
         sum += e;
         max = max.max(e);
+        if inverse_diagonal[i] > 0.0 {
+            reached = reached.max(e);
+        }
         count += 1;
     }
     let mean = |s: f64| if count > 0 { s / count as f64 } else { 0.0 };
@@ -461,7 +486,9 @@ fn measure<const D: usize>(
         mean_density_error: mean(sum),
         max_density_error: max,
         converged: mean(residual) <= tolerance
-            && params.max_particle_error.is_none_or(|limit| max <= limit),
+            && params
+                .max_particle_error
+                .is_none_or(|limit| reached <= limit),
         tolerance,
         scene_tolerance: params.tolerance,
     }

@@ -17,7 +17,7 @@ use crate::physics::{BATCH, Neighborhood};
 
 /// The change of each air particle's summation density as the step moves the particles,
 /// `m_i W(0) + Σ_j w_j W(|r_ij + Δt (v_i − v_j)|) − ρ_i`, over the pairs the neighbour list holds
-/// (`w_j` the neighbour's weight in the summation density, [`super::operator`]'s `weights`;
+/// (`w_j` the neighbour's weight in the summation density, `operator.rs`'s `weights`;
 /// solids at rest, whatever `v` gives them; zero for solids). `f.density` is the summation density
 /// over the same list ([`super::IisphFields::density`]), so only the moved kernel is found: one
 /// distance and one kernel a pair. Summed as the change of each pair's kernel, both distances

@@ -103,9 +103,9 @@ fn a_solve_at_moved_positions_holds_the_density_the_moved_particles_read() {
 /// [`IisphParams::max_particle_error`] `L`: a solve goes on past the mean tolerance until every
 /// air particle's predicted density error is within `L`, and under the correction per flow step
 /// carries at most `L/2` of a particle's error into the next step. On the jittered block (its
-/// open top reads up to 27 % below the rest density, 4.4 % in the mean), a quarter of the error
-/// corrected a step, a mean tolerance of 1e-3: without `L` the solve stops with particles 27 %
-/// off after the step; with `L` = 0.4 %, every particle's error after the step (`ρ + Δt D(v + Δt
+/// open top reads up to 36 % below the rest density), a quarter of the error corrected a step, a
+/// mean tolerance of 1e-3: without `L` the solve stops with particles 27 % off after the step
+/// (4.4 % in the mean); with `L` = 0.4 %, every particle's error after the step (`ρ + Δt D(v + Δt
 /// a^p)`, from the returned acceleration) is within `L` (0.21 % at most) and the report's largest
 /// is that, after more iterations (65 against 51).
 #[test]

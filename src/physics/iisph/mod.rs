@@ -496,7 +496,10 @@ fn measure<const D: usize>(
 
 /// The share of air particle `i`'s density error a step corrects: the step's `share`, raised
 /// where [`IisphParams::max_particle_error`] `L` is set so that at most `L/2` of it is carried
-/// into the next step (for a solid, whose `rest` is 0, the step's share, unread).
+/// into the next step (for a solid, whose `rest` is 0, the step's share, unread). Without walls
+/// the error a solve tests against `L` is measured less the uniform part carried on ([`measure`]),
+/// so there the headroom the cap leaves is `L/2` less that part's size: a box whose mean error
+/// carried on neared `L/2` would leave the solve little room, and its solves would run long.
 fn particle_share(params: &IisphParams, share: f64, density: f64, rest: f64) -> f64 {
     match params.max_particle_error {
         Some(limit) if rest > 0.0 => {

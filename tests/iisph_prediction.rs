@@ -277,3 +277,35 @@ fn a_particle_no_pressure_reaches_does_not_hold_the_particle_limit_back() {
         "{report:?}"
     );
 }
+
+/// Under the correction per flow step the particle limit `L` also caps what a particle carries
+/// into the next step at `L/2`: a solve held to its targets to round-off (tolerance 1e-12) then
+/// predicts each particle's error as what its target carries, so the largest is `L/2` exactly
+/// where the cap binds. On the jittered block (up to 36 % below the rest density, a quarter of
+/// the error corrected a step, so 27 % would be carried), `L` = 2 %: the largest predicted error
+/// is 1 % to 1e-9.
+#[test]
+fn the_particle_limit_caps_what_a_particle_carries_at_half_of_it() {
+    let b = block(23, 0.05);
+    let n = b.position.len();
+    let rest = vec![RHO; n];
+    let limit = 0.02;
+    let params = IisphParams {
+        tolerance: 1e-12,
+        max_iterations: 5000,
+        courant: 0.25,
+        free_level: false,
+        correction: DensityCorrection::PerFlowStep,
+        correction_flow_steps: 1.0,
+        prediction: DensityPrediction::Linear,
+        max_particle_error: Some(limit),
+    };
+    let report = with_fields(&b, &rest, |nb, f| {
+        let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
+        solve(nb, f, 2e-3, 8e-3, &params, &mut p, &mut ap)
+    });
+    assert!(
+        (report.max_density_error - 0.5 * limit).abs() < 1e-9,
+        "{report:?}"
+    );
+}

@@ -13,6 +13,21 @@ use dewsph::physics::iisph::{
 mod common;
 use common::iisph::{Block, DX, RHO, block, block_of, periodic_box, with_fields};
 
+/// The solve's settings these tests start from: walls, a tolerance of 1e-12 (round-off), 5000
+/// iterations, the whole error corrected each step, the linear prediction, no particle limit.
+fn base_params() -> IisphParams {
+    IisphParams {
+        tolerance: 1e-12,
+        max_iterations: 5000,
+        courant: 0.25,
+        free_level: false,
+        correction: DensityCorrection::PerStep,
+        correction_flow_steps: 1.0,
+        prediction: DensityPrediction::Linear,
+        max_particle_error: None,
+    }
+}
+
 /// The non-uniform part of each air particle's density error at the positions a solve's step
 /// moves the particles to (`x + Δt v`, the summation density found anew there, with its own
 /// neighbour search): the largest `|e_i − ē|`, `e_i = ρ_i/ρ_rest − 1`, and their mean `ē`. The
@@ -32,14 +47,8 @@ fn moved_spread(b: &Block, prediction: DensityPrediction, dt: f64) -> (f64, f64)
         .map(|(r, x)| r * (1.0 + dt * (std::f64::consts::TAU * x[0] / width).cos()))
         .collect();
     let params = IisphParams {
-        tolerance: 1e-12,
-        max_iterations: 5000,
-        courant: 0.25,
-        free_level: false,
-        correction: DensityCorrection::PerStep,
-        correction_flow_steps: 1.0,
         prediction,
-        max_particle_error: None,
+        ..base_params()
     };
     let v_new = with_fields(b, &rest, |nb, f| {
         let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
@@ -120,13 +129,9 @@ fn a_solve_with_a_particle_limit_holds_every_particle_within_it() {
     let run = |max_particle_error| {
         let params = IisphParams {
             tolerance: 1e-3,
-            max_iterations: 5000,
-            courant: 0.25,
-            free_level: false,
             correction: DensityCorrection::PerFlowStep,
-            correction_flow_steps: 1.0,
-            prediction: DensityPrediction::Linear,
             max_particle_error,
+            ..base_params()
         };
         with_fields(&b, &rest, |nb, f| {
             let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
@@ -217,12 +222,9 @@ fn the_moved_solves_acceleration_is_the_gradient_of_its_pressures() {
             let params = IisphParams {
                 tolerance: 1e-9,
                 max_iterations,
-                courant: 0.25,
                 free_level,
-                correction: DensityCorrection::PerStep,
-                correction_flow_steps: 1.0,
                 prediction: DensityPrediction::AtMovedPositions,
-                max_particle_error: None,
+                ..base_params()
             };
             with_fields(&b, &rest, |nb, f| {
                 let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
@@ -261,12 +263,9 @@ fn a_particle_no_pressure_reaches_does_not_hold_the_particle_limit_back() {
     let params = IisphParams {
         tolerance: 0.05,
         max_iterations: 2000,
-        courant: 0.25,
-        free_level: false,
         correction: DensityCorrection::PerFlowStep,
-        correction_flow_steps: 1.0,
-        prediction: DensityPrediction::Linear,
         max_particle_error: Some(4e-3),
+        ..base_params()
     };
     let report = with_fields(&b, &rest, |nb, f| {
         let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
@@ -291,14 +290,9 @@ fn the_particle_limit_caps_what_a_particle_carries_at_half_of_it() {
     let rest = vec![RHO; n];
     let limit = 0.02;
     let params = IisphParams {
-        tolerance: 1e-12,
-        max_iterations: 5000,
-        courant: 0.25,
-        free_level: false,
         correction: DensityCorrection::PerFlowStep,
-        correction_flow_steps: 1.0,
-        prediction: DensityPrediction::Linear,
         max_particle_error: Some(limit),
+        ..base_params()
     };
     let report = with_fields(&b, &rest, |nb, f| {
         let (mut p, mut ap) = (vec![0.0; n], vec![Vector::zeros(); n]);
